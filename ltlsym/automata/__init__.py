@@ -1,0 +1,3 @@
+"""Büchi automata: the NBA type, LTL -> NBA translation, HOA and dot."""
+
+from .nba import NBA, Cube, Edge, Guard  # noqa: F401

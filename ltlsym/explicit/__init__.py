@@ -1,0 +1,1 @@
+"""The explicit product engine (numpy): the baseline."""

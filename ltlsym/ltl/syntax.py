@@ -1,0 +1,227 @@
+"""LTL syntax trees: immutable, hash-consed nodes.
+
+Equal subformulas are one object (``f is g`` iff ``f == g``), so memo tables keyed
+by formulas are cheap and the translator's state sets are sets of node ids.
+Constructors only flatten nested ``&`` / ``|``; every rewriting lives in
+:mod:`ltlsym.ltl.simplify`, so ``parse(str(f)) is f`` holds for every ``f``.
+"""
+
+from __future__ import annotations
+
+import re
+import threading
+
+TRUE, FALSE, AP = "true", "false", "ap"
+NOT, AND, OR, IMPLIES, EQUIV = "!", "&", "|", "->", "<->"
+NEXT, FINALLY, GLOBALLY = "X", "F", "G"
+UNTIL, RELEASE, WEAK_UNTIL, STRONG_RELEASE = "U", "R", "W", "M"
+
+UNARY = (NOT, NEXT, FINALLY, GLOBALLY)
+TEMPORAL_BINARY = (UNTIL, RELEASE, WEAK_UNTIL, STRONG_RELEASE)
+BINARY = (IMPLIES, EQUIV) + TEMPORAL_BINARY
+NARY = (AND, OR)
+
+_PLAIN_NAME = re.compile(r"[a-z_][A-Za-z0-9_]*(@[A-Za-z0-9_]+)?\Z")
+_KEYWORDS = {"true", "false", "X", "F", "G", "U", "R", "W", "M"}
+
+
+class Formula:
+    """An LTL formula node: ``op``, child tuple ``args``, ``name`` for propositions."""
+
+    __slots__ = ("op", "args", "name", "_hash")
+    _table: dict[tuple, Formula] = {}
+    _lock = threading.Lock()
+
+    def __new__(cls, op: str, args: tuple[Formula, ...] = (), name: str | None = None):
+        key = (op, args, name)
+        node = cls._table.get(key)
+        if node is None:
+            with cls._lock:
+                node = cls._table.get(key)
+                if node is None:
+                    node = object.__new__(cls)
+                    object.__setattr__(node, "op", op)
+                    object.__setattr__(node, "args", args)
+                    object.__setattr__(node, "name", name)
+                    object.__setattr__(node, "_hash", hash(key))
+                    cls._table[key] = node
+        return node
+
+    def __setattr__(self, key, value):
+        raise AttributeError("Formula is immutable")
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    def __eq__(self, other) -> bool:
+        return self is other
+
+    def __reduce__(self):
+        return (Formula, (self.op, self.args, self.name))
+
+    def __str__(self) -> str:
+        return to_string(self)
+
+    def __repr__(self) -> str:
+        return f"Formula({to_string(self)!r})"
+
+    # operator sugar for building formulas in code
+    def __and__(self, other: Formula) -> Formula:
+        return And(self, other)
+
+    def __or__(self, other: Formula) -> Formula:
+        return Or(self, other)
+
+    def __invert__(self) -> Formula:
+        return Not(self)
+
+    @property
+    def is_atom(self) -> bool:
+        return self.op == AP
+
+
+true = Formula(TRUE)
+false = Formula(FALSE)
+
+
+def ap(name: str) -> Formula:
+    """The atomic proposition ``name`` (e.g. ``"r@13"``)."""
+    if not name:
+        raise ValueError("empty proposition name")
+    return Formula(AP, (), name)
+
+
+def Not(f: Formula) -> Formula:
+    return Formula(NOT, (f,))
+
+
+def _nary(op: str, unit: Formula, fs: tuple[Formula, ...]) -> Formula:
+    flat: list[Formula] = []
+    for f in fs:
+        flat.extend(f.args if f.op == op else (f,))
+    if not flat:
+        return unit
+    if len(flat) == 1:
+        return flat[0]
+    return Formula(op, tuple(flat))
+
+
+def And(*fs: Formula) -> Formula:
+    """Conjunction, flattened (``And(And(a, b), c)`` is ``a & b & c``)."""
+    return _nary(AND, true, fs)
+
+
+def Or(*fs: Formula) -> Formula:
+    """Disjunction, flattened."""
+    return _nary(OR, false, fs)
+
+
+def Implies(a: Formula, b: Formula) -> Formula:
+    return Formula(IMPLIES, (a, b))
+
+
+def Equiv(a: Formula, b: Formula) -> Formula:
+    return Formula(EQUIV, (a, b))
+
+
+def X(f: Formula) -> Formula:
+    return Formula(NEXT, (f,))
+
+
+def F(f: Formula) -> Formula:
+    return Formula(FINALLY, (f,))
+
+
+def G(f: Formula) -> Formula:
+    return Formula(GLOBALLY, (f,))
+
+
+def U(a: Formula, b: Formula) -> Formula:
+    return Formula(UNTIL, (a, b))
+
+
+def R(a: Formula, b: Formula) -> Formula:
+    return Formula(RELEASE, (a, b))
+
+
+def W(a: Formula, b: Formula) -> Formula:
+    return Formula(WEAK_UNTIL, (a, b))
+
+
+def M(a: Formula, b: Formula) -> Formula:
+    return Formula(STRONG_RELEASE, (a, b))
+
+
+def atoms(f: Formula) -> tuple[str, ...]:
+    """Proposition names of ``f`` in order of first occurrence (left to right)."""
+    seen: dict[str, None] = {}
+    stack = [f]
+    while stack:
+        g = stack.pop()
+        if g.op == AP:
+            seen.setdefault(g.name, None)
+        else:
+            stack.extend(reversed(g.args))
+    return tuple(seen)
+
+
+def subformulas(f: Formula) -> tuple[Formula, ...]:
+    """Every distinct subformula of ``f``, children before parents."""
+    order: dict[Formula, None] = {}
+
+    def visit(g: Formula) -> None:
+        if g in order:
+            return
+        for a in g.args:
+            visit(a)
+        order[g] = None
+
+    visit(f)
+    return tuple(order)
+
+
+def size(f: Formula) -> int:
+    """Number of nodes of the tree (shared subformulas counted each time)."""
+    return 1 + sum(size(a) for a in f.args)
+
+
+# --- printing --------------------------------------------------------------
+
+_LEVEL = {EQUIV: 1, IMPLIES: 2, OR: 3, AND: 4}
+_LEVEL.update({op: 5 for op in TEMPORAL_BINARY})
+_LEVEL.update({op: 6 for op in UNARY})
+_ATOMIC_LEVEL = 7
+
+
+def _level(f: Formula) -> int:
+    return _LEVEL.get(f.op, _ATOMIC_LEVEL)
+
+
+def format_name(name: str) -> str:
+    """A proposition as the parser reads it: bare when possible, else quoted."""
+    if _PLAIN_NAME.match(name) and name not in _KEYWORDS:
+        return name
+    return '"' + name.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def to_string(f: Formula) -> str:
+    """Print ``f`` in DESIGN section 2 syntax with the fewest parentheses."""
+    if f.op in (TRUE, FALSE):
+        return f.op
+    if f.op == AP:
+        return format_name(f.name)
+    level = _level(f)
+
+    def wrap(g: Formula, strict: bool) -> str:
+        s = to_string(g)
+        lg = _level(g)
+        return f"({s})" if (lg < level or (strict and lg == level)) else s
+
+    if f.op in UNARY:
+        sep = "" if f.op == NOT else " "
+        return f"{f.op}{sep}{wrap(f.args[0], False)}"
+    if f.op in NARY:
+        return f" {f.op} ".join(wrap(a, True) for a in f.args)
+    left, right = f.args
+    right_strict = f.op == EQUIV  # every other binary operator is right-assoc
+    return f"{wrap(left, True)} {f.op} {wrap(right, right_strict)}"

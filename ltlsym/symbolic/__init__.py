@@ -1,0 +1,1 @@
+"""The symbolic engine: BDD product, fixpoints, minimal-cost lasso."""
