@@ -1,0 +1,168 @@
+"""Workspace builders: the wTS of a robot on a grid or on an explicit graph.
+
+Grid regions are the integers ``1 .. rows*cols``, row-major from the top left;
+obstacle cells are not regions at all (no state, no move in or out). A diagonal
+move of an 8-neighbour grid is allowed only when both orthogonal cells it
+passes are free, so no move cuts an obstacle corner.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+
+from .wts import WTS, Region
+
+Cost = int | float
+
+ORTHOGONAL = ((-1, 0), (1, 0), (0, -1), (0, 1))
+DIAGONAL = ((-1, -1), (-1, 1), (1, -1), (1, 1))
+
+
+def _check_cost(value, what: str) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"{what} must be a number, got {value!r}")
+    if not math.isfinite(value) or value < 0:
+        raise ValueError(f"{what} must be finite and >= 0, got {value!r}")
+
+
+def _label_sets(labels: Mapping[Region, Iterable[str] | str]) -> dict:
+    """``{q: "dock"}`` or ``{q: ["dock", ...]}`` -> ``{q: frozenset(...)}``."""
+    return {q: frozenset([ls] if isinstance(ls, str) else ls)
+            for q, ls in labels.items()}
+
+
+def grid_cell(cols: int, region: int) -> tuple[int, int]:
+    """``(row, col)``, 0-based, of grid region ``region`` (1-based, row-major)."""
+    return divmod(region - 1, cols)
+
+
+def grid_region(cols: int, row: int, col: int) -> int:
+    """The region id of the 0-based cell ``(row, col)``."""
+    return row * cols + col + 1
+
+
+def grid_moves(rows: int, cols: int, moves: int = 4,
+               obstacles: Iterable[int] = ()) -> list[tuple[int, int, float]]:
+    """Moves ``(src, dst, length)`` between free cells; length 1 or sqrt(2)."""
+    if moves not in (4, 8):
+        raise ValueError(f"moves must be 4 or 8, got {moves!r}")
+    blocked = set(obstacles)
+
+    def free(r: int, c: int) -> bool:
+        inside = 0 <= r < rows and 0 <= c < cols
+        return inside and grid_region(cols, r, c) not in blocked
+
+    out = []
+    steps = ORTHOGONAL + (DIAGONAL if moves == 8 else ())
+    for r in range(rows):
+        for c in range(cols):
+            if not free(r, c):
+                continue
+            src = grid_region(cols, r, c)
+            for dr, dc in steps:
+                if not free(r + dr, c + dc):
+                    continue
+                diagonal = dr != 0 and dc != 0
+                if diagonal and not (free(r + dr, c) and free(r, c + dc)):
+                    continue
+                out.append((src, grid_region(cols, r + dr, c + dc),
+                            math.sqrt(2) if diagonal else 1))
+    return out
+
+
+def grid_wts(rows: int, cols: int, start: int, moves: int = 4,
+             obstacles: Iterable[int] = (), move_cost: Cost | str = 1,
+             stay: bool = True, stay_cost: Cost | None = None,
+             labels: Mapping[int, Iterable[str] | str] | None = None) -> WTS:
+    """The wTS of a robot on a ``rows x cols`` grid.
+
+    ``move_cost`` is a number (every move) or ``"euclidean"`` (1 orthogonal,
+    sqrt(2) diagonal). ``stay`` adds a stay move at every free cell, costing
+    ``stay_cost`` (default: the move cost; 1 for euclidean costs).
+    """
+    if rows < 1 or cols < 1:
+        raise ValueError(f"a grid needs rows, cols >= 1, got {rows}x{cols}")
+    obstacles = sorted(set(obstacles))
+    for o in obstacles:
+        if not 1 <= o <= rows * cols:
+            raise ValueError(f"obstacle {o} is outside the {rows}x{cols} grid")
+    euclidean = move_cost == "euclidean"
+    if not euclidean:
+        _check_cost(move_cost, "move_cost")
+    if stay_cost is None:
+        stay_cost = 1 if euclidean else move_cost
+    _check_cost(stay_cost, "stay_cost")
+    blocked = set(obstacles)
+    regions = tuple(q for q in range(1, rows * cols + 1) if q not in blocked)
+    if start not in regions:
+        raise ValueError(f"start {start!r} is not a free cell of the grid")
+    out = []
+    by_src: dict[int, list] = {q: [] for q in regions}
+    for s, d, length in grid_moves(rows, cols, moves, obstacles):
+        by_src[s].append((d, length if euclidean else move_cost))
+    for q in regions:
+        if stay:
+            out.append((q, q, stay_cost))
+        out.extend((q, d, c) for d, c in sorted(by_src[q]))
+    labels = _label_sets(labels or {})
+    for q in labels:
+        if q not in by_src:
+            raise ValueError(f"label on {q!r}, which is not a free cell")
+    layout = {"kind": "grid", "rows": rows, "cols": cols, "obstacles": tuple(obstacles),
+              "moves": moves}
+    return WTS(regions, start, tuple(out), labels, layout)
+
+
+def graph_wts(regions: Sequence[Region], edges: Iterable[Sequence], start: Region,
+              directed: bool = False, move_cost: Cost = 1, stay: bool = True,
+              stay_cost: Cost | None = None,
+              labels: Mapping[Region, Iterable[str] | str] | None = None,
+              coords: Mapping[Region, Sequence[float]] | None = None) -> WTS:
+    """The wTS of a robot on an explicit graph.
+
+    ``edges`` are ``[a, b]`` (cost ``move_cost``) or ``[a, b, cost]``; undirected
+    unless ``directed``. A self-loop edge ``[a, a, c]`` is ``a``'s stay move and
+    overrides ``stay_cost`` there (default: ``move_cost``).
+    """
+    regions = tuple(regions)
+    if len(set(regions)) != len(regions):
+        raise ValueError("duplicate regions")
+    known = set(regions)
+    if start not in known:
+        raise ValueError(f"start {start!r} is not a region")
+    _check_cost(move_cost, "move_cost")
+    stay_cost = move_cost if stay_cost is None else stay_cost
+    _check_cost(stay_cost, "stay_cost")
+    cost: dict[tuple[Region, Region], Cost] = {}
+    for e in edges:
+        if len(e) not in (2, 3):
+            raise ValueError(f"an edge is [a, b] or [a, b, cost], got {e!r}")
+        a, b = e[0], e[1]
+        c = e[2] if len(e) == 3 else move_cost
+        for q in (a, b):
+            if q not in known:
+                raise ValueError(f"edge {list(e)!r} names an unknown region {q!r}")
+        _check_cost(c, f"cost of edge {list(e)!r}")
+        pairs = [(a, b)] if directed or a == b else [(a, b), (b, a)]
+        for p in pairs:
+            if p in cost:
+                raise ValueError(f"duplicate edge {list(e)!r}")
+            cost[p] = c
+    if stay:
+        for q in regions:
+            cost.setdefault((q, q), stay_cost)
+    order = {q: k for k, q in enumerate(regions)}
+
+    def key(item):
+        (s, d), _ = item
+        return order[s], s != d, order[d]
+
+    moves = tuple((s, d, c) for (s, d), c in sorted(cost.items(), key=key))
+    labels = _label_sets(labels or {})
+    for q in labels:
+        if q not in known:
+            raise ValueError(f"label on {q!r}, which is not a region")
+    xy = None if coords is None else {q: tuple(p) for q, p in coords.items()}
+    layout = {"kind": "graph", "coords": xy}
+    return WTS(regions, start, moves, labels, layout)
