@@ -1,6 +1,9 @@
 """LTL: syntax trees, parser, normal forms, simplifier, lasso semantics."""
 
+from .nnf import nnf  # noqa: F401
 from .parser import parse  # noqa: F401
+from .semantics import holds, holds_at  # noqa: F401
+from .simplify import simplify  # noqa: F401
 from .syntax import (  # noqa: F401
     AP,
     FALSE,
