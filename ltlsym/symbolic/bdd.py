@@ -1,0 +1,90 @@
+"""BDD backend selection: ``dd.cudd`` when importable, ``dd.autoref`` otherwise.
+
+Both expose dd's common interface; the only differences ltlsym cares about
+(``and_exists``, node statistics) are wrapped here. Dynamic reordering is off by
+default: with the engine's static interleaved order it only costs time.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+BACKENDS = ("cudd", "autoref")
+
+
+def available_backends() -> tuple[str, ...]:
+    """The backends importable here, best first."""
+    out = []
+    try:
+        import dd.cudd  # noqa: F401
+
+        out.append("cudd")
+    except ImportError:
+        pass
+    out.append("autoref")
+    return tuple(out)
+
+
+@dataclass
+class Backend:
+    """A BDD manager with the few backend-specific calls the engine needs."""
+
+    name: str
+    bdd: Any
+    and_exists: Callable[[Any, Any, Any], Any]
+    reorder: bool = False
+
+    def nodes(self) -> int:
+        """Live nodes in the manager now."""
+        return len(self.bdd)
+
+    def cudd_statistics(self) -> dict:
+        """CUDD's counters (empty for autoref)."""
+        if self.name != "cudd":
+            return {}
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return self.bdd.statistics()
+
+    def peak_nodes(self) -> int | None:
+        """Peak node count (CUDD only; ``None`` for autoref)."""
+        stats = self.cudd_statistics()
+        return int(stats["peak_nodes"]) if "peak_nodes" in stats else None
+
+    def statistics(self) -> dict:
+        out = {"backend": self.name, "reordering": self.reorder,
+               "bdd_vars": len(self.bdd.vars), "bdd_nodes": self.nodes()}
+        stats = self.cudd_statistics()
+        if stats:
+            out["bdd_peak_nodes"] = int(stats.get("peak_nodes", 0))
+            out["bdd_reorderings"] = int(stats.get("n_reorderings", 0))
+        return out
+
+
+def make_backend(backend: str | None = None, reorder: bool = False) -> Backend:
+    """A fresh manager of ``backend`` (default: the best available).
+
+    ``reorder`` turns dynamic variable reordering on (off by default).
+    """
+    name = backend or available_backends()[0]
+    if name == "cudd":
+        import dd.cudd as mod
+
+        bdd = mod.BDD()
+        bdd.configure(reordering=bool(reorder))
+        return Backend("cudd", bdd, mod.and_exists, bool(reorder))
+    if name == "autoref":
+        import dd.autoref as mod
+
+        bdd = mod.BDD()
+        bdd.configure(reordering=bool(reorder))
+
+        def and_exists(u, v, qvars, _bdd=bdd):
+            return _bdd.exist(qvars, u & v) if qvars else u & v
+
+        return Backend("autoref", bdd, and_exists, bool(reorder))
+    choices = ", ".join(BACKENDS)
+    raise ValueError(f"unknown BDD backend {name!r} (choose from {choices})")

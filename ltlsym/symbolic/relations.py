@@ -1,0 +1,185 @@
+"""The conjunctively partitioned transition relation of the product, with costs.
+
+Each robot's moves are one BDD per cost class (moves of equal cost) over its
+current and next bits; consecutive robots are clustered while the clustered
+relation stays small (threshold clustering, as in NuSMV), a cluster's classes
+being the sums of its members' classes. The NBA relation relates ``q``, the
+next-state propositions and ``q'``. ``image`` and ``preimage`` are relational
+products with early quantification on a schedule fixed at construction: one
+``and_exists`` per cluster (and cost class), never a monolithic relation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from .encoding import CUR, NXT, Encoding
+
+DEFAULT_CLUSTER_NODES = 2500
+DEFAULT_CLUSTER_CLASSES = 4
+
+
+def cost_key(c: float) -> float:
+    """Bucket key of a cost: equal sums of floats merge (``round(c, 9)``)."""
+    return round(c, 9)
+
+
+@dataclass
+class Cluster:
+    """Robots moved together: relation per cost class, the bits it quantifies."""
+
+    robots: tuple[str, ...]
+    classes: list[tuple[float, object]]          # (cost, R(x, x'))
+    union: object                                # OR of the classes
+    qcur: frozenset[str]                         # current bits of these robots
+    qnxt: frozenset[str]                         # next bits of these robots
+
+    def nodes(self) -> int:
+        return sum(len(r) for _, r in self.classes)
+
+
+def robot_classes(enc: Encoding, robot: str) -> dict[float, tuple[float, object]]:
+    """``{key: (cost, R)}``: robot ``robot``'s moves partitioned by cost."""
+    wts = enc.problem.wts[robot]
+    var = enc.robot_vars[robot]
+    by_cost: dict[float, list] = {}
+    for src in wts.regions:
+        targets: dict[float, list] = {}
+        for dst, c in wts.post(src):
+            targets.setdefault(cost_key(c), [c, []])[1].append(dst)
+        for k, (c, dsts) in targets.items():
+            nxt = enc.values(var, [wts.index[d] for d in dsts], NXT)
+            part = enc.code(var, wts.index[src], CUR) & nxt
+            entry = by_cost.setdefault(k, [c, enc.bdd.false])
+            entry[1] |= part
+    return {k: (c, r) for k, (c, r) in by_cost.items()}
+
+
+def combine(a: dict, b: dict, bdd) -> dict:
+    """Classes of two independent relations moved together: costs add up."""
+    out: dict[float, list] = {}
+    for ca, ra in a.values():
+        for cb, rb in b.values():
+            c = ca + cb
+            entry = out.setdefault(cost_key(c), [c, bdd.false])
+            entry[1] |= ra & rb
+    return {k: (c, r) for k, (c, r) in out.items()}
+
+
+def cluster_robots(enc: Encoding, max_nodes: int = DEFAULT_CLUSTER_NODES,
+                   max_classes: int = DEFAULT_CLUSTER_CLASSES) -> list[Cluster]:
+    """Threshold clustering of the robots' relations in variable order."""
+    groups: list[tuple[list[str], dict]] = []
+    for r in enc.order:
+        cls = robot_classes(enc, r)
+        if groups:
+            robots, prev = groups[-1]
+            merged = combine(prev, cls, enc.bdd)
+            size = sum(len(u) for _, u in merged.values())
+            if size <= max_nodes and len(merged) <= max_classes:
+                groups[-1] = (robots + [r], merged)
+                continue
+        groups.append(([r], cls))
+    out = []
+    for robots, cls in groups:
+        vars_ = [enc.robot_vars[r] for r in robots]
+        classes = sorted(cls.values(), key=lambda cr: cr[0])
+        union = enc.bdd.false
+        for _, u in classes:
+            union |= u
+        out.append(Cluster(tuple(robots), classes, union,
+                           frozenset(enc.bits(CUR, vars_)),
+                           frozenset(enc.bits(NXT, vars_))))
+    return out
+
+
+def nba_relation(enc: Encoding):
+    """``N(q, L(s'), q')``: NBA edges, propositions read on the next state."""
+    bdd = enc.bdd
+    rel = bdd.false
+    for e in enc.nba.edges:
+        guard = bdd.false
+        for cube in e.guard.cubes:
+            u = bdd.true
+            for p in cube.pos:
+                u &= enc.ap(p, NXT)
+            for p in cube.neg:
+                u &= ~enc.ap(p, NXT)
+            guard |= u
+        rel |= enc.code(enc.q, e.src, CUR) & guard & enc.code(enc.q, e.dst, NXT)
+    return rel
+
+
+@dataclass
+class Transitions:
+    """The product's partitioned relation and its image operators."""
+
+    enc: Encoding
+    clusters: list[Cluster]
+    nba_rel: object
+    and_exists: object
+    images: int = 0
+    _to_cur: dict = field(default_factory=dict)
+    _to_nxt: dict = field(default_factory=dict)
+    _q_cur: frozenset = frozenset()
+    _q_nxt: frozenset = frozenset()
+
+    @classmethod
+    def build(cls, enc: Encoding, and_exists, **options) -> Transitions:
+        clusters = cluster_robots(
+            enc, options.get("cluster_nodes", DEFAULT_CLUSTER_NODES),
+            options.get("cluster_classes", DEFAULT_CLUSTER_CLASSES))
+        t = cls(enc, clusters, nba_relation(enc), and_exists)
+        t._to_cur = enc.rename(NXT, CUR)
+        t._to_nxt = enc.rename(CUR, NXT)
+        t._q_cur = frozenset(enc.q.copies[CUR])
+        t._q_nxt = frozenset(enc.q.copies[NXT])
+        return t
+
+    def nodes(self) -> int:
+        return sum(c.nodes() for c in self.clusters) + len(self.nba_rel)
+
+    def post(self, s):
+        """``post(S)``: successors of ``S`` (every cost)."""
+        self.images += 1
+        x = s
+        for c in self.clusters:
+            x = self.and_exists(x, c.union, c.qcur)
+        x = self.and_exists(x, self.nba_rel, self._q_cur)
+        return self.enc.bdd.let(self._to_cur, x)
+
+    def pre(self, s):
+        """``pre(S)``: predecessors of ``S`` (every cost)."""
+        self.images += 1
+        x = self.enc.bdd.let(self._to_nxt, s)
+        x = self.and_exists(x, self.nba_rel, self._q_nxt)
+        for c in reversed(self.clusters):
+            x = self.and_exists(x, c.union, c.qnxt)
+        return x
+
+    def post_by_cost(self, s, scale=1) -> list[tuple[float, object]]:
+        """Successors of ``S`` split by step cost: ``[(scale * cost, S_c)]``.
+
+        Robots move cluster by cluster (micro-steps); partial results are keyed
+        by the cost accumulated so far, so only distinct sums are kept.
+        """
+        false = self.enc.bdd.false
+        parts: dict[float, list] = {0.0: [0, s]}
+        for c in self.clusters:
+            new: dict[float, list] = {}
+            for acc, x in parts.values():
+                items = [(w, self.and_exists(x, r, c.qcur)) for w, r in c.classes]
+                self.images += 1
+                for w, y in items:
+                    if y == false:
+                        continue
+                    tot = acc + w
+                    entry = new.setdefault(cost_key(tot), [tot, false])
+                    entry[1] = entry[1] | y
+            parts = new
+        out = []
+        for tot, x in parts.values():
+            x = self.and_exists(x, self.nba_rel, self._q_cur)
+            if x != false:
+                out.append((scale * tot, self.enc.bdd.let(self._to_cur, x)))
+        return out
