@@ -659,3 +659,54 @@ def load_spec(path) -> Problem:
         raise SpecErrors([SpecError(file, "", f"cannot read: {err}")]) from None
     data, info = _read_yaml(text, file)
     return problem_from_dict(data, file, info)
+
+
+# ---------------------------------------------------------------- writing
+
+
+def wts_to_dict(w: WTS) -> dict:
+    """A graph workspace (DESIGN section 3) with exactly ``w``'s moves and labels.
+
+    Every move, stays included, is a directed edge with its cost, so
+    ``problem_from_dict`` gives back the same wTS (grids come back as graphs).
+    """
+    out = {"regions": list(w.regions),
+           "edges": [[s, d, c] for s, d, c in w.moves],
+           "directed": True, "stay": False}
+    if w.labels:
+        out["labels"] = {q: sorted(ls) for q, ls in w.labels.items()}
+    coords = (w.layout or {}).get("coords")
+    if coords:
+        out["coords"] = {q: list(xy) for q, xy in coords.items()}
+    return out
+
+
+def _same_map(a: WTS, b: WTS) -> bool:
+    return (a.regions == b.regions and a.moves == b.moves
+            and dict(a.labels) == dict(b.labels))
+
+
+def problem_to_dict(problem: Problem) -> dict:
+    """Spec data for ``problem``; ``problem_from_dict`` of it validates and
+    rebuilds the same problem. Write it with ``yaml.safe_dump(d, sort_keys=False)``:
+    the order of ``robots`` is the order of joint states."""
+    maps = [problem.wts[r] for r in problem.robots]
+    shared = all(_same_map(maps[0], w) for w in maps[1:])
+    out: dict = {"name": problem.name}
+    if shared:
+        out["workspace"] = wts_to_dict(maps[0])
+    out["robots"] = {
+        r: ({"start": w.initial} if shared
+            else {"start": w.initial, "workspace": wts_to_dict(w)})
+        for r, w in zip(problem.robots, maps, strict=True)}
+    if problem.groups:
+        out["groups"] = [{"robots": list(g.robots), "meet_at": list(g.meet_at)}
+                         for g in problem.groups]
+    out["task"] = str(problem.task)
+    out["alpha"] = problem.alpha
+    if problem.expect is not None:
+        exp = {k: v for k, v in (("satisfiable", problem.expect.satisfiable),
+                                 ("cost", problem.expect.cost)) if v is not None}
+        if exp:
+            out["expect"] = exp
+    return out
