@@ -56,7 +56,8 @@ def engine_module(name: str):
 
 def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
           timeout: float | None = None, max_memory: int | None = None,
-          compare_full: bool = False, nba=None, **engine_options) -> Result:
+          compare_full: bool = False, nba=None, explain: bool = False,
+          **engine_options) -> Result:
     """Minimal-cost plan for ``problem`` (or a proof that none exists).
 
     With ``prune`` the robots' wTSs are first reduced by Algorithm 1 of the paper
@@ -89,8 +90,24 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     stats = _base_stats(problem, nba, started, translate_s)
     stats.update(outcome.stats)
     stats["seconds"] = time.perf_counter() - started
-    return Result(problem.name, outcome.plan is not None, engine, prune, alpha,
-                  outcome.plan, stats)
+    result = Result(problem.name, outcome.plan is not None, engine, prune, alpha,
+                    outcome.plan, stats)
+    if explain and outcome.plan is None:
+        from .explain import explained
+
+        left = None if timeout is None else timeout - (time.perf_counter() - started)
+        result = explained(problem, result, timeout=left)
+    return result
+
+
+def explain_unsat(problem, engine: str = DEFAULT_ENGINE,
+                  timeout: float | None = None):
+    """Why ``problem`` has no plan: the texts of a minimal set of ``phi``'s
+    top-level conjuncts (task conjuncts, group requirements) that is already
+    unsatisfiable; ``None`` when ``problem`` has a plan (see ltlsym.explain)."""
+    from .explain import explain_unsat as _explain_unsat
+
+    return _explain_unsat(problem, engine, timeout=timeout)
 
 
 def _run(problem, nba, eng, alpha, limits, prune, options) -> Outcome:

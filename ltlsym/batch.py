@@ -1,0 +1,598 @@
+"""Many specs through any ``concurrent.futures.Executor``.
+
+One job per spec: load, solve, compare with ``expect`` and (for "no plan")
+explain. A job never raises: it returns one plain-dict *row* (JSON-ready), so
+rows travel through process pools and dask clusters alike. The runner writes
+each finished row as one complete JSON line (``--output``), skips rows already
+there (``--resume``) and keeps a progress display. Exit codes follow DESIGN
+section 3: 0 solved as expected, 1 no plan / expect missed, 2 bad input,
+3 resource limit; a batch exits with the highest code among its specs.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import sys
+import threading
+import time
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
+from pathlib import Path
+
+SPEC_SUFFIXES = (".yaml", ".yml")
+ROW_KEYS = ("name", "path", "status", "satisfiable", "cost", "prefix_cost",
+            "suffix_cost", "alpha", "engine", "pruned", "optimal_over",
+            "nba_states", "product_states", "reachable_states", "seconds",
+            "expect", "expect_met", "exit_code", "error", "explanation")
+POLL_SECONDS = 0.25
+BACKSTOP_GRACE = 10.0
+
+
+# --- spec discovery ----------------------------------------------------------
+
+
+def expand_paths(paths: Iterable[str | os.PathLike]) -> list[str]:
+    """Spec files named by ``paths``: files as given, directories expanded to
+    their ``*.yaml`` / ``*.yml`` (sorted, not recursive). Duplicates (same
+    resolved path) are kept once, first occurrence first. A path that does not
+    exist is kept, so its job reports it as bad input."""
+    out: list[str] = []
+    seen: set[str] = set()
+    for p in paths:
+        p = Path(p)
+        found = (sorted(c for c in p.iterdir() if c.suffix in SPEC_SUFFIXES
+                        and c.is_file()) if p.is_dir() else [p])
+        for f in found:
+            key = resolved(f)
+            if key not in seen:
+                seen.add(key)
+                out.append(str(f))
+    return out
+
+
+def resolved(path: str | os.PathLike) -> str:
+    """The key a spec is known by in an output file: its resolved path."""
+    return str(Path(path).resolve())
+
+
+# --- one job -----------------------------------------------------------------
+
+
+def check_spec(path: str, engine: str | None = None, prune: bool = True,
+               timeout: float | None = None, explain: bool = True,
+               solve_options: dict | None = None) -> dict:
+    """Load, solve and judge one spec; always returns a row, never raises."""
+    started = time.monotonic()
+    row = _empty_row(path)
+    with _hard_deadline(timeout):
+        try:
+            _fill_row(row, path, engine, prune, timeout, explain,
+                      dict(solve_options or {}), started)
+        except Exception as exc:  # a job returns a row, whatever went wrong
+            _fail_row(row, exc)
+    row["seconds"] = round(time.monotonic() - started, 6)
+    return row
+
+
+def _fill_row(row, path, engine, prune, timeout, explain, options, started):
+    from .api import DEFAULT_ENGINE, load_spec, solve
+
+    engine = engine or DEFAULT_ENGINE
+    row.update(engine=engine, pruned=bool(prune))
+    problem = load_spec(path)
+    row["name"] = problem.name
+    if problem.expect is not None:
+        row["expect"] = {"satisfiable": problem.expect.satisfiable,
+                         "cost": _num(problem.expect.cost)}
+    result = solve(problem, engine=engine, prune=prune, timeout=timeout, **options)
+    row.update(result_fields(result))
+    if result.status != "ok":
+        row.update(exit_code=3, error=result.message or result.status)
+        return
+    note = None
+    if result.satisfiable is False and explain:
+        left = None if timeout is None else timeout - (time.monotonic() - started)
+        row["explanation"], note = _explanation(problem, engine, prune, left, options)
+    row["expect_met"] = expect_met(problem.expect, result)
+    row["exit_code"] = exit_code(problem.expect, result)
+    if row["exit_code"] == 1:
+        row["error"] = _miss_message(problem.expect, result)
+    if note:
+        row["error"] = f"{row['error']}; {note}" if row["error"] else note
+
+
+def _explanation(problem, engine, pruned, seconds_left, options):
+    """``(conjunct texts or None, note or None)`` for a "no plan" result."""
+    from .errors import ResourceLimit
+    from .explain import explain_unsat
+
+    if seconds_left is not None and seconds_left <= 0:
+        return None, "no explanation: time limit reached"
+    try:
+        found = explain_unsat(problem, engine=engine, timeout=seconds_left,
+                              alpha=options.get("alpha"), check_whole=pruned)
+    except ResourceLimit:
+        return None, "no explanation: time limit reached"
+    if found is None:
+        return None, "no plan on the pruned model, but the full model has one"
+    return list(found), None
+
+
+def result_fields(result) -> dict:
+    """The row fields that come from a :class:`~ltlsym.plan.Result`."""
+    stats = result.stats or {}
+    return {"status": result.status, "satisfiable": result.satisfiable,
+            "cost": _num(result.cost), "prefix_cost": _num(result.prefix_cost),
+            "suffix_cost": _num(result.suffix_cost), "alpha": _num(result.alpha),
+            "engine": result.engine, "pruned": result.pruned,
+            "optimal_over": result.optimal_over,
+            "nba_states": stats.get("nba_states"),
+            "product_states": stats.get("product_states"),
+            "reachable_states": stats.get("reachable_states"),
+            "explanation": (None if result.explanation is None
+                            else list(result.explanation))}
+
+
+def expect_met(expect, result) -> bool | None:
+    """Whether ``result`` meets ``expect`` (``None`` when nothing is expected)."""
+    if expect is None or (expect.satisfiable is None and expect.cost is None):
+        return None
+    if expect.satisfiable is not None and result.satisfiable != expect.satisfiable:
+        return False
+    if expect.cost is not None:
+        return result.cost is not None and math.isclose(
+            result.cost, expect.cost, rel_tol=1e-9, abs_tol=1e-9)
+    return True
+
+
+def exit_code(expect, result) -> int:
+    """0 solved as expected, 1 no plan exists or an ``expect`` was missed."""
+    met = expect_met(expect, result)
+    if met is None:
+        return 0 if result.satisfiable else 1
+    return 0 if met else 1
+
+
+def _miss_message(expect, result) -> str:
+    if expect_met(expect, result) is None:
+        return "no plan exists"
+    want = []
+    if expect.satisfiable is not None:
+        want.append("satisfiable" if expect.satisfiable else "unsatisfiable")
+    if expect.cost is not None:
+        want.append(f"cost {_num(expect.cost)}")
+    got = (f"cost {_num(result.cost)}" if result.satisfiable
+           else "unsatisfiable")
+    return f"expected {', '.join(want)}; got {got}"
+
+
+def _empty_row(path: str) -> dict:
+    row = dict.fromkeys(ROW_KEYS)
+    row.update(name=Path(path).stem, path=resolved(path), status="error",
+               exit_code=2)
+    return row
+
+
+def _fail_row(row: dict, exc: Exception) -> None:
+    """A row for a job that raised: the error's exit code and one message."""
+    from .errors import LtlsymError, ResourceLimit
+
+    if isinstance(exc, ResourceLimit):
+        row.update(status="resource limit", exit_code=3)
+    elif isinstance(exc, MemoryError):
+        row.update(status="resource limit", exit_code=3)
+        exc = "resource limit reached: out of memory"
+    elif isinstance(exc, LtlsymError):
+        row.update(status="error", exit_code=exc.exit_code)
+    elif isinstance(exc, OSError):
+        row.update(status="error", exit_code=2)
+    else:
+        row.update(status="error", exit_code=1)
+        exc = f"internal error: {type(exc).__name__}: {exc}"
+    row["error"] = str(exc)
+
+
+def _in_worker() -> bool:
+    import multiprocessing
+
+    return multiprocessing.parent_process() is not None
+
+
+class _hard_deadline:
+    """Backstop for ``timeout`` in a worker process: an alarm at
+    ``2 * timeout + 1`` s raises :class:`ResourceLimit` in pure-Python code
+    that does not call ``limits.check()``. Only in a worker's main thread
+    (signals need it), never in the caller's own process."""
+
+    def __init__(self, timeout: float | None):
+        self.active = (timeout is not None and _in_worker()
+                       and threading.current_thread() is threading.main_thread()
+                       and hasattr(signal, "setitimer"))
+        self.seconds = None if timeout is None else 2 * timeout + 1
+
+    def __enter__(self):
+        if self.active:
+            self.old = signal.signal(signal.SIGALRM, _alarm)
+            signal.setitimer(signal.ITIMER_REAL, self.seconds)
+        return self
+
+    def __exit__(self, *exc):
+        if self.active:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+            signal.signal(signal.SIGALRM, self.old)
+        return False
+
+
+def _alarm(signum, frame):
+    from .errors import ResourceLimit
+
+    raise ResourceLimit("resource limit reached: hard time limit (worker alarm)")
+
+
+# --- the output file ---------------------------------------------------------
+
+
+def read_rows(path: str | os.PathLike) -> list[dict]:
+    """The complete rows of a JSON-lines output file; a trailing partial line
+    (no newline, or not valid JSON) is ignored."""
+    try:
+        data = Path(path).read_bytes()
+    except FileNotFoundError:
+        return []
+    rows = []
+    for line in data.split(b"\n")[:-1]:  # the last piece has no newline
+        try:
+            row = json.loads(line)
+        except ValueError:
+            continue
+        if isinstance(row, dict):
+            rows.append(row)
+    return rows
+
+
+class RowWriter:
+    """Appends rows to a JSON-lines file, one ``os.write`` per complete line on
+    an ``O_APPEND`` descriptor, then ``fsync``: a crash leaves whole lines."""
+
+    def __init__(self, path: str | os.PathLike):
+        self.path = Path(path)
+        self.fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
+        _drop_partial_tail(self.fd)
+
+    def write(self, row: dict) -> None:
+        data = (json.dumps(row, sort_keys=False) + "\n").encode()
+        written = os.write(self.fd, data)
+        if written != len(data):  # never seen on regular files; do not go on torn
+            raise OSError(f"{self.path}: short write ({written} of {len(data)})")
+        os.fsync(self.fd)
+
+    def close(self) -> None:
+        if self.fd is not None:
+            os.close(self.fd)
+            self.fd = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _drop_partial_tail(fd: int) -> None:
+    """Cut a torn last line (bytes after the last newline) off the file, so the
+    next line starts on a line of its own."""
+    size = os.fstat(fd).st_size
+    if size == 0:
+        return
+    block = 1 << 16
+    pos = size
+    while pos > 0:
+        start = max(0, pos - block)
+        chunk = os.pread(fd, pos - start, start)
+        nl = chunk.rfind(b"\n")
+        if nl >= 0:
+            end = start + nl + 1
+            if end != size:
+                os.ftruncate(fd, end)
+            return
+        pos = start
+    os.ftruncate(fd, 0)
+
+
+# --- progress ----------------------------------------------------------------
+
+
+class Progress:
+    """Done / running / failed counts and elapsed time on ``stream``.
+
+    ``live`` (default: ``stream.isatty()``) redraws one line with carriage
+    returns; otherwise one plain line per finished spec.
+    """
+
+    def __init__(self, stream=None, live: bool | None = None):
+        self.stream = sys.stderr if stream is None else stream
+        self.live = _isatty(self.stream) if live is None else live
+        self.total = self.done = self.failed = self.running = self.skipped = 0
+        self.started = time.monotonic()
+        self._width = 0
+
+    def start(self, total: int, skipped: int = 0) -> None:
+        self.total, self.skipped = total, skipped
+        self.started = time.monotonic()
+        if skipped and not self.live:
+            self._line(f"resume: {skipped} of {total} specs already done")
+        self.refresh()
+
+    def update(self, running: int) -> None:
+        if running != self.running:
+            self.running = running
+            self.refresh()
+        elif self.live:
+            self.refresh()
+
+    def finished(self, row: dict, running: int) -> None:
+        self.done += 1
+        self.failed += row.get("exit_code", 0) != 0
+        self.running = running
+        if not self.live:
+            n = self.done + self.skipped
+            self._line(f"[{n}/{self.total}] {row.get('name')}: "
+                       f"{_verdict(row)} ({_fmt_num(row.get('seconds'))} s)")
+        self.refresh()
+
+    def refresh(self) -> None:
+        if not self.live:
+            return
+        text = (f"{self.done + self.skipped}/{self.total} done, "
+                f"{self.running} running, {self.failed} failed, "
+                f"{_clock(time.monotonic() - self.started)}")
+        pad = max(0, self._width - len(text))
+        self._width = len(text)
+        self.stream.write("\r" + text + " " * pad)
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.live:
+            self.refresh()
+            self.stream.write("\n")
+            self.stream.flush()
+
+    def _line(self, text: str) -> None:
+        self.stream.write(text + "\n")
+        self.stream.flush()
+
+
+def _isatty(stream) -> bool:
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError):
+        return False
+
+
+def _clock(seconds: float) -> str:
+    m, s = divmod(int(seconds), 60)
+    h, m = divmod(m, 60)
+    return f"{h}:{m:02d}:{s:02d}" if h else f"{m:02d}:{s:02d}"
+
+
+# --- the runner --------------------------------------------------------------
+
+
+def run_batch(paths: Iterable[str | os.PathLike], executor: Executor | None = None,
+              *, timeout: float | None = None, engine: str | None = None,
+              prune: bool = True, explain: bool = True,
+              output: str | os.PathLike | None = None, resume: bool = False,
+              progress: Progress | None = None,
+              on_row: Callable[[dict], None] | None = None,
+              **solve_options) -> list[dict]:
+    """Check every spec of ``paths`` (directories expand to their specs).
+
+    ``executor``: any ``concurrent.futures.Executor`` (a process pool, a dask
+    ``Client.get_executor()``); ``None`` runs the jobs here, one after the
+    other. Each finished row is appended to ``output`` at once; with
+    ``resume`` the specs already there are not run again and their rows are
+    returned as read. Rows come back in the order of ``paths``.
+    """
+    specs = expand_paths(paths)
+    previous = _previous_rows(output) if resume and output is not None else {}
+    todo = [p for p in specs if resolved(p) not in previous]
+    args = (engine, prune, timeout, explain, dict(solve_options))
+    progress = progress or _NullProgress()
+    progress.start(len(specs), len(specs) - len(todo))
+    writer = RowWriter(output) if output is not None else None
+    rows: dict[str, dict] = {}
+
+    def finish(row: dict, running: int) -> None:
+        rows[row["path"]] = row
+        if writer is not None:
+            writer.write(row)
+        if on_row is not None:
+            on_row(row)
+        progress.finished(row, running)
+
+    try:
+        if executor is None:
+            for p in todo:
+                progress.update(1)
+                finish(check_spec(p, *args), 0)
+        else:
+            _run_on(executor, todo, args, timeout, finish, progress)
+    finally:
+        progress.close()
+        if writer is not None:
+            writer.close()
+    return [rows.get(resolved(p)) or previous[resolved(p)] for p in specs]
+
+
+def _previous_rows(output) -> dict[str, dict]:
+    return {r["path"]: r for r in read_rows(output) if isinstance(r.get("path"), str)}
+
+
+def _run_on(executor: Executor, todo: Sequence[str], args: tuple,
+            timeout: float | None, finish, progress) -> None:
+    """Submit every job to ``executor`` and collect rows as they finish.
+
+    Backstop: a future seen running for longer than ``2 * timeout + 10`` s is
+    abandoned with an exit-3 row (its worker may still be busy)."""
+    futures: dict[Future, str] = {}
+    try:
+        for p in todo:
+            futures[executor.submit(check_spec, p, *args)] = p
+        pending = set(futures)
+        seen_running: dict[Future, float] = {}
+        limit = None if timeout is None else 2 * timeout + BACKSTOP_GRACE
+        while pending:
+            done, pending = wait(pending, timeout=POLL_SECONDS,
+                                 return_when=FIRST_COMPLETED)
+            now = time.monotonic()
+            for f in pending:
+                if f not in seen_running and f.running():
+                    seen_running[f] = now
+            overdue = {f for f in pending if limit is not None
+                       and f in seen_running and now - seen_running[f] > limit}
+            pending -= overdue
+            running = sum(f.running() for f in pending)
+            for f in done:
+                finish(_row_of(f, futures[f]), running)
+            for f in overdue:
+                f.cancel()
+                finish(_abandoned_row(futures[f], limit), running)
+            progress.update(running)
+    except BaseException:
+        for f in futures:
+            f.cancel()
+        raise
+
+
+def _row_of(future: Future, path: str) -> dict:
+    """The row a finished future holds, or an error row when it carries none
+    (a worker that died, a cancelled task)."""
+    try:
+        row = future.result()
+    except BaseException as exc:  # noqa: B036 - the batch goes on
+        row = _empty_row(path)
+        row.update(status="resource limit", exit_code=3,
+                   error=f"worker lost: {type(exc).__name__}: {exc}".rstrip(": "))
+        return row
+    if not isinstance(row, dict):
+        row = _empty_row(path)
+        row.update(exit_code=1, error=f"internal error: job returned {row!r}")
+    return row
+
+
+def _abandoned_row(path: str, limit: float) -> dict:
+    row = _empty_row(path)
+    row.update(status="resource limit", exit_code=3,
+               error=f"resource limit reached: no answer within {limit:g} s "
+                     "(worker abandoned)")
+    return row
+
+
+class _NullProgress(Progress):
+    def __init__(self):
+        super().__init__(stream=None, live=False)
+
+    def _line(self, text: str) -> None:
+        pass
+
+
+def batch_exit_code(rows: Iterable[dict]) -> int:
+    """The highest exit code among the rows (0 for an empty batch)."""
+    return max((int(r.get("exit_code") or 0) for r in rows), default=0)
+
+
+# --- printing ----------------------------------------------------------------
+
+
+def format_rows(rows: Sequence[dict], fmt: str = "table") -> str:
+    """Rows as a text table, a JSON array or JSON lines."""
+    if fmt == "json":
+        return json.dumps(list(rows), indent=2)
+    if fmt == "jsonl":
+        return "".join(json.dumps(r) + "\n" for r in rows).rstrip("\n")
+    if fmt != "table":
+        raise ValueError(f"unknown format {fmt!r} (table, json, jsonl)")
+    return format_table(rows)
+
+
+TABLE_COLUMNS = (("spec", "name"), ("sat", "satisfiable"), ("cost", "cost"),
+                 ("engine", "engine"), ("product", "product_states"),
+                 ("reachable", "reachable_states"), ("seconds", "seconds"),
+                 ("expect", "expect_met"), ("exit", "exit_code"))
+
+
+def format_table(rows: Sequence[dict]) -> str:
+    """One row per spec; the error or explanation of a row on the lines below."""
+    head = [h for h, _ in TABLE_COLUMNS]
+    body = [[_cell(key, r) for _, key in TABLE_COLUMNS] for r in rows]
+    widths = [max(len(x) for x in col) for col in zip(head, *body, strict=True)]
+    lines = [_join(head, widths)]
+    for r, cells in zip(rows, body, strict=True):
+        lines.append(_join(cells, widths))
+        lines.extend("    " + x for x in _notes(r))
+    lines.append(_summary(rows))
+    return "\n".join(lines)
+
+
+def _join(cells: Sequence[str], widths: Sequence[int]) -> str:
+    return "  ".join(c.ljust(w) for c, w in zip(cells, widths, strict=True)).rstrip()
+
+
+def _cell(key: str, row: dict) -> str:
+    v = row.get(key)
+    if key == "satisfiable":
+        return {True: "yes", False: "no"}.get(v, "-")
+    if key == "expect_met":
+        return {True: "met", False: "MISSED"}.get(v, "-")
+    if key == "engine" and v and row.get("pruned"):
+        return f"{v}+prune"
+    if v is None:
+        return "-"
+    if key == "seconds":
+        return f"{v:.2f}"
+    return _fmt_num(v)
+
+
+def _notes(row: dict) -> list[str]:
+    out = []
+    if row.get("error"):
+        out.extend(str(row["error"]).splitlines())
+    if row.get("explanation") is not None:
+        parts = row["explanation"]
+        out.append("unsatisfiable core: " + (" & ".join(f"({p})" for p in parts)
+                   if parts else "true (the team has no infinite run)"))
+    return out
+
+
+def _summary(rows: Sequence[dict]) -> str:
+    codes = [int(r.get("exit_code") or 0) for r in rows]
+    ok = codes.count(0)
+    return (f"{len(rows)} specs: {ok} ok, {codes.count(1)} no plan/missed, "
+            f"{codes.count(2)} bad input, {codes.count(3)} resource limit")
+
+
+def _verdict(row: dict) -> str:
+    code = row.get("exit_code")
+    if code == 0:
+        sat = row.get("satisfiable")
+        return f"ok (cost {_fmt_num(row.get('cost'))})" if sat else "ok (no plan)"
+    if code == 1:
+        return row.get("error") or "no plan exists"
+    return (row.get("error") or "").splitlines()[0] if row.get("error") else "error"
+
+
+def _fmt_num(v) -> str:
+    if isinstance(v, bool) or v is None:
+        return str(v)
+    if isinstance(v, float):
+        return str(int(v)) if v.is_integer() else f"{v:.4g}"
+    return str(v)
+
+
+def _num(x):
+    if isinstance(x, float) and x.is_integer():
+        return int(x)
+    return x
