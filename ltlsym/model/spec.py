@@ -405,17 +405,17 @@ def _check_workspace(chk: _Checker, ws, path: str) -> _Workspace:
 
 
 def _check_robots(chk: _Checker, data: Mapping, shared: _Workspace | None):
-    """``{robot: (workspace, start)}`` for robots whose start is valid."""
+    """``{robot: (workspace, start)}`` (start ``None`` when invalid); ``None``
+    when ``robots`` is not a mapping, so later checks do not cascade."""
     raw = data.get("robots")
     out: dict[str, tuple[_Workspace, Region | None]] = {}
     if not chk.mapping(raw, "robots", "robots"):
-        return out
+        return None
     if not raw:
         chk.error("robots", "a spec needs at least one robot")
     for parent, key, line in chk.info.duplicates:
         if parent == "robots":
-            chk.errors.append(SpecError(chk.file, join("robots", key),
-                                        f"duplicate robot name {key!r} (line {line})"))
+            chk.error(join("robots", key), f"duplicate robot name {key!r}", line)
     for name, body in raw.items():
         path = join("robots", name)
         if not isinstance(name, str) or not NAME.match(name):
@@ -529,7 +529,7 @@ def _check_group_graph(chk: _Checker, raw: list, groups: list[Group], robots: di
                   "given, every robot communicates")
 
 
-def _check_task(chk: _Checker, data: Mapping, robots: dict) -> Formula | None:
+def _check_task(chk: _Checker, data: Mapping, robots: dict | None) -> Formula | None:
     """The parsed task; syntax errors and unknown robots / places are reported."""
     from ..ltl.parser import parse
 
@@ -554,6 +554,8 @@ def _check_task(chk: _Checker, data: Mapping, robots: dict) -> Formula | None:
             chk.file, "task",
             f"syntax error at line {err.line}, column {err.column} of the formula"
             f"{where}{expected}\n    {shown}\n    {' ' * (err.column - 1)}^"))
+        return None
+    if robots is None:  # robots: is broken; its own error says so
         return None
     ok = True
     for name in atoms(f):
@@ -619,16 +621,15 @@ def problem_from_dict(data, source: str | None = None, _info: _Source | None = N
         raise SpecErrors(chk.errors)
     for parent, key, line in chk.info.duplicates:
         if parent != "robots":
-            chk.errors.append(SpecError(source, join(parent, key),
-                                        f"duplicate key {key!r} (line {line})"))
+            chk.error(join(parent, key), f"duplicate key {key!r}", line)
     chk.keys(data, "", TOP_KEYS, required=("robots",))
     name = data.get("name", Path(source).stem if source else "problem")
     if not isinstance(name, str) or not name:
         chk.error("name", f"name must be text, got {_show(name)}")
     shared = _check_workspace(chk, data["workspace"], "workspace") \
         if "workspace" in data else None
-    robots = _check_robots(chk, data, shared) if "robots" in data else {}
-    groups = _check_groups(chk, data, robots)
+    robots = _check_robots(chk, data, shared) if "robots" in data else None
+    groups = _check_groups(chk, data, robots) if robots is not None else []
     task = _check_task(chk, data, robots)
     alpha = data.get("alpha", 1)
     chk.number(alpha, "alpha", "alpha")

@@ -7,14 +7,14 @@ non-negative cost, and labels. Region ``q`` of robot ``i`` satisfies ``i@q`` and
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 from types import MappingProxyType
-from typing import Iterable, Mapping, Union
 
 from ..ltl.syntax import And, F, Formula, G, Or, ap, atoms
 
-Region = Union[int, str]
+Region = int | str
 Joint = tuple  # one region per robot, in ``Problem.robots`` order
 
 
@@ -79,13 +79,27 @@ class WTS:
         """Cost of the move ``q -> q2``, or ``None`` when there is no such move."""
         return self._cost.get((q, q2))
 
+    @cached_property
+    def _places(self) -> Mapping[Region, frozenset[str]]:
+        none: frozenset[str] = frozenset()
+        return MappingProxyType({q: frozenset({str(q)}) | self.labels.get(q, none)
+                                 for q in self.regions})
+
+    @cached_property
+    def _regions_of(self) -> Mapping[str, frozenset[Region]]:
+        out: dict[str, set] = {}
+        for q in self.regions:
+            for place in self._places[q]:
+                out.setdefault(place, set()).add(q)
+        return MappingProxyType({p: frozenset(qs) for p, qs in out.items()})
+
     def places(self, q: Region) -> frozenset[str]:
         """The place names ``q`` satisfies: its id (as text) and its labels."""
-        return frozenset({str(q)}) | self.labels.get(q, frozenset())
+        return self._places[q]
 
     def regions_of(self, place: str) -> frozenset[Region]:
         """Regions satisfying ``robot@place``: the region with that id, or the label."""
-        return frozenset(q for q in self.regions if place in self.places(q))
+        return self._regions_of.get(place, frozenset())
 
     def has_place(self, place: str) -> bool:
         return bool(self.regions_of(place))
@@ -126,7 +140,7 @@ class Expect:
 def phi_com(groups: Iterable[Group]) -> Formula:
     """``AND_m OR_{l in C_m} G F (AND_{i in T_m} i@l)`` (paper, Section III)."""
     return And(*(
-        Or(*(G(F(And(*(ap(f"{i}@{l}") for i in g.robots)))) for l in g.meet_at))
+        Or(*(G(F(And(*(ap(f"{i}@{q}") for i in g.robots)))) for q in g.meet_at))
         for g in groups))
 
 
@@ -154,7 +168,8 @@ class Problem:
 
     @cached_property
     def formula(self) -> Formula:
-        return And(self.task, phi_com(self.groups))
+        """``phi = phi_task & phi_com``; just the task when there are no groups."""
+        return And(self.task, phi_com(self.groups)) if self.groups else self.task
 
     @cached_property
     def aps(self) -> tuple[str, ...]:
@@ -169,20 +184,34 @@ class Problem:
         robot, place = split_ap(name)
         return robot, self.wts[robot].regions_of(place)
 
+    @cached_property
+    def _ap_table(self) -> tuple[tuple[str, int, frozenset[Region]], ...]:
+        """``(name, robot index, regions where it holds)`` for each of ``aps``."""
+        slot = {r: k for k, r in enumerate(self.robots)}
+        out = []
+        for name in self.aps:
+            robot, place = split_ap(name)
+            if robot in slot:
+                out.append((name, slot[robot], self.wts[robot].regions_of(place)))
+        return tuple(out)
+
     def letter(self, joint: Joint, aps: Iterable[str] | None = None) -> frozenset[str]:
         """Propositions (among ``aps``, default the formula's) true in ``joint``."""
-        pos = dict(zip(self.robots, joint))
+        if aps is None:
+            return frozenset(n for n, k, qs in self._ap_table if joint[k] in qs)
+        pos = dict(zip(self.robots, joint, strict=True))
         out = []
-        for name in self.aps if aps is None else aps:
+        for name in aps:
             robot, place = split_ap(name)
             if robot in pos and place in self.wts[robot].places(pos[robot]):
                 out.append(name)
         return frozenset(out)
 
     def joint_cost(self, a: Joint, b: Joint) -> float | None:
-        """Cost of the joint step ``a -> b`` (sum over robots), ``None`` if not a step."""
+        """Cost of the joint step ``a -> b`` (sum of the robots' move costs), or
+        ``None`` if it is not a step."""
         total = 0
-        for r, qa, qb in zip(self.robots, a, b):
+        for r, qa, qb in zip(self.robots, a, b, strict=True):
             c = self.wts[r].cost(qa, qb)
             if c is None:
                 return None

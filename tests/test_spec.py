@@ -1,0 +1,531 @@
+"""Spec loading: the bundled specs, hand-checked witnesses, and one test per
+validation rule (each bad spec names the file and the exact key path)."""
+
+import itertools
+from pathlib import Path
+
+import pytest
+import yaml
+
+from ltlsym.errors import InputError, SpecError, SpecErrors
+from ltlsym.ltl.parser import parse
+from ltlsym.ltl.semantics import holds
+from ltlsym.model import Group, load_spec, problem_from_dict
+from ltlsym.model.spec import problem_to_dict
+
+SPECS = Path(__file__).resolve().parent.parent / "specs"
+SPEC_FILES = sorted(SPECS.glob("*.yaml"))
+
+
+# ---------------------------------------------------------------- bundled specs
+
+
+def test_there_are_the_promised_specs():
+    names = {p.stem for p in SPEC_FILES}
+    assert {"paper", "warehouse", "heterogeneous", "relay", "euclidean", "walled",
+            "oneway", "already-there"} <= names
+
+
+@pytest.mark.parametrize("path", SPEC_FILES, ids=lambda p: p.stem)
+def test_bundled_spec_loads_with_an_expectation(path):
+    p = load_spec(path)
+    assert p.expect is not None and p.expect.satisfiable in (True, False)
+    assert p.source == str(path)
+    assert 1 <= len(p.robots) <= 3
+    assert p.nominal_regions <= 22 ** 3
+    assert all(len(p.wts[r]) <= 25 for r in p.robots)
+
+
+def test_paper_spec_is_the_section_v_case():
+    p = load_spec(SPECS / "paper.yaml")
+    assert p.name == "paper-case-study"
+    assert p.robots == ("r", "g", "b") and p.initial == (1, 5, 21)
+    assert p.groups == (Group(("r", "g", "b"), (17, 19)),)
+    assert p.alpha == 1
+    assert p.task is parse("G F (r@13 & g@14) & (!(r@13 & g@14) U b@23)"
+                           " & G F b@15 & (!b@15 U b@23)")
+    for r in p.robots:
+        w = p.wts[r]
+        assert len(w) == 22 and not {7, 8, 12} & set(w.regions)
+        assert all(c == 1 for _, _, c in w.moves) and w.cost(13, 13) == 1
+        assert {d for d, _ in w.post(13)} == {13, 14, 18}
+
+
+@pytest.mark.parametrize("path", SPEC_FILES, ids=lambda p: p.stem)
+def test_bundled_spec_round_trips_through_problem_to_dict(path, tmp_path):
+    p = load_spec(path)
+    out = tmp_path / path.name
+    out.write_text(yaml.safe_dump(problem_to_dict(p), sort_keys=False))
+    q = load_spec(out)
+    assert q.robots == p.robots and q.formula is p.formula and q.groups == p.groups
+    assert q.alpha == p.alpha and q.expect == p.expect and q.name == p.name
+    for r in p.robots:
+        a, b = p.wts[r], q.wts[r]
+        assert (a.regions, a.initial, a.moves) == (b.regions, b.initial, b.moves)
+        assert dict(a.labels) == dict(b.labels)
+
+
+# Hand-made lassos (prefix, cycle) of joint states, one per satisfiable spec: the
+# hand reasoning in each spec's comment, checked move by move and with the
+# reference LTL semantics.
+WITNESSES = {
+    "paper": (
+        [(1, 5, 21), (2, 10, 22), (3, 15, 23), (4, 14, 24), (9, 14, 19),
+         (14, 14, 19)],
+        [(13, 14, 19), (14, 19, 19), (19, 19, 19), (14, 14, 20), (13, 14, 15),
+         (13, 14, 20)]),
+    "warehouse": (
+        [],
+        [("dock", "charger"), ("aisle", "charger"), ("shelf_a", "charger"),
+         ("aisle", "charger"), ("charger", "charger"), ("charger", "aisle"),
+         ("dock", "shelf_b"), ("dock", "aisle")]),
+    "heterogeneous": (
+        [(1, 16, 6), (2, 15, 16), (3, 14, 11)],
+        [(4, 13, 11), (8, 14, 11), (12, 15, 11), (11, 11, 11), (12, 15, 16),
+         (8, 14, 11)]),
+    "relay": (
+        [(1, 18, 3), (2, 12, 9)],
+        [(8, 12, 8), (7, 6, 9), (13, 5, 10), (14, 11, 11), (8, 12, 10),
+         (8, 12, 9)]),
+    "euclidean": (
+        [(1, 25), (6, 19), (11, 18), (16, 13), (17, 13), (18, 13)],
+        [(13, 13), (18, 18), (19, 22), (20, 21), (15, 22), (10, 18), (5, 13),
+         (10, 13), (15, 13), (20, 13), (19, 13), (18, 13)]),
+    "already-there": ([], [(5, 5)]),
+}
+
+
+@pytest.mark.parametrize("stem", sorted(WITNESSES))
+def test_satisfiable_spec_has_the_hand_witness(stem):
+    p = load_spec(SPECS / f"{stem}.yaml")
+    assert p.expect.satisfiable is True
+    prefix, cycle = WITNESSES[stem]
+    run = prefix + cycle + cycle[:1]
+    assert run[0] == p.initial
+    for a, b in itertools.pairwise(run):
+        assert p.joint_cost(a, b) is not None, (a, b)
+    word = [p.letter(j) for j in prefix], [p.letter(j) for j in cycle]
+    assert holds(p.formula, *word)
+
+
+def lasso_exists(p) -> bool:
+    """A second method for satisfiability: an accepting cycle reachable in the
+    product of the team with the NBA (Baier & Katoen, initial label read)."""
+    from ltlsym.automata.translate import translate
+
+    nba = translate(p.formula)
+    ws = [p.wts[r] for r in p.robots]
+    letters: dict = {}
+
+    def letter(joint):
+        if joint not in letters:
+            letters[joint] = p.letter(joint)
+        return letters[joint]
+
+    def post(state):
+        joint, q = state
+        for nxt in itertools.product(*(tuple(d for d, _ in w.post(s))
+                                       for w, s in zip(ws, joint, strict=True))):
+            for q2 in nba.post(q, letter(nxt)):
+                yield nxt, q2
+
+    init = [(p.initial, q) for q0 in nba.initial
+            for q in nba.post(q0, p.letter(p.initial))]
+    succ: dict = {s: None for s in init}
+    todo = list(init)
+    while todo:
+        s = todo.pop()
+        succ[s] = list(post(s))
+        for t in succ[s]:
+            if t not in succ:
+                succ[t] = None
+                todo.append(t)
+    return any(s[1] in nba.accepting for s in cyclic_states(succ))
+
+
+def cyclic_states(succ: dict) -> set:
+    """States on some cycle of the graph ``succ`` (Kosaraju's two passes)."""
+    order, done = [], set()
+    for root in succ:
+        if root in done:
+            continue
+        done.add(root)
+        stack = [(root, iter(succ[root]))]
+        while stack:
+            s, it = stack[-1]
+            t = next(it, None)
+            if t is None:
+                stack.pop()
+                order.append(s)
+            elif t not in done:
+                done.add(t)
+                stack.append((t, iter(succ[t])))
+    pred: dict = {s: [] for s in succ}
+    for s, ts in succ.items():
+        for t in ts:
+            pred[t].append(s)
+    out, comp = set(), {}
+    for root in reversed(order):
+        if root in comp:
+            continue
+        members, todo = [root], [root]
+        comp[root] = root
+        while todo:
+            for t in pred[todo.pop()]:
+                if t not in comp:
+                    comp[t] = root
+                    members.append(t)
+                    todo.append(t)
+        if len(members) > 1 or root in succ[root]:
+            out.update(members)
+    return out
+
+
+@pytest.mark.parametrize("stem", ["walled", "oneway", "warehouse", "already-there",
+                                  "heterogeneous"])
+def test_expectation_agrees_with_product_search(stem):
+    p = load_spec(SPECS / f"{stem}.yaml")
+    assert lasso_exists(p) is p.expect.satisfiable
+
+
+def test_random_tiny_problems_are_sometimes_unsatisfiable():
+    import random
+
+    from problems import tiny_problem
+
+    answers = {lasso_exists(tiny_problem(random.Random(s))) for s in range(30)}
+    assert answers == {True, False}
+
+
+# ---------------------------------------------------------------- validation
+
+BASE = """\
+workspace:
+  grid: {rows: 5, cols: 5, moves: 4, obstacles: [7, 8, 12]}
+  move_cost: 1
+robots:
+  r: {start: 1}
+  g: {start: 5}
+groups:
+  - robots: [r, g]
+    meet_at: [17]
+task: G F r@13 & G F g@14
+"""
+
+GRAPH = """\
+workspace:
+  regions: [a, b, c]
+  edges: [[a, b], [b, c, 2]]
+robots:
+  r: {start: a}
+task: G F r@c
+"""
+
+
+def spec_errors(tmp_path, text: str, name: str = "bad.yaml") -> list[SpecError]:
+    """Load ``text`` as a spec file; return its errors (it must be refused)."""
+    path = tmp_path / name
+    path.write_text(text)
+    with pytest.raises(SpecErrors) as info:
+        load_spec(path)
+    for e in info.value.errors:
+        assert str(path) in str(e)
+        assert e.file == str(path)
+        assert str(e).startswith(f"{path}: {e.path + ': ' if e.path else ''}")
+    assert isinstance(info.value, InputError)
+    return info.value.errors
+
+
+def one_error(tmp_path, text: str, path: str, *words: str) -> SpecError:
+    errs = spec_errors(tmp_path, text)
+    assert [e.path for e in errs] == [path], [str(e) for e in errs]
+    for w in words:
+        assert w in errs[0].reason, errs[0].reason
+    return errs[0]
+
+
+def test_base_specs_are_valid(tmp_path):
+    for text in (BASE, GRAPH):
+        (tmp_path / "ok.yaml").write_text(text)
+        p = load_spec(tmp_path / "ok.yaml")
+        assert p.name == "ok"                    # default: the file stem
+
+
+def test_problem_from_dict_without_a_file():
+    p = problem_from_dict(yaml.safe_load(BASE))
+    assert p.name == "problem" and p.source is None
+    with pytest.raises(SpecErrors) as info:
+        problem_from_dict({"robots": {}, "task": 3})
+    assert [e.path for e in info.value.errors] == ["robots", "task"]
+    with pytest.raises(SpecErrors):
+        problem_from_dict([1, 2])
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(SpecErrors) as info:
+        load_spec(tmp_path / "nope.yaml")
+    (e,) = info.value.errors
+    assert e.file == str(tmp_path / "nope.yaml") and "no such file" in str(e)
+
+
+def test_yaml_syntax_error_gives_line_and_column(tmp_path):
+    one_error(tmp_path, "robots:\n  r: {start: 1\ntask: x\n", "",
+                  "YAML syntax error", "line 3", "column")
+
+
+@pytest.mark.parametrize("where, text, path", [
+    ("top", BASE + "colour: red\n", "colour"),
+    ("workspace", BASE.replace("  move_cost: 1", "  move_cost: 1\n  speed: 2"),
+     "workspace.speed"),
+    ("grid", BASE.replace("moves: 4,", "moves: 4, size: 3,"), "workspace.grid.size"),
+    ("robot", BASE.replace("r: {start: 1}", "r: {start: 1, speed: 2}"),
+     "robots.r.speed"),
+    ("group", BASE.replace("    meet_at: [17]", "    meet_at: [17]\n    when: 3"),
+     "groups[0].when"),
+    ("expect", BASE + "expect: {satisfiable: true, costs: 3}\n", "expect.costs"),
+])
+def test_unknown_keys(tmp_path, where, text, path):
+    e = one_error(tmp_path, text, path, "unknown key", "allowed keys")
+    assert e.line is not None
+
+
+def test_unknown_key_lists_the_allowed_ones(tmp_path):
+    e = one_error(tmp_path, BASE + "colour: red\n", "colour")
+    assert "name, workspace, robots, groups, task, alpha, expect" in e.reason
+    assert e.line == 11 and "(line 11)" in str(e)
+
+
+@pytest.mark.parametrize("old, new, path", [
+    ("rows: 5", "rows: five", "workspace.grid.rows"),
+    ("moves: 4", "moves: 6", "workspace.grid.moves"),
+    ("move_cost: 1", "move_cost: cheap", "workspace.move_cost"),
+    ("move_cost: 1", "move_cost: 1\n  stay: maybe", "workspace.stay"),
+    ("r: {start: 1}", "r: 1", "robots.r"),
+    ("meet_at: [17]", "meet_at: 17", "groups[0].meet_at"),
+    ("obstacles: [7, 8, 12]", "obstacles: [7, x, 12]", "workspace.grid.obstacles[1]"),
+])
+def test_wrong_types(tmp_path, old, new, path):
+    one_error(tmp_path, BASE.replace(old, new), path, "must be" if "obst" not in path
+              else "integer")
+
+
+def test_wrong_types_top_level(tmp_path):
+    one_error(tmp_path, BASE + "alpha: fast\n", "alpha", "number")
+    one_error(tmp_path, BASE.replace("robots:\n  r: {start: 1}\n  g: {start: 5}",
+                                     "robots: [r, g]"), "robots", "mapping")
+    one_error(tmp_path, BASE + "name: [x]\n", "name", "text")
+    one_error(tmp_path, BASE + "expect: {satisfiable: yes please}\n",
+              "expect.satisfiable", "true or false")
+    one_error(tmp_path, "- 1\n- 2\n", "", "mapping")
+
+
+def test_yaml_booleans_get_a_hint(tmp_path):
+    one_error(tmp_path, GRAPH.replace("[a, b, c]", "[a, b, c, on]"),
+              "workspace.regions[3]", "boolean", "quote it")
+
+
+def test_unknown_robot_in_formula(tmp_path):
+    e = one_error(tmp_path, BASE.replace("G F g@14", "G F g@14 & F x@13"), "task",
+                  "unknown robot 'x'", "column 25", "robots: r, g")
+    assert e.line == 10
+
+
+def test_unknown_place_in_formula(tmp_path):
+    one_error(tmp_path, BASE.replace("G F r@13", "G F r@99"), "task",
+              "no region or label '99'", "'r'", "column 5")
+    one_error(tmp_path, BASE.replace("G F r@13", "G F r@7"), "task",
+              "'7' (an obstacle)")
+    one_error(tmp_path, BASE.replace("G F r@13", "G F r@dock"), "task", "'dock'")
+    one_error(tmp_path, BASE.replace("G F r@13", "G F ready"), "task",
+              "'ready' is not robot@place")
+
+
+def test_formula_place_is_checked_in_the_robots_own_workspace(tmp_path):
+    text = BASE.replace("g: {start: 5}", "g:\n    start: 5\n    workspace:\n"
+                        "      regions: [5, 14, 17]\n      edges: [[5, 14], [14, 17]]")
+    (tmp_path / "ok.yaml").write_text(text)
+    assert len(load_spec(tmp_path / "ok.yaml").wts["g"]) == 3
+    one_error(tmp_path, text.replace("G F g@14", "G F g@13"), "task",
+              "no region or label '13'", "'g'")
+
+
+def test_formula_syntax_error_names_task_line_column_and_caret(tmp_path):
+    text = BASE.replace("task: G F r@13 & G F g@14",
+                        "task: |\n  G F r@13 &\n  G F (g@14 &)")
+    e = one_error(tmp_path, text, "task", "syntax error", "line 2, column 12",
+                  "line 12 of the file", "found ')'")
+    assert e.reason.endswith("\n    G F (g@14 &)\n" + " " * 15 + "^")
+
+
+def test_unknown_robot_in_group(tmp_path):
+    one_error(tmp_path, BASE.replace("robots: [r, g]", "robots: [r, g, x]"),
+              "groups[0].robots[2]", "unknown robot 'x'")
+    one_error(tmp_path, BASE.replace("robots: [r, g]", "robots: [r, g, r]"),
+              "groups[0].robots[2]", "twice")
+
+
+def test_unknown_meeting_region(tmp_path):
+    one_error(tmp_path, BASE.replace("meet_at: [17]", "meet_at: [17, 7]"),
+              "groups[0].meet_at[1]", "not a region", "r, g")
+    one_error(tmp_path, BASE.replace("meet_at: [17]", "meet_at: [17, 17]"),
+              "groups[0].meet_at[1]", "duplicate")
+
+
+def test_meeting_region_must_be_in_every_members_workspace(tmp_path):
+    text = BASE.replace("g: {start: 5}", "g:\n    start: 5\n    workspace:\n"
+                        "      regions: [5, 14]\n      edges: [[5, 14]]")
+    one_error(tmp_path, text, "groups[0].meet_at[0]", "workspace of g")
+
+
+def test_start_on_an_obstacle_or_outside(tmp_path):
+    one_error(tmp_path, BASE.replace("r: {start: 1}", "r: {start: 7}"),
+              "robots.r.start", "obstacle")
+    one_error(tmp_path, BASE.replace("r: {start: 1}", "r: {start: 26}"),
+              "robots.r.start", "outside the grid", "1..25")
+    one_error(tmp_path, GRAPH.replace("start: a", "start: z"), "robots.r.start",
+              "not a region")
+    one_error(tmp_path, BASE.replace("r: {start: 1}", "r: {}"), "robots.r",
+              "missing key 'start'")
+
+
+@pytest.mark.parametrize("text, path", [
+    (BASE.replace("move_cost: 1", "move_cost: -1"), "workspace.move_cost"),
+    (BASE.replace("move_cost: 1", "stay_cost: -0.5"), "workspace.stay_cost"),
+    (GRAPH.replace("[b, c, 2]", "[b, c, -2]"), "workspace.edges[1][2]"),
+    (BASE + "alpha: -1\n", "alpha"),
+    (BASE + "expect: {cost: -3}\n", "expect.cost"),
+])
+def test_negative_costs(tmp_path, text, path):
+    one_error(tmp_path, text, path, ">= 0")
+
+
+def test_non_finite_cost(tmp_path):
+    one_error(tmp_path, BASE.replace("move_cost: 1", "move_cost: .inf"),
+              "workspace.move_cost", "finite")
+
+
+def test_empty_group(tmp_path):
+    one_error(tmp_path, BASE.replace("robots: [r, g]", "robots: []"),
+              "groups[0].robots", "at least one robot")
+    one_error(tmp_path, BASE.replace("meet_at: [17]", "meet_at: []"),
+              "groups[0].meet_at", "at least one meeting region")
+    one_error(tmp_path, BASE.replace("    meet_at: [17]\n", ""), "groups[0]",
+              "missing key 'meet_at'")
+
+
+def test_explicitly_empty_groups(tmp_path):
+    text = BASE.replace("groups:\n  - robots: [r, g]\n    meet_at: [17]\n",
+                        "groups: []\n")
+    one_error(tmp_path, text, "groups", "empty", "leave the key out")
+
+
+def test_no_groups_key_means_no_communication_requirement(tmp_path):
+    text = BASE.replace("groups:\n  - robots: [r, g]\n    meet_at: [17]\n", "")
+    (tmp_path / "ok.yaml").write_text(text)
+    p = load_spec(tmp_path / "ok.yaml")
+    assert p.groups == () and p.formula is p.task
+
+
+def test_disconnected_group_graph(tmp_path):
+    text = BASE.replace("  g: {start: 5}", "  g: {start: 5}\n  b: {start: 21}\n"
+                        "  y: {start: 25}")
+    text = text.replace("  - robots: [r, g]\n    meet_at: [17]",
+                        "  - robots: [r, g]\n    meet_at: [17]\n"
+                        "  - robots: [b, y]\n    meet_at: [19]")
+    one_error(tmp_path, text, "groups", "disconnected", "groups[1]")
+    linked = text.replace("robots: [b, y]", "robots: [b, y, g]")
+    (tmp_path / "ok.yaml").write_text(linked)
+    assert len(load_spec(tmp_path / "ok.yaml").groups) == 2
+
+
+def test_every_robot_must_be_in_a_group(tmp_path):
+    text = BASE.replace("  g: {start: 5}", "  g: {start: 5}\n  b: {start: 21}")
+    one_error(tmp_path, text, "groups", "b in no group")
+
+
+def test_duplicate_robot_names(tmp_path):
+    text = BASE.replace("  g: {start: 5}", "  g: {start: 5}\n  r: {start: 2}")
+    e = one_error(tmp_path, text, "robots.r", "duplicate robot name 'r'")
+    assert e.line == 7
+
+
+def test_duplicate_keys_elsewhere(tmp_path):
+    one_error(tmp_path, BASE + "alpha: 1\nalpha: 2\n", "alpha", "duplicate key")
+
+
+def test_duplicate_regions_edges_obstacles(tmp_path):
+    one_error(tmp_path, GRAPH.replace("[a, b, c]", "[a, b, c, b]"),
+              "workspace.regions[3]", "duplicate region 'b'")
+    one_error(tmp_path, GRAPH.replace("[b, c, 2]]", "[b, c, 2], [c, b]]"),
+              "workspace.edges[2]", "duplicate edge", "edges[1]")
+    directed = GRAPH.replace("[b, c, 2]]", "[b, c, 2], [c, b]]\n  directed: true")
+    (tmp_path / "ok.yaml").write_text(directed)
+    assert load_spec(tmp_path / "ok.yaml").wts["r"].cost("c", "b") == 1
+    one_error(tmp_path, BASE.replace("[7, 8, 12]", "[7, 8, 12, 8]"),
+              "workspace.grid.obstacles[3]", "duplicate obstacle 8")
+    one_error(tmp_path, BASE.replace("[7, 8, 12]", "[7, 8, 30]"),
+              "workspace.grid.obstacles[2]", "outside")
+
+
+def test_edge_naming_an_unknown_region(tmp_path):
+    one_error(tmp_path, GRAPH.replace("[a, b]", "[a, d]"), "workspace.edges[0][1]",
+              "unknown region 'd'")
+    one_error(tmp_path, GRAPH.replace("[a, b]", "[a]"), "workspace.edges[0]",
+              "[a, b] or [a, b, cost]")
+
+
+def test_label_shadowing_a_region_id(tmp_path):
+    text = BASE.replace("move_cost: 1", "move_cost: 1\n  labels: {13: [dock, '14']}")
+    one_error(tmp_path, text, "workspace.labels.13[1]", "shadows the region id '14'")
+    text = GRAPH.replace("  edges:", "  labels: {a: [c]}\n  edges:")
+    one_error(tmp_path, text, "workspace.labels.a[0]", "shadows")
+    text = BASE.replace("move_cost: 1", "move_cost: 1\n  labels: {7: [dock]}")
+    one_error(tmp_path, text, "workspace.labels.7", "unknown region 7 (an obstacle)")
+
+
+def test_labels_are_places(tmp_path):
+    text = BASE.replace("move_cost: 1", "move_cost: 1\n  labels: {13: dock}")
+    (tmp_path / "ok.yaml").write_text(text.replace("r@13", "r@dock"))
+    p = load_spec(tmp_path / "ok.yaml")
+    assert p.ap_regions("r@dock") == ("r", frozenset({13}))
+
+
+def test_bad_robot_names(tmp_path):
+    one_error(tmp_path, BASE.replace("g: {start: 5}", "Green: {start: 5}")
+              .replace("[r, g]", "[r]").replace(" & G F g@14", ""),
+              "robots.Green", "[a-z_][A-Za-z0-9_]*")
+    one_error(tmp_path, BASE.replace("g: {start: 5}", "2nd: {start: 5}")
+              .replace("[r, g]", "[r]").replace(" & G F g@14", ""),
+              "robots.2nd", "robot name")
+
+
+def test_robot_without_any_workspace(tmp_path):
+    one_error(tmp_path, "robots:\n  r: {start: 1}\ntask: G F r@1\n", "robots.r",
+              "no workspace")
+
+
+def test_euclidean_needs_a_grid(tmp_path):
+    one_error(tmp_path, GRAPH.replace("  edges:", "  move_cost: euclidean\n  edges:"),
+              "workspace.move_cost", "grid")
+
+
+def test_grid_and_graph_keys_do_not_mix(tmp_path):
+    one_error(tmp_path, BASE.replace("move_cost: 1", "regions: [1, 2]"),
+              "workspace", "either grid or regions")
+
+
+def test_unsatisfiable_expectation_has_no_cost(tmp_path):
+    one_error(tmp_path, BASE + "expect: {satisfiable: false, cost: 3}\n",
+              "expect.cost", "no cost")
+
+
+def test_all_problems_are_reported_together(tmp_path):
+    text = (BASE.replace("r: {start: 1}", "r: {start: 7}")
+            .replace("move_cost: 1", "move_cost: -1")
+            .replace("G F g@14", "G F g@14 & F x@1")
+            + "colour: red\n")
+    errs = spec_errors(tmp_path, text)
+    assert sorted(e.path for e in errs) == ["colour", "robots.r.start", "task",
+                                             "workspace.move_cost"]
+    lines = str(SpecErrors(errs)).splitlines()
+    assert len(lines) == 4
