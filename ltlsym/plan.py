@@ -10,8 +10,11 @@ entered; ``suffix_cost`` is the cost of one turn of the cycle back to
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass, field
+from itertools import pairwise
 
+from .errors import VerificationError
 from .model.wts import Joint
 
 FULL_MODEL = "full model"
@@ -86,8 +89,8 @@ class Result:
         if self.plan is not None:
             robots = list(self.plan.robots)
             out["robots"] = robots
-            out["prefix"] = [dict(zip(robots, j)) for j in self.plan.prefix]
-            out["suffix"] = [dict(zip(robots, j)) for j in self.plan.suffix]
+            out["prefix"] = [_named(robots, j) for j in self.plan.prefix]
+            out["suffix"] = [_named(robots, j) for j in self.plan.suffix]
         if self.status != "ok":
             out["status"] = self.status
         if self.message:
@@ -99,7 +102,20 @@ class Result:
 
     def to_json(self, indent: int | None = None) -> str:
         """The plan JSON of DESIGN section 4."""
-        return json.dumps(self.to_dict(), indent=indent)
+        return json.dumps(self.to_dict(), indent=indent, default=_plain)
+
+
+def _named(robots: list[str], joint: Joint) -> dict:
+    return dict(zip(robots, joint, strict=True))
+
+
+def _plain(x):
+    """JSON for numpy scalars and other number-likes an engine may leave in stats."""
+    if hasattr(x, "item"):
+        return x.item()
+    if isinstance(x, (set, frozenset, tuple)):
+        return list(x)
+    raise TypeError(f"not JSON serializable: {type(x).__name__}")
 
 
 def _num(x):
@@ -116,3 +132,65 @@ class Outcome:
 
     plan: Plan | None
     stats: dict = field(default_factory=dict)
+
+
+def _close(a, b) -> bool:
+    return math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-9)
+
+
+def _check_steps(problem, run: list[Joint], what: str) -> float:
+    """Every step of ``run`` is a move of every robot; returns their cost."""
+    total = 0
+    for k, (a, b) in enumerate(pairwise(run)):
+        for robot, qa, qb in zip(problem.robots, a, b, strict=True):
+            c = problem.wts[robot].cost(qa, qb)
+            if c is None:
+                raise VerificationError(
+                    f"{what} step {k} ({a} -> {b}): {robot} has no move "
+                    f"{qa!r} -> {qb!r}")
+            total += c
+    return total
+
+
+def verify(problem, plan: Plan) -> None:
+    """Check ``plan`` against ``problem``, independently of any engine.
+
+    The run starts at the initial joint state, every step (the cycle's closing
+    step ``suffix[-1] -> suffix[0]`` included) is a move of every robot's wTS,
+    ``phi`` holds on the lasso word (``ltl.semantics.holds``) and
+    ``prefix_cost`` / ``suffix_cost`` are the sums of the move costs. Raises
+    :class:`VerificationError` naming the first failure.
+    """
+    from .ltl.semantics import holds
+
+    if tuple(plan.robots) != tuple(problem.robots):
+        raise VerificationError(f"plan robots {plan.robots} are not the problem's "
+                                f"{problem.robots}")
+    if not plan.suffix:
+        raise VerificationError("the suffix (the cycle) is empty")
+    for k, j in enumerate(tuple(plan.prefix) + tuple(plan.suffix)):
+        if len(j) != len(problem.robots):
+            raise VerificationError(f"joint state {k} {j} has {len(j)} regions for "
+                                    f"{len(problem.robots)} robots")
+        for robot, q in zip(problem.robots, j, strict=True):
+            if q not in problem.wts[robot].index:
+                raise VerificationError(f"joint state {k} {j}: {q!r} is not a region "
+                                        f"of {robot}")
+    start = (plan.prefix or plan.suffix)[0]
+    if tuple(start) != tuple(problem.initial):
+        raise VerificationError(f"the run starts at {start}, not at the initial "
+                                f"joint state {problem.initial}")
+    prefix_cost = _check_steps(problem, list(plan.prefix) + [plan.suffix[0]], "prefix")
+    loop = list(plan.suffix) + [plan.suffix[0]]
+    suffix_cost = _check_steps(problem, loop, "suffix")
+    if not _close(prefix_cost, plan.prefix_cost):
+        raise VerificationError(f"prefix_cost is {plan.prefix_cost}, but its moves "
+                                f"add up to {prefix_cost}")
+    if not _close(suffix_cost, plan.suffix_cost):
+        raise VerificationError(f"suffix_cost is {plan.suffix_cost}, but its moves "
+                                f"add up to {suffix_cost}")
+    prefix = [problem.letter(j) for j in plan.prefix]
+    cycle = [problem.letter(j) for j in plan.suffix]
+    if not holds(problem.formula, prefix, cycle):
+        raise VerificationError(f"phi does not hold on the plan's lasso: "
+                                f"{problem.formula}")
