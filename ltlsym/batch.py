@@ -259,7 +259,7 @@ class RowWriter:
 
     def __init__(self, path: str | os.PathLike):
         self.path = Path(path)
-        self.fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
+        self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_APPEND, 0o644)
         _drop_partial_tail(self.fd)
 
     def write(self, row: dict) -> None:
@@ -497,6 +497,72 @@ class _NullProgress(Progress):
 
     def _line(self, text: str) -> None:
         pass
+
+
+class executor_for:
+    """The executor ``--jobs`` / ``--scheduler`` ask for, as a context manager.
+
+    ``scheduler``: ``"local"`` starts a ``dask.distributed.LocalCluster`` on
+    loopback (``jobs`` workers), any other value is a scheduler address
+    (``tcp://HOST:PORT``); both need the ``dask`` extra. Otherwise ``jobs > 1``
+    gives a process pool and ``jobs <= 1`` ``None`` (in-process, serial). On
+    leaving, a process pool's workers that are still busy (abandoned specs, an
+    interrupt) are terminated: they are this batch's own processes.
+    """
+
+    def __init__(self, jobs: int | None = None, scheduler: str | None = None):
+        self.jobs, self.scheduler = jobs, scheduler
+        self.pool = self.client = self.cluster = None
+
+    def __enter__(self) -> Executor | None:
+        if self.scheduler:
+            return self._dask()
+        if self.jobs and self.jobs > 1:
+            from concurrent.futures import ProcessPoolExecutor
+
+            self.pool = ProcessPoolExecutor(self.jobs)
+            return self.pool
+        return None
+
+    def _dask(self) -> Executor:
+        try:
+            import distributed
+        except ImportError as exc:
+            from .errors import InputError
+
+            raise InputError("--scheduler needs dask.distributed: "
+                             "pip install 'ltlsym[dask]'") from exc
+        if self.scheduler == "local":
+            self.cluster = distributed.LocalCluster(
+                n_workers=self.jobs or os.cpu_count() or 1, threads_per_worker=1,
+                processes=True, host="127.0.0.1", dashboard_address=None,
+                silence_logs=40)
+            self.client = distributed.Client(self.cluster)
+        else:
+            self.client = distributed.Client(self.scheduler, timeout=30)
+        return self.client.get_executor(pure=False)
+
+    def __exit__(self, *exc) -> bool:
+        if self.pool is not None:
+            _stop_pool(self.pool)
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+        return False
+
+
+def _stop_pool(pool) -> None:
+    """Shut a process pool down without waiting on a worker that is stuck."""
+    procs = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    deadline = time.monotonic() + 2.0
+    for p in procs:
+        p.join(max(0.0, deadline - time.monotonic()))
+    for p in procs:
+        if p.is_alive():
+            p.terminate()
+            p.join(1.0)
 
 
 def batch_exit_code(rows: Iterable[dict]) -> int:

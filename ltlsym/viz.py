@@ -187,13 +187,15 @@ def _draw_graph(ax, wts: WTS, meet: set[Region],
     segs = [(pos[a], pos[b]) for a, b in _edges(wts)]
     ax.add_collection(LineCollection(segs, colors="#bbbbbb", linewidths=1.5,
                                      zorder=0))
-    radius = 0.22 * unit
+    radius = 0.2 * unit
     for q in wts.regions:
         fill = MEET_FILL if q in meet else "white"
         ax.add_patch(Circle(pos[q], radius, facecolor=fill, edgecolor="#777777",
                             linewidth=1.2, zorder=1))
         ax.text(pos[q][0], pos[q][1], str(q), fontsize=7, color="#333333",
-                ha="center", va="center", zorder=2)
+                ha="center", va="center", zorder=8,
+                bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none",
+                      "alpha": 0.75})
     _draw_labels(ax, wts, pos, -0.36 * unit)
     xs = [p[0] for p in pos.values()]
     ys = [p[1] for p in pos.values()]

@@ -1,0 +1,276 @@
+"""Batch checking: executors, the JSON-lines output, resume, progress, dask."""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+from pathlib import Path
+
+import pytest
+
+from ltlsym import batch
+from ltlsym.batch import (
+    Progress,
+    RowWriter,
+    batch_exit_code,
+    expand_paths,
+    format_rows,
+    read_rows,
+    resolved,
+    run_batch,
+)
+
+ROOT = Path(__file__).resolve().parent.parent
+SPECS = ROOT / "specs"
+ENGINE = "explicit"
+OPTIONS = {"engine": ENGINE, "prune": False}
+
+TASKS = (
+    "G F a@9 & G F b@1",
+    "F (a@5 & b@5) & G F a@{sa}",
+    "G !a@5 & G F a@3 & G F b@7",
+    "G a@{sa} & F a@{far} & G F b@5",  # unsatisfiable: a never leaves its start
+)
+STARTS = ((1, 9), (3, 7), (2, 8), (4, 6))
+ALPHAS = (1, 3)
+
+
+def variant(task: str, sa: int, sb: int, alpha: float, group: bool) -> str:
+    """A tiny spec: robots a, b on a 3x3 grid, optionally meeting at 2 or 8."""
+    far = 10 - sa
+    lines = ["workspace:", "  grid: {rows: 3, cols: 3, moves: 4}",
+             "robots:", f"  a: {{start: {sa}}}", f"  b: {{start: {sb}}}",
+             f"task: {task.format(sa=sa, far=far)}", f"alpha: {alpha}"]
+    if group:
+        lines += ["groups:", "  - robots: [a, b]", "    meet_at: [2, 8]"]
+    if task == TASKS[-1]:
+        lines.append("expect: {satisfiable: false}")
+    return "\n".join(lines) + "\n"
+
+
+def write_variants(folder: Path) -> list[Path]:
+    """31 generated variants and one spec with bad input (unknown robot)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    out = []
+    k = 0
+    for ti, task in enumerate(TASKS):
+        for sa, sb in STARTS:
+            for alpha in ALPHAS:
+                k += 1
+                path = folder / f"v{k:02d}.yaml"
+                path.write_text(variant(task, sa, sb, alpha, group=(ti + sa) % 2 == 0))
+                out.append(path)
+    out[-1].write_text(variant("G F c@1", 1, 9, 1, group=False))
+    return out
+
+
+@pytest.fixture(scope="module")
+def spec_dirs(tmp_path_factory) -> list[Path]:
+    gen = tmp_path_factory.mktemp("variants")
+    write_variants(gen)
+    return [gen, SPECS]
+
+
+@pytest.fixture(scope="module")
+def reference(spec_dirs) -> list[dict]:
+    """The batch run here, serially: what every other way must reproduce."""
+    return run_batch(spec_dirs, **OPTIONS)
+
+
+def same(rows: list[dict]) -> list[dict]:
+    """Rows without their wall times, keyed in a fixed order."""
+    return [{k: v for k, v in r.items() if k != "seconds"} for r in rows]
+
+
+def test_the_batch_holds_forty_specs_with_every_outcome(spec_dirs, reference):
+    assert len(expand_paths(spec_dirs)) == len(reference) == 40
+    codes = [r["exit_code"] for r in reference]
+    assert codes.count(2) == 1 and codes.count(0) == 39, [
+        (r["name"], r["error"]) for r in reference if r["exit_code"]]
+    bad = next(r for r in reference if r["exit_code"] == 2)
+    assert bad["name"] == "v32" and "c@1" in bad["error"]
+    unsat = [r for r in reference if r["satisfiable"] is False]
+    assert len(unsat) >= 8 and all(r["explanation"] for r in unsat)
+    assert batch_exit_code(reference) == 2
+    paper = next(r for r in reference if r["name"] == "paper-case-study")
+    assert paper["satisfiable"] and paper["cost"] > 0 and paper["product_states"]
+
+
+def test_two_worker_processes_give_the_same_rows(spec_dirs, reference):
+    with ProcessPoolExecutor(2) as pool:
+        rows = run_batch(spec_dirs, pool, **OPTIONS)
+    assert same(rows) == same(reference)
+
+
+def test_rows_are_plain_json(reference):
+    for fmt in ("json", "jsonl"):
+        text = format_rows(reference, fmt)
+        back = json.loads(text) if fmt == "json" else [
+            json.loads(line) for line in text.splitlines()]
+        assert same(back) == same(reference)
+    table = format_rows(reference, "table")
+    assert len(table.splitlines()) >= 41
+    assert "40 specs: 39 ok" in table
+
+
+def test_output_file_and_resume_in_process(tmp_path, spec_dirs, reference):
+    out = tmp_path / "rows.jsonl"
+    first = [SPECS / "walled.yaml", SPECS / "oneway.yaml"]
+    run_batch(first, output=out, **OPTIONS)
+    assert [r["name"] for r in read_rows(out)] == ["walled", "oneway"]
+    seen = []
+    rows = run_batch(spec_dirs, output=out, resume=True, on_row=seen.append,
+                     **OPTIONS)
+    assert len(seen) == 38  # the two already there were not run again
+    assert same(rows) == same(reference)
+    paths = [r["path"] for r in read_rows(out)]
+    assert sorted(paths) == sorted(resolved(p) for p in expand_paths(spec_dirs))
+
+
+def test_partial_last_line_is_ignored_and_cut(tmp_path):
+    out = tmp_path / "rows.jsonl"
+    out.write_bytes(b'{"path": "/x/a.yaml", "exit_code": 0}\n{"path": "/x/b.ya')
+    assert [r["path"] for r in read_rows(out)] == ["/x/a.yaml"]
+    with RowWriter(out) as w:
+        w.write({"path": "/x/c.yaml", "exit_code": 1})
+    assert out.read_bytes().count(b"\n") == 2
+    assert [r["path"] for r in read_rows(out)] == ["/x/a.yaml", "/x/c.yaml"]
+
+
+def test_bad_input_missing_file_and_time_limit(tmp_path):
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("workspace: [unclosed\n")
+    rows = run_batch([broken, tmp_path / "missing.yaml", SPECS / "paper.yaml"],
+                     timeout=1e-9, **OPTIONS)
+    assert [r["exit_code"] for r in rows] == [2, 2, 3]
+    assert all(r["error"] for r in rows)
+    assert rows[2]["status"] == "resource limit" and rows[2]["satisfiable"] is None
+    assert batch_exit_code(rows) == 3
+
+
+def test_a_worker_that_never_answers_is_abandoned(monkeypatch):
+    release = threading.Event()
+
+    def stuck(path, *args):
+        release.wait(30)
+        return batch._empty_row(path)
+
+    monkeypatch.setattr(batch, "check_spec", stuck)
+    monkeypatch.setattr(batch, "BACKSTOP_GRACE", 0.0)
+    monkeypatch.setattr(batch, "POLL_SECONDS", 0.02)
+    with ThreadPoolExecutor(1) as pool:
+        try:
+            (row,) = run_batch([SPECS / "paper.yaml"], pool, timeout=0.1)
+        finally:
+            release.set()
+    assert row["exit_code"] == 3 and "abandoned" in row["error"]
+
+
+def test_progress_live_and_plain(spec_dirs):
+    paths = [SPECS / "walled.yaml", SPECS / "oneway.yaml"]
+    live, plain = io.StringIO(), io.StringIO()
+    run_batch(paths, progress=Progress(live, live=True), **OPTIONS)
+    run_batch(paths, progress=Progress(plain, live=False), **OPTIONS)
+    text = live.getvalue()
+    assert text.count("\r") >= 3 and "2/2 done, 0 running, 0 failed" in text
+    assert text.endswith("\n") and "\n" not in text[:-1]
+    lines = plain.getvalue().splitlines()
+    assert len(lines) == 2 and all(x.startswith("[") for x in lines)
+    assert lines[0].startswith("[1/2] walled: ok (no plan)")
+
+
+# --- the command line: kill midway, resume -------------------------------------
+
+
+def cli(*args: str) -> list[str]:
+    return [sys.executable, "-m", "ltlsym.cli", "check", *args]
+
+
+def count_lines(path: Path) -> int:
+    try:
+        return path.read_bytes().count(b"\n")
+    except FileNotFoundError:
+        return 0
+
+
+def test_killed_batch_resumes_with_every_spec_once(tmp_path, spec_dirs, reference):
+    out = tmp_path / "f.jsonl"
+    dirs = [str(d) for d in spec_dirs]
+    proc = subprocess.Popen(cli(*dirs, "--engine", ENGINE, "--no-prune",
+                                "--output", str(out)),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60
+    while count_lines(out) < 3 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.005)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert proc.returncode == -signal.SIGKILL, "the batch ended before the kill"
+    done = count_lines(out)
+    assert 3 <= done < 40
+    with open(out, "ab") as fh:  # as if the kill had landed inside a write
+        fh.write(b'{"name": "v0')
+    run = subprocess.run(cli(*dirs, "--engine", ENGINE, "--no-prune", "--jobs", "2",
+                             "--output", str(out), "--resume", "--format", "jsonl"),
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 2, run.stderr  # the one bad spec
+    rows = read_rows(out)
+    assert out.read_bytes().endswith(b"\n")
+    assert len(rows) == 40 == count_lines(out)
+    paths = [r["path"] for r in rows]
+    assert len(set(paths)) == 40
+    assert set(paths) == {resolved(p) for p in expand_paths(spec_dirs)}
+    by_path = {r["path"]: r for r in rows}
+    assert same([by_path[r["path"]] for r in reference]) == same(reference)
+    printed = [json.loads(line) for line in run.stdout.splitlines()]
+    assert same(printed) == same(reference)
+
+
+def test_cli_exit_code_is_the_highest_among_specs(tmp_path):
+    run = subprocess.run(cli(str(SPECS / "walled.yaml"), str(SPECS / "oneway.yaml"),
+                             "--engine", ENGINE, "--format", "json"),
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    rows = json.loads(run.stdout)
+    assert [r["explanation"] for r in rows] == [["F r@16"],
+                                                ["G F t@home", "F t@yard"]]
+    assert "\r" not in run.stderr  # stderr is not a terminal: plain lines
+
+
+# --- dask.distributed ------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None,
+                                  silence_logs=40) as c:
+        yield c
+
+
+def test_dask_cluster_gives_the_same_rows(cluster, spec_dirs, reference):
+    import distributed
+
+    with distributed.Client(cluster) as client:
+        rows = run_batch(spec_dirs, client.get_executor(pure=False), **OPTIONS)
+    assert same(rows) == same(reference)
+
+
+def test_cli_scheduler_address(cluster, tmp_path):
+    out = tmp_path / "d.jsonl"
+    specs = [str(SPECS / "walled.yaml"), str(SPECS / "already-there.yaml")]
+    run = subprocess.run(cli(*specs, "--engine", ENGINE,
+                             "--scheduler", cluster.scheduler_address,
+                             "--output", str(out), "--format", "jsonl"),
+                         capture_output=True, text=True, timeout=120,
+                         env={**os.environ, "PYTHONWARNINGS": "ignore"})
+    assert run.returncode == 0, run.stderr
+    assert [r["name"] for r in read_rows(out)] != []
+    assert sorted(r["name"] for r in read_rows(out)) == ["already-there", "walled"]
