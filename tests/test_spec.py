@@ -182,7 +182,7 @@ def cyclic_states(succ: dict) -> set:
 
 
 @pytest.mark.parametrize("stem", ["walled", "oneway", "warehouse", "already-there",
-                                  "heterogeneous"])
+                                  "heterogeneous", "euclidean", "relay"])
 def test_expectation_agrees_with_product_search(stem):
     p = load_spec(SPECS / f"{stem}.yaml")
     assert lasso_exists(p) is p.expect.satisfiable
