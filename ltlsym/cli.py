@@ -1,0 +1,116 @@
+"""The ``ltlsym`` command: argument parsing and exit codes over the public API.
+
+``ltlsym translate FORMULA``, ``ltlsym plan SPEC``, ``ltlsym check SPEC_OR_DIR...``.
+Exit codes (DESIGN section 3): 0 ok, 1 no plan or an ``expect`` missed, 2 bad
+input, 3 resource limit; a batch exits with the highest code among its specs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from . import api, report
+from .errors import InputError, LtlsymError
+
+ENGINE_CHOICES = tuple(api.ENGINES)
+
+
+def _parser() -> argparse.ArgumentParser:
+    top = argparse.ArgumentParser(
+        prog="ltlsym", description="LTL model checking and optimal planning for "
+        "teams of mobile robots")
+    sub = top.add_subparsers(dest="command", required=True)
+
+    tr = sub.add_parser("translate", help="LTL formula -> Büchi automaton")
+    tr.add_argument("formula")
+    fmt = tr.add_mutually_exclusive_group()
+    fmt.add_argument("--hoa", dest="format", action="store_const", const="hoa",
+                     help="HOA v1 (the default)")
+    fmt.add_argument("--dot", dest="format", action="store_const", const="dot")
+    fmt.add_argument("--stats", dest="format", action="store_const", const="stats",
+                     help="states, edges, accepting states and time")
+
+    pl = sub.add_parser("plan", help="the optimal plan of one spec")
+    pl.add_argument("spec")
+    _solve_options(pl)
+    pl.add_argument("--json", action="store_true", help="the plan JSON")
+
+    ck = sub.add_parser("check", help="solve specs and compare with their expect")
+    ck.add_argument("specs", nargs="+", metavar="SPEC_OR_DIR")
+    _solve_options(ck)
+    return top
+
+
+def _solve_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--engine", choices=ENGINE_CHOICES, default=api.DEFAULT_ENGINE)
+    p.add_argument("--alpha", type=float, default=None,
+                   help="suffix weight (default: the spec's alpha)")
+    p.add_argument("--no-prune", dest="prune", action="store_false",
+                   help="search the full wTSs (exact optimum of the full model)")
+    p.add_argument("--timeout", type=float, default=None, help="seconds per spec")
+
+
+def _alpha(value):
+    """``--alpha 10`` prints as 10, not 10.0."""
+    return int(value) if value is not None and float(value).is_integer() else value
+
+
+def cmd_translate(args) -> int:
+    t0 = time.perf_counter()
+    nba = api.translate(args.formula)
+    seconds = time.perf_counter() - t0
+    if args.format == "dot":
+        print(nba.to_dot())
+    elif args.format == "stats":
+        print(report.render_nba_stats(nba, seconds))
+    else:
+        print(nba.to_hoa(), end="" if nba.to_hoa().endswith("\n") else "\n")
+    return 0
+
+
+def cmd_plan(args) -> int:
+    problem = api.load_spec(args.spec)
+    result = api.solve(problem, engine=args.engine, prune=args.prune,
+                       alpha=_alpha(args.alpha), timeout=args.timeout)
+    print(result.to_json(indent=2) if args.json else report.render_plan(result))
+    if result.status != "ok":
+        return 3
+    return 0 if result.satisfiable else 1
+
+
+def cmd_check(args) -> int:
+    from .batch import expand_paths
+
+    rows = [report.check_one(path, engine=args.engine, prune=args.prune,
+                             alpha=_alpha(args.alpha), timeout=args.timeout)
+            for path in expand_paths(args.specs)]
+    if not rows:
+        print("ltlsym: no spec files found", file=sys.stderr)
+        return 2
+    print(report.render_table(rows))
+    return max(int(r.get("exit_code") or 0) for r in rows)
+
+
+COMMANDS = {"translate": cmd_translate, "plan": cmd_plan, "check": cmd_check}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command; returns its exit code (``ltlsym`` exits with it)."""
+    args = _parser().parse_args(argv)
+    try:
+        return COMMANDS[args.command](args)
+    except InputError as err:
+        print(f"ltlsym: {err}", file=sys.stderr)
+        return 2
+    except LtlsymError as err:
+        print(f"ltlsym: {err}", file=sys.stderr)
+        return err.exit_code
+    except ValueError as err:  # e.g. a negative --alpha
+        print(f"ltlsym: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,137 @@
+"""Text rendering of results, automata statistics and check tables.
+
+Everything the ``ltlsym`` command prints is made here, from the public API's
+values, so that ``ltlsym.cli`` stays argument parsing and exit codes.
+"""
+
+from __future__ import annotations
+
+from .plan import Result
+
+
+def num(x) -> str:
+    """A cost as text: integers without ``.0``, others to 6 significant digits."""
+    if x is None:
+        return "-"
+    if isinstance(x, bool):
+        return str(x)
+    if float(x).is_integer():
+        return str(int(x))
+    return f"{x:.6g}"
+
+
+def sizes(stats: dict) -> str:
+    """The product sizes a search went through, as one phrase."""
+    parts = []
+    if stats.get("reachable_states") is not None:
+        part = f"{stats['reachable_states']} reachable product states"
+        if stats.get("reachable_edges") is not None:
+            part += f", {stats['reachable_edges']} edges"
+        parts.append(part)
+    if stats.get("product_states") is not None:
+        parts.append(f"{stats['product_states']} nominal")
+    if stats.get("nba_states") is not None:
+        parts.append(f"nba with {stats['nba_states']} states")
+    return "; ".join(parts) if parts else "product size unknown"
+
+
+def render_plan(result: Result) -> str:
+    """A result for people: per robot the prefix then the repeated suffix."""
+    lines = [f"spec {result.spec}: engine {result.engine}, "
+             f"optimum over the {result.optimal_over}, alpha {num(result.alpha)}"]
+    if result.status != "ok":
+        lines.append(result.message or result.status)
+        return "\n".join(lines)
+    if result.plan is None:
+        lines.append(f"no plan exists ({sizes(result.stats)} searched)")
+        if result.explanation:
+            lines.append("conflicting part of the task:")
+            lines += [f"  {t}" for t in result.explanation]
+        return "\n".join(lines)
+    plan = result.plan
+    lines.append(f"cost {num(result.cost)} = prefix {num(plan.prefix_cost)} "
+                 f"+ {num(result.alpha)} x suffix {num(plan.suffix_cost)}")
+    width = max(len(r) for r in plan.robots)
+    for robot in plan.robots:
+        pre, suf = plan.path_of(robot)
+        pre_text = " -> ".join(map(str, pre)) if pre else "(starts on the cycle)"
+        suf_text = " -> ".join(map(str, suf))
+        lines.append(f"  {robot:<{width}}  prefix: {pre_text}")
+        lines.append(f"  {'':<{width}}  suffix: ({suf_text})^omega")
+    lines.append(f"steps: prefix {len(plan.prefix)}, suffix {len(plan.suffix)}; "
+                 f"{sizes(result.stats)}; {result.stats.get('seconds', 0):.3f} s")
+    return "\n".join(lines)
+
+
+def render_nba_stats(nba, seconds: float) -> str:
+    """``ltlsym translate --stats``: states, edges, accepting states, time."""
+    s = nba.stats()
+    return (f"states: {s['states']}\nedges: {s['edges']}\n"
+            f"accepting: {s['accepting']}\naps: {s['aps']}\nseconds: {seconds:.4f}")
+
+
+def check_one(path: str, engine: str | None = None, prune: bool = True,
+              alpha=None, timeout: float | None = None, explain: bool = True) -> dict:
+    """Load, solve and judge one spec; one table row (a plain dict), never raises.
+
+    The per-spec job of ``ltlsym check``, callable in a worker process (see
+    :func:`ltlsym.batch.check_spec`, which it runs).
+    """
+    from .batch import check_spec
+
+    options = {} if alpha is None else {"alpha": alpha}
+    row = check_spec(str(path), engine=engine, prune=prune, timeout=timeout,
+                     explain=explain, solve_options=options)
+    if row.get("satisfiable") is False and row.get("error") == "no plan exists":
+        row["error"] = f"no plan exists ({sizes(row)} searched)"
+    return row
+
+
+COLUMNS = (("name", "spec"), ("satisfiable", "sat"), ("cost", "cost"),
+           ("engine", "engine"), ("size", "product"), ("seconds", "seconds"),
+           ("expect", "expect"))
+
+
+def _cell(row: dict, key: str) -> str:
+    if key == "satisfiable":
+        sat = row.get("satisfiable")
+        return "-" if sat is None else ("yes" if sat else "no")
+    if key == "cost":
+        return num(row.get("cost"))
+    if key == "size":
+        reach, nominal = row.get("reachable_states"), row.get("product_states")
+        if reach is not None:
+            return f"{reach}/{nominal}" if nominal is not None else str(reach)
+        return "-" if nominal is None else str(nominal)
+    if key == "seconds":
+        s = row.get("seconds")
+        return "-" if s is None else f"{s:.2f}"
+    if key == "expect":
+        met = row.get("expect_met")
+        return "-" if met is None else ("met" if met else "MISSED")
+    value = row.get(key)
+    return "-" if value is None else str(value)
+
+
+def is_bad_input(row: dict) -> bool:
+    """A row for a spec that could not be solved at all (bad file, limit, error)."""
+    return row.get("status") != "ok"
+
+
+def render_table(rows: list[dict]) -> str:
+    """``ltlsym check``: one row per solved spec; failures on their own lines."""
+    solved = [r for r in rows if not is_bad_input(r)]
+    lines = []
+    if solved:
+        table = [[head for _, head in COLUMNS]]
+        table += [[_cell(r, key) for key, _ in COLUMNS] for r in solved]
+        widths = [max(len(row[k]) for row in table) for k in range(len(COLUMNS))]
+        for k, row in enumerate(table):
+            lines.append("  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True))
+                         .rstrip())
+            if k == 0:
+                lines.append("  ".join("-" * w for w in widths))
+    for r in rows:
+        if is_bad_input(r) or r.get("error"):
+            lines.append(f"{r.get('path') or r.get('name')}: {r.get('error')}")
+    return "\n".join(lines)
