@@ -1,0 +1,284 @@
+"""Run every ltlsym benchmark, then summarise: markdown tables and a plot.
+
+Each benchmark script (translate, explicit, engines, paper) runs as its own
+subprocess, one after the other (the figures are measured side by side in one
+run, on one machine), with its own flags; ``--budget`` is passed on to the
+scripts whose ``--help`` offers it. A script that is absent, fails or overruns
+its wall limit is reported in the summary, and the rest still run. Afterwards
+every ``benchmarks/results/*.json`` is read and turned into
+``benchmarks/results/summary.md``, and ``engines.json`` into the log-log plot
+``benchmarks/results/scaling.png`` (seconds against product size per engine).
+
+    python benchmarks/run.py [--budget S] [--only NAME ...] [--summary-only]
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import math
+import os
+import platform
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+RESULTS = HERE / "results"
+SCRIPTS = ("translate", "explicit", "engines", "paper")
+SIZE_KEYS = ("product_states", "nominal_product", "nominal_states", "product",
+             "reachable_states", "states")
+TIME_KEYS = ("seconds", "seconds_total", "time", "wall", "total_seconds")
+ENGINE_KEYS = ("engine", "method", "solver")
+
+
+# --- running ---------------------------------------------------------------------
+
+
+def script_flags(path: Path) -> str:
+    """The ``--help`` text of a script (empty when it has none)."""
+    try:
+        out = subprocess.run([sys.executable, str(path), "--help"],
+                             capture_output=True, text=True, timeout=60)
+    except (OSError, subprocess.TimeoutExpired):
+        return ""
+    return out.stdout + out.stderr
+
+
+def command_for(path: Path, budget: float | None) -> list[str]:
+    """The script's command line: ``--budget`` only when the script takes it."""
+    cmd = [sys.executable, str(path)]
+    if budget is not None and "--budget" in script_flags(path):
+        cmd += ["--budget", f"{budget:g}"]
+    return cmd
+
+
+def run_script(name: str, budget: float | None, wall: float) -> dict:
+    """Run one benchmark script; a record of what happened (never raises)."""
+    path = HERE / f"{name}.py"
+    if not path.exists():
+        return {"name": name, "status": "absent", "seconds": 0.0,
+                "note": f"{path.relative_to(HERE.parent)} does not exist"}
+    cmd = command_for(path, budget)
+    started = time.monotonic()
+    print(f"== {name}: {' '.join(cmd[1:])}", flush=True)
+    try:
+        proc = subprocess.run(cmd, cwd=HERE.parent, timeout=wall,
+                              capture_output=True, text=True)
+    except subprocess.TimeoutExpired as exc:
+        tail = (exc.stdout or b"")[-2000:]
+        tail = tail.decode(errors="replace") if isinstance(tail, bytes) else tail
+        return {"name": name, "status": "overran", "seconds": wall,
+                "note": f"stopped after the wall limit of {wall:g} s", "output": tail}
+    seconds = time.monotonic() - started
+    sys.stdout.write(proc.stdout)
+    status = "ok" if proc.returncode == 0 else f"failed (exit {proc.returncode})"
+    note = proc.stderr.strip().splitlines()[-1] if proc.returncode and proc.stderr \
+        else ""
+    return {"name": name, "status": status, "seconds": seconds, "note": note,
+            "command": cmd[1:]}
+
+
+# --- reading results -------------------------------------------------------------
+
+
+def load_results(folder: Path = RESULTS) -> dict[str, object]:
+    """Every ``*.json`` of ``folder`` by stem (unreadable files are skipped)."""
+    out = {}
+    for f in sorted(folder.glob("*.json")):
+        try:
+            out[f.stem] = json.loads(f.read_text())
+        except (OSError, ValueError) as exc:
+            out[f.stem] = {"error": f"unreadable: {exc}"}
+    return out
+
+
+def tables_of(data, title: str = "") -> list[tuple[str, list[dict]]]:
+    """The tables inside a results document: every list of flat dicts, found
+    anywhere in it, under the path of keys that leads to it."""
+    found: list[tuple[str, list[dict]]] = []
+    if isinstance(data, list) and data and all(isinstance(r, dict) for r in data):
+        found.append((title, data))
+    elif isinstance(data, dict) and data and all(_flat(v) for v in data.values()):
+        found.append((title, [{"": k, **v} for k, v in data.items()]))
+    elif isinstance(data, dict):
+        scalars = {k: v for k, v in data.items() if not isinstance(v, (dict, list))}
+        if scalars and len(scalars) == len(data):
+            found.append((title, [scalars]))
+        for k, v in data.items():
+            if isinstance(v, (dict, list)):
+                found.extend(tables_of(v, f"{title}.{k}" if title else str(k)))
+        if scalars and len(scalars) != len(data):
+            found.insert(0, (title, [scalars]))
+    return found
+
+
+def _flat(v) -> bool:
+    return isinstance(v, dict) and bool(v) and not any(
+        isinstance(x, (dict, list)) for x in v.values())
+
+
+def markdown_table(rows: list[dict], max_rows: int = 60) -> str:
+    """A markdown table over the union of the rows' keys (first-seen order)."""
+    keys: list[str] = []
+    for r in rows:
+        keys.extend(k for k in r if k not in keys)
+    lines = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
+    for r in rows[:max_rows]:
+        lines.append("| " + " | ".join(cell(r.get(k)) for k in keys) + " |")
+    if len(rows) > max_rows:
+        lines.append(f"\n({len(rows) - max_rows} more rows in the JSON file)")
+    return "\n".join(lines)
+
+
+def cell(v) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        if math.isnan(v) or math.isinf(v):
+            return str(v)
+        return str(int(v)) if v.is_integer() and abs(v) < 1e15 else f"{v:.4g}"
+    if isinstance(v, (dict, list)):
+        return json.dumps(v, separators=(",", ":"))[:80].replace("|", "\\|")
+    return str(v).replace("|", "\\|").replace("\n", " ")
+
+
+# --- the scaling plot ------------------------------------------------------------
+
+
+def scaling_points(data) -> dict[str, list[tuple[float, float]]]:
+    """``engine -> [(product size, seconds)]`` from engines.json rows: either
+    long rows (an ``engine`` key, a size key and a time key) or wide rows (a
+    size key and ``<engine>_seconds`` / ``seconds_<engine>`` keys)."""
+    points: dict[str, list[tuple[float, float]]] = {}
+    for _, rows in tables_of(data):
+        for r in rows:
+            size = _first_number(r, SIZE_KEYS)
+            if size is None or size <= 0:
+                continue
+            engine = next((str(r[k]) for k in ENGINE_KEYS if k in r), None)
+            if engine is not None:
+                if r.get("pruned") is True:
+                    engine += "+prune"
+                t = _first_number(r, TIME_KEYS)
+                if t is not None and t > 0:
+                    points.setdefault(engine, []).append((size, t))
+                continue
+            for k, v in r.items():
+                m = re.fullmatch(r"(?:seconds_(\w+)|(\w+?)_seconds)", k)
+                if m and _is_number(v) and v > 0:
+                    points.setdefault(m.group(1) or m.group(2), []).append((size, v))
+    return {e: sorted(p) for e, p in points.items()}
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _first_number(row: dict, keys) -> float | None:
+    for k in keys:
+        if _is_number(row.get(k)):
+            return float(row[k])
+    return None
+
+
+def plot_scaling(points: dict[str, list[tuple[float, float]]], path: Path) -> bool:
+    """Log-log plot of seconds against product size, one line per engine."""
+    if not points:
+        return False
+    try:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+    except ImportError:
+        return False
+    fig = Figure(figsize=(7, 5), dpi=120)
+    FigureCanvasAgg(fig)
+    ax = fig.subplots()
+    for engine, pts in sorted(points.items()):
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", label=engine)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("product states (nominal)")
+    ax.set_ylabel("seconds (whole solve)")
+    ax.set_title("ltlsym: time against product size")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path)
+    return True
+
+
+# --- the summary -----------------------------------------------------------------
+
+
+def machine() -> str:
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as fh:
+            names = [ln.split(":", 1)[1].strip() for ln in fh
+                     if ln.startswith("model name")]
+        cpu = names[0] if names else cpu
+    except OSError:
+        pass
+    return (f"{cpu}, {os.cpu_count()} logical CPUs, {platform.system()} "
+            f"{platform.release()}, Python {platform.python_version()}")
+
+
+def summary(runs: list[dict], results: dict, plotted: bool) -> str:
+    """The markdown summary: how each script ran, then each result's tables."""
+    now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    out = ["# ltlsym benchmarks", "", f"Run {now} on {machine()}.", ""]
+    if runs:
+        out += ["| benchmark | status | seconds | note |", "|---|---|---|---|"]
+        for r in runs:
+            out.append(f"| {r['name']} | {r['status']} | {r['seconds']:.1f} | "
+                       f"{cell(r.get('note', ''))} |")
+        out.append("")
+    absent = [r["name"] for r in runs if r["status"] == "absent"]
+    if absent:
+        out += [f"Not run (script absent): {', '.join(absent)}.", ""]
+    if plotted:
+        out += ["![time against product size](scaling.png)", ""]
+    for name, data in results.items():
+        if name == "summary":
+            continue
+        out += [f"## {name}", ""]
+        tables = tables_of(data)
+        if not tables:
+            out += ["(no tables in this file)", ""]
+        for title, rows in tables:
+            if title:
+                out += [f"### {title}", ""]
+            out += [markdown_table(rows), ""]
+    return "\n".join(out).rstrip() + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--budget", type=float, default=None,
+                    help="per-solve budget in seconds, passed to scripts that take it")
+    ap.add_argument("--wall", type=float, default=1800,
+                    help="wall limit per script in seconds (default 1800)")
+    ap.add_argument("--only", nargs="+", choices=SCRIPTS, help="run only these")
+    ap.add_argument("--summary-only", action="store_true",
+                    help="do not run anything; summarise the JSON files there")
+    args = ap.parse_args(argv)
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    runs = [] if args.summary_only else [
+        run_script(n, args.budget, args.wall) for n in (args.only or SCRIPTS)]
+    results = load_results()
+    plotted = plot_scaling(scaling_points(results.get("engines", {})),
+                           RESULTS / "scaling.png")
+    text = summary(runs, results, plotted)
+    (RESULTS / "summary.md").write_text(text)
+    print(f"wrote {RESULTS / 'summary.md'}" + (" and scaling.png" if plotted else ""))
+    return 0 if all(r["status"] in ("ok", "absent") for r in runs) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
