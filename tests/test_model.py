@@ -7,11 +7,12 @@ import pytest
 from hypothesis import given, settings
 from problems import problems, random_problem, tiny_problem, tiny_problems
 
+from ltlsym.errors import SpecErrors
 from ltlsym.ltl.parser import parse
 from ltlsym.ltl.syntax import F, G, ap
 from ltlsym.model import WTS, Group, Problem, graph_wts, grid_wts, phi_com, split_ap
 from ltlsym.model.builders import grid_cell, grid_region
-from ltlsym.model.spec import problem_from_dict, problem_to_dict
+from ltlsym.model.spec import problem_from_dict, problem_to_dict, validate_problem
 
 
 def posts(w: WTS, q) -> set:
@@ -176,6 +177,16 @@ def test_problem_formula_letters_and_costs():
     assert split_ap("uav1@dock") == ("uav1", "dock")
     with pytest.raises(ValueError):
         split_ap("plain")
+
+
+def test_validate_problem_built_in_code():
+    p = paper_like()
+    validate_problem(p)
+    bad = Problem(p.robots, p.wts, parse("G F r@7 & F x@1"),
+                  (Group(("r", "g"), (17,)),))
+    with pytest.raises(SpecErrors) as info:
+        validate_problem(bad)
+    assert [e.path for e in info.value.errors] == ["groups", "task", "task"]
 
 
 def test_problem_restrict_reduces_named_robots_only():

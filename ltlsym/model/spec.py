@@ -547,7 +547,7 @@ def _check_task(chk: _Checker, data: Mapping, robots: dict | None) -> Formula | 
     except LtlSyntaxError as err:
         at = chk.info.task_line
         where = f" (line {at + err.line - 1} of the file)" if at else ""
-        expected = f": {err.expected}" if err.expected else ""
+        expected = f": expected {err.expected}" if err.expected else ""
         lines = text.splitlines() or [""]
         shown = lines[err.line - 1] if 0 < err.line <= len(lines) else ""
         chk.errors.append(SpecError(
@@ -644,6 +644,12 @@ def problem_from_dict(data, source: str | None = None, _info: _Source | None = N
             raise SpecErrors([SpecError(source, join("robots", r), str(err))]) from None
     return Problem(tuple(robots), wts, task, tuple(groups), alpha, name, expect,
                    source)
+
+
+def validate_problem(problem: Problem) -> None:
+    """Check a problem built in code by the rules a spec file obeys; raises
+    :class:`SpecErrors` (key paths as in the equivalent spec) when it breaks one."""
+    problem_from_dict(problem_to_dict(problem), problem.source)
 
 
 def load_spec(path) -> Problem:
