@@ -54,7 +54,7 @@ def _marks(node, path: str, out: dict[str, int], dups: list[tuple[str, str, int]
     if isinstance(node, yaml.MappingNode):
         seen = set()
         for knode, vnode in node.value:
-            key = knode.value
+            key = knode.value if isinstance(knode, yaml.ScalarNode) else "?"
             sub = join(path, key)
             if key in seen:
                 dups.append((path, key, knode.start_mark.line + 1))
@@ -171,7 +171,7 @@ def _show(value) -> str:
     kinds = {bool: "a boolean", int: "an integer", float: "a number", str: "a string",
              list: "a list", dict: "a mapping", type(None): "nothing (null)"}
     kind = kinds.get(type(value), type(value).__name__)
-    if isinstance(value, (list, dict)):
+    if value is None or isinstance(value, (list, dict)):
         return kind
     hint = " (quote it: YAML reads yes/no/on/off as booleans)" \
         if isinstance(value, bool) else ""
