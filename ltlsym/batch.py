@@ -100,6 +100,10 @@ def _fill_row(row, path, engine, prune, timeout, explain, options, started):
     row["exit_code"] = exit_code(problem.expect, result)
     if row["exit_code"] == 1:
         row["error"] = _miss_message(problem.expect, result)
+        if row["error"] == "no plan exists":
+            from .report import sizes
+
+            row["error"] = f"no plan exists ({sizes(row)} searched)"
     if note:
         row["error"] = f"{row['error']}; {note}" if row["error"] else note
 
@@ -586,8 +590,8 @@ def format_rows(rows: Sequence[dict], fmt: str = "table") -> str:
 
 TABLE_COLUMNS = (("spec", "name"), ("sat", "satisfiable"), ("cost", "cost"),
                  ("engine", "engine"), ("product", "product_states"),
-                 ("reachable", "reachable_states"), ("seconds", "seconds"),
-                 ("expect", "expect_met"), ("exit", "exit_code"))
+                 ("seconds", "seconds"), ("expect", "expect_met"),
+                 ("exit", "exit_code"))
 
 
 def format_table(rows: Sequence[dict]) -> str:
@@ -595,7 +599,7 @@ def format_table(rows: Sequence[dict]) -> str:
     head = [h for h, _ in TABLE_COLUMNS]
     body = [[_cell(key, r) for _, key in TABLE_COLUMNS] for r in rows]
     widths = [max(len(x) for x in col) for col in zip(head, *body, strict=True)]
-    lines = [_join(head, widths)]
+    lines = [_join(head, widths), _join(["-" * w for w in widths], widths)]
     for r, cells in zip(rows, body, strict=True):
         lines.append(_join(cells, widths))
         lines.extend("    " + x for x in _notes(r))
@@ -615,6 +619,8 @@ def _cell(key: str, row: dict) -> str:
         return {True: "met", False: "MISSED"}.get(v, "-")
     if key == "engine" and v and row.get("pruned"):
         return f"{v}+prune"
+    if key == "product_states" and row.get("reachable_states") is not None:
+        return f"{row['reachable_states']}/{'-' if v is None else v}"
     if v is None:
         return "-"
     if key == "seconds":

@@ -36,10 +36,27 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("spec")
     _solve_options(pl)
     pl.add_argument("--json", action="store_true", help="the plan JSON")
+    pl.add_argument("--plot", metavar="FILE",
+                    help="draw the plan (png, svg or pdf; needs the plot extra)")
+    pl.add_argument("--animate", metavar="FILE.gif",
+                    help="a GIF of the prefix and two turns of the suffix")
 
     ck = sub.add_parser("check", help="solve specs and compare with their expect")
     ck.add_argument("specs", nargs="+", metavar="SPEC_OR_DIR")
     _solve_options(ck)
+    ck.add_argument("--jobs", "-j", type=int, default=1, metavar="N",
+                    help="solve in N worker processes (default 1: in this process)")
+    ck.add_argument("--scheduler", metavar="ADDRESS",
+                    help="run on a dask.distributed cluster: tcp://HOST:PORT, or "
+                    "'local' for a local cluster of --jobs workers (dask extra)")
+    ck.add_argument("--format", choices=("table", "json", "jsonl"), default="table",
+                    help="what to print on stdout (default: table)")
+    ck.add_argument("--output", "-o", metavar="FILE.jsonl",
+                    help="append one JSON line per finished spec")
+    ck.add_argument("--resume", action="store_true",
+                    help="skip the specs already in --output")
+    ck.add_argument("--quiet", "-q", action="store_true",
+                    help="no progress display on stderr")
     return top
 
 
@@ -50,6 +67,8 @@ def _solve_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-prune", dest="prune", action="store_false",
                    help="search the full wTSs (exact optimum of the full model)")
     p.add_argument("--timeout", type=float, default=None, help="seconds per spec")
+    p.add_argument("--no-explain", dest="explain", action="store_false",
+                   help="do not look for the conjuncts that make a spec unsatisfiable")
 
 
 def _alpha(value):
@@ -73,24 +92,66 @@ def cmd_translate(args) -> int:
 def cmd_plan(args) -> int:
     problem = api.load_spec(args.spec)
     result = api.solve(problem, engine=args.engine, prune=args.prune,
-                       alpha=_alpha(args.alpha), timeout=args.timeout)
+                       alpha=_alpha(args.alpha), timeout=args.timeout,
+                       explain=args.explain)
     print(result.to_json(indent=2) if args.json else report.render_plan(result))
+    if result.explanation is not None and not args.json:
+        print("unsatisfiable already: " + " & ".join(
+            f"({c})" for c in result.explanation))
+    if args.plot or args.animate:
+        _pictures(problem, result, args.plot, args.animate)
     if result.status != "ok":
         return 3
     return 0 if result.satisfiable else 1
 
 
-def cmd_check(args) -> int:
-    from .batch import expand_paths
+def _pictures(problem, result, plot, animate) -> None:
+    """``--plot`` / ``--animate``: the plan drawn by :mod:`ltlsym.viz`."""
+    from . import viz
 
-    rows = [report.check_one(path, engine=args.engine, prune=args.prune,
-                             alpha=_alpha(args.alpha), timeout=args.timeout)
-            for path in expand_paths(args.specs)]
-    if not rows:
+    try:
+        if plot:
+            viz.plot_plan(problem, result, plot)
+            print(f"picture: {plot}", file=sys.stderr)
+        if animate and result.plan is not None:
+            viz.animate_plan(problem, result, animate)
+            print(f"animation: {animate}", file=sys.stderr)
+        elif animate:
+            print("ltlsym: no plan to animate", file=sys.stderr)
+    except viz.PlotUnavailable as err:
+        raise InputError(str(err)) from err
+
+
+def cmd_check(args) -> int:
+    """Every spec through :func:`ltlsym.batch.run_batch` (see docs/batch.md)."""
+    from .batch import (
+        Progress,
+        batch_exit_code,
+        executor_for,
+        expand_paths,
+        format_rows,
+        run_batch,
+    )
+
+    if not expand_paths(args.specs):
         print("ltlsym: no spec files found", file=sys.stderr)
         return 2
-    print(report.render_table(rows))
-    return max(int(r.get("exit_code") or 0) for r in rows)
+    if args.resume and not args.output:
+        raise InputError("--resume needs --output FILE.jsonl")
+    options = {} if args.alpha is None else {"alpha": _alpha(args.alpha)}
+    progress = None if args.quiet else Progress(sys.stderr)
+    try:
+        with executor_for(args.jobs, args.scheduler) as executor:
+            rows = run_batch(args.specs, executor, timeout=args.timeout,
+                             engine=args.engine, prune=args.prune,
+                             explain=args.explain, output=args.output,
+                             resume=args.resume, progress=progress, **options)
+    except KeyboardInterrupt:
+        kept = f"; finished specs are in {args.output}" if args.output else ""
+        print(f"ltlsym: interrupted{kept}", file=sys.stderr)
+        return 130
+    print(format_rows(rows, args.format))
+    return batch_exit_code(rows)
 
 
 COMMANDS = {"translate": cmd_translate, "plan": cmd_plan, "check": cmd_check}

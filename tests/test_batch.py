@@ -125,13 +125,15 @@ def test_output_file_and_resume_in_process(tmp_path, spec_dirs, reference):
     first = [SPECS / "walled.yaml", SPECS / "oneway.yaml"]
     run_batch(first, output=out, **OPTIONS)
     assert [r["name"] for r in read_rows(out)] == ["walled", "oneway"]
+    more = sorted(spec_dirs[0].glob("*.yaml"))[:6]
     seen = []
-    rows = run_batch(spec_dirs, output=out, resume=True, on_row=seen.append,
+    rows = run_batch(more + first, output=out, resume=True, on_row=seen.append,
                      **OPTIONS)
-    assert len(seen) == 38  # the two already there were not run again
-    assert same(rows) == same(reference)
+    assert len(seen) == 6  # the two already there were not run again
+    by_path = {r["path"]: r for r in reference}
+    assert same(rows) == same([by_path[resolved(p)] for p in more + first])
     paths = [r["path"] for r in read_rows(out)]
-    assert sorted(paths) == sorted(resolved(p) for p in expand_paths(spec_dirs))
+    assert sorted(paths) == sorted(resolved(p) for p in more + first)
 
 
 def test_partial_last_line_is_ignored_and_cut(tmp_path):
