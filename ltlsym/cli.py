@@ -95,9 +95,6 @@ def cmd_plan(args) -> int:
                        alpha=_alpha(args.alpha), timeout=args.timeout,
                        explain=args.explain)
     print(result.to_json(indent=2) if args.json else report.render_plan(result))
-    if result.explanation is not None and not args.json:
-        print("unsatisfiable already: " + " & ".join(
-            f"({c})" for c in result.explanation))
     if args.plot or args.animate:
         _pictures(problem, result, args.plot, args.animate)
     if result.status != "ok":
