@@ -250,13 +250,17 @@ def _draw_robot(ax, robot: str, prefix, suffix, pos, shift: float,
                       markerfacecolor="none", markeredgewidth=2)
     line.set_gid(f"suffix:{robot}")
     _arrow(ax, xs, ys, color)
-    sx, sy = pos[prefix[0] if prefix else suffix[0]]
-    start = ax.scatter([sx + shift], [sy + shift], s=60, c=color,
-                       edgecolors="black", linewidths=0.8, zorder=5)
+    _draw_start(ax, robot, pos[prefix[0] if prefix else suffix[0]], shift, color)
+
+
+def _draw_start(ax, robot: str, xy, shift: float, color: str) -> None:
+    """A dot and the robot's name at its initial region."""
+    sx, sy = xy[0] + shift, xy[1] + shift
+    start = ax.scatter([sx], [sy], s=60, c=color, edgecolors="black",
+                       linewidths=0.8, zorder=5)
     start.set_gid(f"start:{robot}")
-    ax.annotate(robot, (sx + shift, sy + shift), xytext=(4, 4),
-                textcoords="offset points", fontsize=9, fontweight="bold",
-                color=color, zorder=6)
+    ax.annotate(robot, (sx, sy), xytext=(4, 4), textcoords="offset points",
+                fontsize=9, fontweight="bold", color=color, zorder=6)
 
 
 def _title(problem: Problem, result) -> str:
@@ -305,7 +309,12 @@ def plan_figure(problem: Problem, result=None, *, faint: bool = False):
             _draw_grid(ax, wts, meet)
         else:
             _draw_graph(ax, wts, meet, pos, unit)
-        if plan is not None:
+        if plan is None:
+            for r in robots:
+                k = order[r]
+                _draw_start(ax, r, pos[problem.wts[r].initial], _shift(k, n, unit),
+                            COLORS[k % len(COLORS)])
+        else:
             for r in robots:
                 k = order[r]
                 pre, suf = plan.path_of(r)

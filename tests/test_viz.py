@@ -116,6 +116,8 @@ def test_no_plan_draws_the_workspace_only(tmp_path):
     result = ltlsym.solve(problem, engine=ENGINE, prune=False, explain=True)
     fig = viz.plot_plan(problem, result, tmp_path / "walled.png")
     assert path_lines(fig) == {}
+    starts = {c.get_gid() for ax in fig.axes for c in ax.collections}
+    assert {"start:r", "start:s"} <= starts
     assert "no plan exists" in fig._suptitle.get_text()
     assert "F r@16" in fig._suptitle.get_text()
 
