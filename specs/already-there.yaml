@@ -21,4 +21,4 @@ task: |
 alpha: 1
 # Satisfiable by staying at 5 forever: every step costs at least 1 per robot,
 # so the optimum is prefix 0 + suffix 2 with the initial state on the cycle.
-expect: {satisfiable: true}
+expect: {satisfiable: true, cost: 2}

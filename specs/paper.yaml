@@ -27,4 +27,4 @@ alpha: 1
 # Satisfiable: every free cell is reachable from every other one (the grid minus
 # 7, 8, 12 stays connected), b can walk 21 -> 22 -> 23 before anything else, and
 # a cycle 13/14 -> 19 (all meet) -> 15 for b can be repeated forever.
-expect: {satisfiable: true}
+expect: {satisfiable: true, cost: 27}

@@ -27,4 +27,4 @@ alpha: 1
 # Satisfiable: a patrols 1 -> 7 -> 13 -> 14 -> 8 on the left, b patrols 18 ->
 # 12 -> 6 -> 5 -> 11 on the right, and c shuttles 8 <-> 11 through 9 and 10;
 # waiting makes the meetings line up.
-expect: {satisfiable: true}
+expect: {satisfiable: true, cost: 24}

@@ -37,4 +37,4 @@ alpha: 1
 # while f2 waits at the charger, then f2 goes charger -> aisle -> shelf_b ->
 # aisle -> charger while f1 is elsewhere; they meet at the charger on each turn
 # and never stand in the aisle together (waiting is allowed: stay moves).
-expect: {satisfiable: true}
+expect: {satisfiable: true, cost: 25}

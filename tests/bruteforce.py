@@ -1,0 +1,204 @@
+"""Independent reference solvers for tiny problems (none uses ltlsym.explicit).
+
+- :func:`lassos` enumerates the bounded lassos of the team directly, as
+  joint-state paths built from each robot's ``wts.post``.
+- :func:`best_lasso` is the cheapest bounded lasso on which ``phi`` holds
+  (``ltl.semantics.holds``), optionally also one that is a lasso of the product
+  with ``nba`` in one turn (the engines' notion of a plan, DESIGN section 1).
+- :func:`product_optimum` is the textbook exact optimum over the product with
+  ``nba``: plain dictionaries, one Dijkstra per entry state.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import math
+
+from ltlsym.ltl.semantics import holds
+
+
+def joint_post(problem, joint):
+    """Joint steps out of ``joint`` as ``(joint', cost)``."""
+    per_robot = [problem.wts[r].post(q) for r, q in zip(problem.robots, joint,
+                                                         strict=True)]
+    for combo in itertools.product(*per_robot):
+        yield tuple(q for q, _ in combo), sum(c for _, c in combo)
+
+
+def lassos(problem, max_prefix: int, max_cycle: int, alpha: float,
+           budget: float = math.inf):
+    """Every lasso ``(prefix, cycle, prefix_cost, suffix_cost)`` with
+    ``len(prefix) <= max_prefix`` and ``1 <= len(cycle) <= max_cycle`` whose cost
+    could be below ``budget`` (paths are cut once ``min(1, alpha) * cost`` of the
+    path reaches it)."""
+    scale = min(1.0, alpha)
+    start = problem.initial
+    path, costs = [start], [0]  # costs[k]: cost of path[0..k]
+
+    def closings():
+        k = len(path) - 1
+        for j in range(max(0, k - max_cycle + 1), min(k, max_prefix) + 1):
+            back = problem.joint_cost(path[k], path[j])
+            if back is None:
+                continue
+            suffix = costs[k] - costs[j] + back
+            yield tuple(path[:j]), tuple(path[j:]), costs[j], suffix
+
+    def walk():
+        yield from closings()
+        if len(path) >= max_prefix + max_cycle:
+            return
+        for nxt, c in joint_post(problem, path[-1]):
+            total = costs[-1] + c
+            if scale > 0 and scale * total >= budget:
+                continue
+            path.append(nxt)
+            costs.append(total)
+            yield from walk()
+            path.pop()
+            costs.pop()
+
+    yield from walk()
+
+
+def one_turn_product_lasso(problem, nba, prefix, cycle) -> bool:
+    """Is ``prefix cycle^omega`` a lasso of the product with ``nba`` whose cycle is
+    one turn: states ``(s_m, q_m)`` with ``q_m`` read after ``L(s_m)``, the
+    closing step back to ``(s_j, q_j)``, an accepting ``q_m`` on the cycle?"""
+    letters = [problem.letter(s, nba.aps) for s in list(prefix) + list(cycle)]
+    j = len(prefix)
+    now = nba.post_set(nba.initial, letters[0])
+    for letter in letters[1:j + 1]:
+        now = nba.post_set(now, letter)
+    for q in now:
+        pairs = {(q, q in nba.accepting)}
+        for letter in letters[j + 1:] + [letters[j]]:
+            pairs = {(d, seen or d in nba.accepting)
+                     for p, seen in pairs for d in nba.post(p, letter)}
+        if (q, True) in pairs:
+            return True
+    return False
+
+
+def best_lasso(problem, alpha, max_prefix: int = 3, max_cycle: int = 3,
+               nba=None, budget: float = math.inf):
+    """The cheapest bounded lasso satisfying ``phi`` (and, with ``nba``, a one-turn
+    lasso of the product): ``(cost, prefix, cycle)`` or ``None``."""
+    best = None
+    for prefix, cycle, pc, sc in lassos(problem, max_prefix, max_cycle, alpha, budget):
+        cost = pc + alpha * sc
+        if best is not None and cost >= best[0]:
+            continue
+        if nba is not None and not one_turn_product_lasso(problem, nba, prefix, cycle):
+            continue
+        letters = [problem.letter(s) for s in prefix], [problem.letter(s) for s in cycle]
+        if holds(problem.formula, *letters):
+            best = (cost, prefix, cycle)
+    return best
+
+
+def product_graph(problem, nba):
+    """The reachable product as ``{state: [(state', cost)]}`` and its initial states;
+    a state is ``(joint, q)``."""
+    s0 = problem.initial
+    init = [(s0, q) for q in nba.post_set(nba.initial, problem.letter(s0, nba.aps))]
+    succ: dict = {}
+    todo = list(init)
+    while todo:
+        s, q = todo.pop()
+        if (s, q) in succ:
+            continue
+        out = []
+        for s2, c in joint_post(problem, s):
+            for q2 in nba.post(q, problem.letter(s2, nba.aps)):
+                out.append(((s2, q2), c))
+                todo.append((s2, q2))
+        succ[(s, q)] = out
+    return succ, init
+
+
+def _dijkstra(succ, sources: dict):
+    dist = dict(sources)
+    heap = [(c, k, s) for k, (s, c) in enumerate(sources.items())]
+    heapq.heapify(heap)
+    tie = len(heap)
+    while heap:
+        c, _, s = heapq.heappop(heap)
+        if c > dist.get(s, math.inf):
+            continue
+        for s2, w in succ[s]:
+            if c + w < dist.get(s2, math.inf):
+                dist[s2] = c + w
+                tie += 1
+                heapq.heappush(heap, (c + w, tie, s2))
+    return dist
+
+
+def product_optimum(problem, nba, alpha):
+    """``min_v d(v) + alpha * C(v)`` over the reachable product; ``None`` when no
+    lasso is accepting. ``C(v)``: the cheapest cycle through ``v`` visiting an
+    accepting state, by Dijkstra over ``(state, seen)`` pairs from each ``v``."""
+    succ, init = product_graph(problem, nba)
+    d = _dijkstra(succ, {s: 0 for s in init})
+    pair_succ: dict = {}
+    for (s, q), out in succ.items():
+        for seen in (False, True):
+            pair_succ[((s, q), seen)] = [
+                ((t, seen or t[1] in nba.accepting), w) for t, w in out]
+    best = None
+    for v in succ:
+        first = {}
+        for t, w in succ[v]:
+            key = (t, v[1] in nba.accepting or t[1] in nba.accepting)
+            first[key] = min(first.get(key, math.inf), w)
+        dist = _dijkstra(pair_succ, first)
+        cycle = dist.get((v, True))
+        if cycle is None:
+            continue
+        cost = d[v] + alpha * cycle
+        if best is None or cost < best:
+            best = cost
+    return best
+
+
+def product_optimum_by_accepting(problem, nba, alpha):
+    """The same optimum by the textbook route: one forward and one backward
+    Dijkstra per accepting state ``f`` (scipy), ``J = min d(v) + alpha *
+    (dist(v, f) + dist(f, v))``, with ``f``'s own shortest cycle when ``v = f``.
+    Slow on big products (it is P_MAS_TG's approach), exact on any."""
+    import numpy as np
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    succ, init = product_graph(problem, nba)
+    states = list(succ)
+    ids = {s: k for k, s in enumerate(states)}
+    rows, cols, costs = [], [], []
+    for s, out in succ.items():
+        for t, w in out:
+            rows.append(ids[s])
+            cols.append(ids[t])
+            costs.append(float(w))
+    n = len(states)
+    g = csr_matrix((costs, (rows, cols)), shape=(n, n))
+    if len(set(zip(rows, cols, strict=True))) != len(rows):
+        raise AssertionError("parallel product edges")
+    # explicit zeros are edges for csgraph only if stored: keep them stored
+    g = csr_matrix((np.array(costs), (np.array(rows), np.array(cols))), shape=(n, n))
+    d = dijkstra(g, indices=[ids[s] for s in init], min_only=True)
+    acc = [k for k, s in enumerate(states) if s[1] in nba.accepting]
+    if not acc:
+        return None
+    fwd = dijkstra(g, indices=acc)
+    bwd = dijkstra(g.T.tocsr(), indices=acc)
+    rows_a, cols_a, costs_a = np.array(rows), np.array(cols), np.array(costs)
+    best = math.inf
+    for k, f in enumerate(acc):
+        into = cols_a == f
+        cyc = np.min(fwd[k][rows_a[into]] + costs_a[into]) if into.any() else math.inf
+        best = min(best, d[f] + alpha * cyc)
+        through = d + alpha * (fwd[k] + bwd[k])
+        through[f] = math.inf
+        best = min(best, float(np.min(through)))
+    return None if math.isinf(best) else float(best)
