@@ -1,0 +1,761 @@
+"""Algorithm 1 of the paper: trace-included reduced wTSs, grown until a plan exists.
+
+Every robot's wTS is cut down to the regions on shortest paths between the
+propositions of ``phi`` it must satisfy (``Pi_i``, its start first), avoiding the
+regions ``phi`` forbids for the whole run (``G !i@l``). The reduced wTSs are
+sub-graphs of the full ones, so every run of the reduced product is a run of the
+full product (Def. 4.3, trace inclusion) and every plan found is a plan of the
+full problem. While the reduced product has no accepting lasso, each robot gains
+one region from the n-hop neighbourhood of its seed set ``S_i`` (Algorithm 1);
+a robot whose neighbourhoods are exhausted keeps its full wTS, so the loop ends
+with a plan exactly when the full product has one (Prop. 4.4). The optimum over
+the reduced model is ``>=`` the full optimum (Remark 4.5, read the right way).
+
+Emptiness is checked per iteration without computing optimal lassos (the
+engine's ``nonempty`` hook when it has one, else :func:`product_nonempty`); the
+engine's minimal-cost lasso is computed once, on the final reduced problem.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import math
+import random
+import time
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+from .ltl import syntax as S
+from .ltl.nnf import nnf
+from .ltl.syntax import Formula
+from .model.wts import WTS, Problem, Region, split_ap
+from .plan import Outcome
+
+CHOICES = ("lowest_degree", "highest_degree", "least_weight", "random")
+ORDERS = ("given", "min")
+LABEL_MODES = ("all", "nearest")
+EMPTINESS = ("auto", "builtin", "engine")
+DISJUNCTS = ("choose", "all")
+EXHAUSTIVE_ORDER_BUDGET = 200_000  # permutations * targets * regions tried exactly
+
+
+# --- propositions of phi (Section IV-B) ------------------------------------
+
+
+@dataclass(frozen=True)
+class Literals:
+    """Robot propositions of an NNF formula by polarity, in first-occurrence order."""
+
+    positive: tuple[str, ...]
+    negative: tuple[str, ...]
+
+
+def literals(f: Formula) -> Literals:
+    """Names occurring positively / under ``!`` in ``f`` (which is in NNF)."""
+    pos: dict[str, None] = {}
+    neg: dict[str, None] = {}
+    stack = [f]
+    while stack:
+        g = stack.pop()
+        if g.op == S.AP:
+            pos.setdefault(g.name, None)
+        elif g.op == S.NOT and g.args[0].op == S.AP:
+            neg.setdefault(g.args[0].name, None)
+        else:
+            stack.extend(reversed(g.args))
+    return Literals(tuple(pos), tuple(neg))
+
+
+def now_literals(f: Formula) -> frozenset[Formula]:
+    """Literals that hold at position 0 of every word satisfying ``f`` (NNF)."""
+    op = f.op
+    if op == S.AP or (op == S.NOT and f.args[0].op == S.AP):
+        return frozenset({f})
+    if op == S.AND:
+        return frozenset().union(*(now_literals(a) for a in f.args))
+    if op == S.OR:
+        return frozenset.intersection(*(now_literals(a) for a in f.args))
+    if op == S.GLOBALLY:
+        return now_literals(f.args[0])
+    if op in (S.RELEASE, S.STRONG_RELEASE):  # a R b, a M b: b holds now
+        return now_literals(f.args[1])
+    if op in (S.UNTIL, S.WEAK_UNTIL):  # a U b, a W b: a or b holds now
+        return now_literals(f.args[0]) & now_literals(f.args[1])
+    return frozenset()  # true, false (treated soundly as nothing), X, F
+
+
+def invariant_literals(f: Formula) -> frozenset[Formula]:
+    """Literals that hold at *every* position of every word satisfying ``f`` (NNF).
+
+    Only genuinely global constraints count: ``G g`` contributes what ``g``
+    forces now (and its own invariants), ``false R g`` and ``g W false`` are
+    ``G g``; conjunctions unite, disjunctions intersect; anything under ``X``,
+    ``F``, ``U`` or a non-trivial ``R`` is not global and contributes nothing.
+    """
+    op = f.op
+    if op == S.AND:
+        return frozenset().union(*(invariant_literals(a) for a in f.args))
+    if op == S.OR:
+        return frozenset.intersection(*(invariant_literals(a) for a in f.args))
+    if op == S.GLOBALLY:
+        g = f.args[0]
+        return now_literals(g) | invariant_literals(g)
+    if op == S.RELEASE and f.args[0].op == S.FALSE:
+        return invariant_literals(S.G(f.args[1]))
+    if op == S.WEAK_UNTIL and f.args[1].op == S.FALSE:
+        return invariant_literals(S.G(f.args[0]))
+    return frozenset()
+
+
+def never_visit(f: Formula) -> tuple[str, ...]:
+    """Propositions ``p`` with ``G !p`` forced by ``f`` (NNF), in a stable order."""
+    inv = invariant_literals(f)
+    return tuple(sorted(g.args[0].name for g in inv if g.op == S.NOT))
+
+
+def requirement_options(f: Formula, cap: int = 64) -> list[frozenset[str]]:
+    """Alternative sets of positive propositions, one of which ``f`` (NNF) needs.
+
+    A disjunction needs only one of its disjuncts' sets; every other operator
+    needs all of its arguments' (so ``G F a | G F b`` gives ``[{a}, {b}]`` and
+    a conjunction the unions of one option per conjunct). Only the minimal sets
+    are kept; beyond ``cap`` options the union of all (the paper's ``Pi``) is
+    returned, so the result is never more than ``cap`` long.
+    """
+    memo: dict[Formula, list[frozenset[str]]] = {}
+
+    def options(g: Formula) -> list[frozenset[str]]:
+        out = memo.get(g)
+        if out is not None:
+            return out
+        if g.op == S.AP:
+            out = [frozenset({g.name})]
+        elif g.op == S.OR:
+            out = _minimal([o for a in g.args for o in options(a)])
+        elif g.args and g.op != S.NOT:
+            out = [frozenset()]
+            for a in g.args:
+                out = _minimal([x | y for x in out for y in options(a)])
+                if len(out) > cap:
+                    break
+        else:
+            out = [frozenset()]
+        if len(out) > cap:
+            out = [frozenset(literals(g).positive)]
+        memo[g] = out
+        return out
+
+    return options(f)
+
+
+def _minimal(sets: list[frozenset]) -> list[frozenset]:
+    """The inclusion-minimal sets of ``sets``, first occurrence order, no repeats."""
+    uniq = list(dict.fromkeys(sets))
+    return [s for s in uniq if not any(t < s for t in uniq)]
+
+
+@dataclass(frozen=True)
+class RobotProps:
+    """Pi_i (ordered targets, each a set of regions), Pi-bar_i, never-visit regions."""
+
+    targets: tuple[frozenset[Region], ...]
+    negative: frozenset[Region]
+    avoid: frozenset[Region]
+
+
+def robot_props(problem: Problem, f: Formula | None = None, labels: str = "all",
+                positive: Iterable[str] | None = None) -> dict[str, RobotProps]:
+    """Per robot: Pi_i, Pi-bar_i and never-visit regions of ``phi`` (NNF).
+
+    ``positive`` restricts Pi_i to those propositions (one option of
+    :func:`requirement_options`); by default every positive one (the paper's
+    Pi_i). Targets keep their first-occurrence order, the start first. A place
+    proposition ``i@L`` stands for the disjunction of its regions; with
+    ``labels="all"`` each of them becomes a target of its own (as the paper does
+    for the disjunction of meeting regions in ``phi_com``), with
+    ``labels="nearest"`` the set is one target reached at its nearest region.
+    """
+    if labels not in LABEL_MODES:
+        raise ValueError(f"labels must be one of {LABEL_MODES}, not {labels!r}")
+    f = nnf(problem.formula) if f is None else f
+    lits = literals(f)
+    wanted = None if positive is None else set(positive)
+    never = never_visit(f)
+    out = {}
+    for r in problem.robots:
+        wts = problem.wts[r]
+        targets: list[frozenset[Region]] = [frozenset({wts.initial})]
+        for name in lits.positive:
+            regions = _regions(problem, r, name)
+            if not regions or (wanted is not None and name not in wanted):
+                continue
+            if labels == "all":
+                targets.extend(frozenset({q}) for q in _in_order(wts, regions))
+            else:
+                targets.append(frozenset(regions))
+        out[r] = RobotProps(
+            targets=tuple(dict.fromkeys(targets)),
+            negative=_union(_regions(problem, r, n) for n in lits.negative),
+            avoid=_union(_regions(problem, r, n) for n in never))
+    return out
+
+
+def _union(sets: Iterable[frozenset]) -> frozenset:
+    return frozenset().union(*sets)
+
+
+def _regions(problem: Problem, robot: str, name: str) -> frozenset[Region]:
+    """Regions of ``robot`` where proposition ``name`` holds (empty if not its)."""
+    try:
+        who, place = split_ap(name)
+    except ValueError:
+        return frozenset()
+    if who != robot or robot not in problem.wts:
+        return frozenset()
+    return problem.wts[robot].regions_of(place)
+
+
+def _in_order(wts: WTS, regions: Iterable[Region]) -> list[Region]:
+    return sorted(regions, key=wts.index.__getitem__)
+
+
+# --- shortest paths and the initial reduced wTS ------------------------------
+
+
+def shortest_path(wts: WTS, sources: Mapping[Region, float], targets: frozenset,
+                  avoid: frozenset = frozenset(),
+                  kept: frozenset = frozenset()) -> tuple[list[Region], float] | None:
+    """Dijkstra from ``sources`` (region -> initial cost) to the nearest target.
+
+    Never enters ``avoid``. Among paths of equal cost the one entering fewest
+    regions outside ``kept`` wins (then the lower region index), so consecutive
+    paths share regions and ``|Q~_i|`` stays small. Returns ``(path, cost)``.
+    """
+    index = wts.index
+    heap = []
+    tick = itertools.count()  # keeps heap entries comparable (regions may not be)
+    for q, c in sources.items():
+        key = (c, 0 if q in kept else 1, index[q])
+        heapq.heappush(heap, (key, next(tick), q, None))
+    parent: dict[Region, Region | None] = {}
+    while heap:
+        key, _, q, prev = heapq.heappop(heap)
+        if q in parent:
+            continue
+        parent[q] = prev
+        if q in targets:
+            path = [q]
+            while parent[path[-1]] is not None:
+                path.append(parent[path[-1]])
+            return path[::-1], key[0]
+        for q2, c in wts.post(q):
+            if q2 in parent or q2 in avoid:
+                continue
+            nkey = (key[0] + c, key[1] + (0 if q2 in kept else 1), index[q2])
+            heapq.heappush(heap, (nkey, next(tick), q2, q))
+    return None
+
+
+@dataclass
+class Chain:
+    """Regions kept so far (in the order they were added) and the paths' cost."""
+
+    regions: list[Region]
+    cost: float = 0
+
+    @property
+    def kept(self) -> frozenset[Region]:
+        return frozenset(self.regions)
+
+    def add(self, path: Iterable[Region]) -> None:
+        seen = set(self.regions)
+        self.regions.extend(q for q in path if q not in seen and not seen.add(q))
+
+
+def chain_domain(wts: WTS, targets: Sequence[frozenset], avoid: frozenset) -> Chain:
+    """``Q~_i``: shortest paths between consecutive targets, the first the start.
+
+    A target unreachable from the previous one is reached from any kept region,
+    and skipped when unreachable from all (the robot can never be there). The
+    last target is joined back to the first one after the start when the kept
+    regions do not already lead there, so the suffix has a cycle to run on.
+    """
+    start = wts.initial
+    chain = Chain([start])
+    here, reached = start, []
+    for target in targets[1:]:
+        step = shortest_path(wts, {here: 0}, target, avoid, chain.kept)
+        if step is None:
+            step = shortest_path(wts, dict.fromkeys(chain.regions, 0), target, avoid,
+                                 chain.kept)
+        if step is None:
+            continue
+        path, cost = step
+        chain.add(path)
+        chain.cost += cost
+        here = path[-1]
+        reached.append(here)
+    if reached and not _cycle_within(wts, reached[-1], reached[0], chain.kept):
+        sources = {q: c for q, c in wts.post(reached[-1]) if q not in avoid}
+        step = shortest_path(wts, sources, frozenset({reached[0]}), avoid, chain.kept)
+        if step is not None:
+            chain.add(step[0])
+            chain.cost += step[1]
+    return chain
+
+
+def _cycle_within(wts: WTS, src: Region, dst: Region, keep: frozenset) -> bool:
+    """Is there a path of >= 1 move from ``src`` to ``dst`` inside ``keep``?"""
+    frontier = [q for q, _ in wts.post(src) if q in keep]
+    seen = set(frontier)
+    while frontier:
+        q = frontier.pop()
+        if q == dst:
+            return True
+        for q2, _ in wts.post(q):
+            if q2 in keep and q2 not in seen:
+                seen.add(q2)
+                frontier.append(q2)
+    return False
+
+
+def initial_domain(wts: WTS, props: RobotProps, order: str = "min") -> list[Region]:
+    """The initial ``Q~_i`` (footnote 2: targets as given, or ordered to minimise it).
+
+    ``order="min"`` tries every order of the targets after the start when that
+    is cheap (``EXHAUSTIVE_ORDER_BUDGET``) and otherwise adds, greedily, the
+    target whose path adds fewest regions; ties go to the lower path cost, then
+    to the given order.
+    """
+    if order not in ORDERS:
+        raise ValueError(f"order must be one of {ORDERS}, not {order!r}")
+    targets, avoid = props.targets, props.avoid
+    if order == "given" or len(targets) <= 2:
+        return chain_domain(wts, targets, avoid).regions
+    rest = targets[1:]
+    work = math.factorial(len(rest)) * len(rest) * max(1, len(wts))
+    if work <= EXHAUSTIVE_ORDER_BUDGET:
+        candidates = (chain_domain(wts, (targets[0], *p), avoid)
+                      for p in itertools.permutations(rest))
+        return min(candidates, key=lambda c: (len(c.regions), c.cost)).regions
+    return _greedy_order(wts, targets, avoid).regions
+
+
+def _greedy_order(wts: WTS, targets: Sequence[frozenset], avoid: frozenset) -> Chain:
+    chosen = [targets[0]]
+    rest = list(targets[1:])
+    while rest:
+        def score(k):
+            c = chain_domain(wts, (*chosen, rest[k]), avoid)
+            return (len(c.regions), c.cost, k)
+        k = min(range(len(rest)), key=score)
+        chosen.append(rest.pop(k))
+    return chain_domain(wts, chosen, avoid)
+
+
+# --- Algorithm 1: the growth loop -------------------------------------------
+
+
+def neighbours(wts: WTS, q: Region) -> list[Region]:
+    """Neighbours of ``q`` in the graph ``G_i`` (moves either way, no self-loop)."""
+    out = dict.fromkeys(d for d, _ in wts.post(q))
+    out.update(dict.fromkeys(s for s, _ in wts.pre(q)))
+    out.pop(q, None)
+    return list(out)
+
+
+def hop_distances(wts: WTS, src: Region) -> dict[Region, int]:
+    """Hop distance from ``src`` to every region of its (weak) component of ``G_i``."""
+    dist = {src: 0}
+    frontier = [src]
+    while frontier:
+        nxt = []
+        for q in frontier:
+            for q2 in neighbours(wts, q):
+                if q2 not in dist:
+                    dist[q2] = dist[q] + 1
+                    nxt.append(q2)
+        frontier = nxt
+    return dist
+
+
+def seed_set(domain: Sequence[Region], negative: frozenset) -> list[Region]:
+    """``S_i`` (lines 1-5): kept regions labelled by a negated proposition, else all."""
+    hit = [q for q in domain if q in negative]
+    return hit if hit else list(domain)
+
+
+Choice = Callable[[WTS, list[Region], set, "random.Random"], Region]
+
+
+def _degree(wts: WTS, q: Region) -> int:
+    return len(neighbours(wts, q))
+
+
+def _added_weight(wts: WTS, q: Region, domain: set) -> float:
+    """Sum of the costs of the moves that adding ``q`` brings into ``->~_i``."""
+    out = sum(c for d, c in wts.post(q) if d in domain or d == q)
+    return out + sum(c for s, c in wts.pre(q) if s in domain)
+
+
+def choose(rule: str, wts: WTS, candidates: list[Region], domain: set,
+           rng: random.Random) -> Region:
+    """The region Algorithm 1 adds among ``candidates`` (given closest first)."""
+    if rule == "random":
+        return rng.choice(candidates)
+    rank = {q: k for k, q in enumerate(candidates)}
+    if rule == "lowest_degree":
+        return min(candidates, key=lambda q: (_degree(wts, q), rank[q]))
+    if rule == "highest_degree":
+        return min(candidates, key=lambda q: (-_degree(wts, q), rank[q]))
+    if rule == "least_weight":
+        return min(candidates, key=lambda q: (_added_weight(wts, q, domain), rank[q]))
+    raise ValueError(f"choice must be one of {CHOICES}, not {rule!r}")
+
+
+@dataclass
+class Growth:
+    """One robot's state in Algorithm 1: ``Q~_i``, ``S_i``, ``k`` and ``n``."""
+
+    wts: WTS
+    domain: list[Region]
+    seeds: list[Region]
+    k: int = 0
+    n: int = 1
+    hops: dict = field(init=False, default_factory=dict)
+    added: int = field(init=False, default=0)
+
+    def __post_init__(self):
+        self._set = set(self.domain)
+        self.hops = {s: hop_distances(self.wts, s) for s in self.seeds}
+        self._component = set().union(*self.hops.values()) if self.hops else set()
+
+    @property
+    def exhausted(self) -> bool:
+        """``Q~_i = Q_i``: nothing left to add."""
+        return len(self._set) == len(self.wts)
+
+    def grow(self, rule: str, rng: random.Random) -> Region | None:
+        """Lines 9, 12-15: add one region from the n-hop neighbourhood of ``S_i(k)``.
+
+        Candidates are the regions of the ball not yet kept that touch ``Q~_i``
+        (there is one whenever the ball sticks out of ``Q~_i``, and a region
+        cut off from ``Q~_i`` would not help yet). When every neighbourhood is
+        exhausted the robot keeps its full wTS and ``None`` is returned.
+        """
+        if self.exhausted:
+            return None
+        if self._component <= self._set:
+            self._take(q for q in self.wts.regions if q not in self._set)
+            return None
+        while True:
+            seed = self.seeds[self.k]
+            dist = self.hops[seed]
+            candidates = sorted(
+                (q for q, d in dist.items() if d <= self.n and q not in self._set
+                 and any(p in self._set for p in neighbours(self.wts, q))),
+                key=lambda q: (dist[q], self.wts.index[q]))
+            self.k += 1
+            if self.k >= len(self.seeds):
+                self.k, self.n = 0, self.n + 1
+            if candidates:
+                q = choose(rule, self.wts, candidates, self._set, rng)
+                self._take([q])
+                return q
+
+    def _take(self, regions: Iterable[Region]) -> None:
+        for q in regions:
+            self._set.add(q)
+            self.domain.append(q)
+            self.added += 1
+
+
+# --- emptiness of the product, without optimal lassos -----------------------
+
+
+def product_nonempty(problem: Problem, nba, limits=None) -> tuple[bool, int]:
+    """Has the product of ``problem``'s wTSs with ``nba`` an accepting lasso?
+
+    Explicit on-the-fly product (DESIGN section 1: the initial label is read),
+    then Tarjan's SCCs: non-empty iff a reachable non-trivial SCC holds an
+    accepting state. Returns ``(non-empty, reachable product states)``.
+    """
+    robots = problem.robots
+    post = [{q: [d for d, _ in problem.wts[r].post(q)] for q in problem.wts[r].regions}
+            for r in robots]
+    own = [_region_letters(problem, r, nba.aps) for r in robots]
+    letters: dict = {}
+
+    def letter(joint):
+        out = letters.get(joint)
+        if out is None:
+            out = letters[joint] = _union(o[q] for o, q in zip(own, joint, strict=True))
+        return out
+
+    moves: dict = {}
+
+    def nba_post(q, joint):
+        key = (q, joint)
+        out = moves.get(key)
+        if out is None:
+            out = moves[key] = nba.post(q, letter(joint))
+        return out
+
+    def succ(state):
+        joint, q = state
+        for nxt in itertools.product(*(p[s] for p, s in zip(post, joint, strict=True))):
+            for q2 in nba_post(q, nxt):
+                yield (nxt, q2)
+
+    s0 = problem.initial
+    init = [(s0, q) for q0 in sorted(nba.initial) for q in nba_post(q0, s0)]
+    return _accepting_scc(init, succ, lambda s: s[1] in nba.accepting, limits)
+
+
+def _region_letters(problem: Problem, robot: str, nba_aps=()) -> dict:
+    wts = problem.wts[robot]
+    names = dict.fromkeys((*problem.aps, *nba_aps))
+    mine = [(n, split_ap(n)[1]) for n in names
+            if "@" in n and split_ap(n)[0] == robot]
+    return {q: frozenset(n for n, place in mine if place in wts.places(q))
+            for q in wts.regions}
+
+
+def _accepting_scc(init, succ, accepting, limits) -> tuple[bool, int]:
+    """Iterative Tarjan from ``init``; stops at the first accepting cycle."""
+    index: dict = {}
+    low: dict = {}
+    on_stack: set = set()
+    stack: list = []
+    counter = 0
+    for root in init:
+        if root in index:
+            continue
+        work = [(root, iter(succ(root)), False)]
+        index[root] = low[root] = counter
+        counter += 1
+        stack.append(root)
+        on_stack.add(root)
+        while work:
+            v, it, looped = work[-1]
+            advanced = False
+            for w in it:
+                if w == v:
+                    looped = True
+                    work[-1] = (v, it, True)
+                if w not in index:
+                    index[w] = low[w] = counter
+                    counter += 1
+                    if limits is not None and counter % 4096 == 0:
+                        limits.check()
+                    stack.append(w)
+                    on_stack.add(w)
+                    work.append((w, iter(succ(w)), False))
+                    advanced = True
+                    break
+                if w in on_stack:
+                    low[v] = min(low[v], index[w])
+            if advanced:
+                continue
+            work.pop()
+            if work:
+                u = work[-1][0]
+                low[u] = min(low[u], low[v])
+            if low[v] == index[v]:
+                scc = []
+                while True:
+                    w = stack.pop()
+                    on_stack.discard(w)
+                    scc.append(w)
+                    if w == v:
+                        break
+                if (len(scc) > 1 or looped) and any(accepting(s) for s in scc):
+                    return True, len(index)
+    return False, len(index)
+
+
+# --- the pruned planner ------------------------------------------------------
+
+
+def initial_domains(problem: Problem, *, order: str = "min", labels: str = "all",
+                    disjuncts: str = "choose", f: Formula | None = None,
+                    ) -> list[dict[str, list[Region]]]:
+    """The initial reduced wTSs to try, in turn, before Algorithm 1 grows them.
+
+    ``disjuncts="all"``: the paper's construction from every positive
+    proposition. ``"choose"``: first the option of :func:`requirement_options`
+    whose reduced product is smallest (one meeting region of ``phi_com``
+    rather than all of them), then its union with the paper's construction.
+    Every later candidate contains the earlier ones.
+    """
+    if disjuncts not in DISJUNCTS:
+        raise ValueError(f"disjuncts must be one of {DISJUNCTS}, not {disjuncts!r}")
+    f = nnf(problem.formula) if f is None else f
+
+    def domains(positive):
+        props = robot_props(problem, f, labels, positive)
+        return {r: initial_domain(problem.wts[r], props[r], order)
+                for r in problem.robots}
+
+    paper = domains(None)
+    if disjuncts == "all":
+        return [paper]
+    options = requirement_options(f)
+    if len(options) <= 1:
+        return [paper]
+    tried = [domains(o) for o in options]
+    best = min(tried, key=lambda d: (_nominal(d), sum(map(len, d.values()))))
+    merged = {r: list(dict.fromkeys(best[r] + paper[r])) for r in problem.robots}
+    return [best, merged] if merged != best else [best]
+
+
+def _nominal(domains: Mapping[str, Sequence]) -> int:
+    return math.prod(len(d) for d in domains.values())
+
+
+@dataclass
+class Reduction:
+    """The outcome of Algorithm 1: final ``Q~_i`` per robot and loop statistics.
+
+    ``stage`` is the number of initial candidates tried (1 or 2), ``iterations``
+    the growth steps taken after the last one.
+    """
+
+    domains: dict[str, list[Region]]
+    initial_sizes: dict[str, int]
+    iterations: int
+    nonempty: bool
+    reachable: int | None = None
+    stage: int = 1
+
+
+Oracle = Callable[[Problem], tuple[bool, "int | None"]]
+
+
+def reduce(problem: Problem, nba, oracle: Oracle, *, choice: str = "lowest_degree",
+           order: str = "min", seed: int = 0, labels: str = "all",
+           disjuncts: str = "choose", limits=None,
+           start: Reduction | None = None) -> Reduction:
+    """Algorithm 1: grow the reduced wTSs until ``oracle`` finds the product non-empty.
+
+    ``oracle(reduced_problem) -> (non_empty, reachable_states or None)``. The
+    candidates of :func:`initial_domains` are tried in turn, then the last one
+    grows. Ends non-empty, or empty with every robot's wTS full (then the full
+    product is empty too: Prop. 4.4). ``start`` resumes an earlier reduction.
+    """
+    if choice not in CHOICES:
+        raise ValueError(f"choice must be one of {CHOICES}, not {choice!r}")
+    if start is not None:
+        candidates, stage = [start.domains], start.stage
+    else:
+        candidates = initial_domains(problem, order=order, labels=labels,
+                                     disjuncts=disjuncts)
+        stage = 0
+    sizes = ({r: len(d) for r, d in candidates[0].items()} if start is None
+             else dict(start.initial_sizes))
+    for domains in candidates[:-1]:
+        stage += 1
+        nonempty, reachable = oracle(problem.restrict(domains))
+        if nonempty:
+            return Reduction(domains, sizes, 0, True, reachable, stage)
+    if start is None:
+        stage += 1
+    negative = robot_props(problem, labels=labels)
+    growth = {r: Growth(problem.wts[r], list(d), seed_set(d, negative[r].negative))
+              for r, d in candidates[-1].items()}
+    iterations = 0 if start is None else start.iterations
+    rng = random.Random(seed)
+    while True:
+        if limits is not None:
+            limits.check()
+        reduced = problem.restrict({r: g.domain for r, g in growth.items()})
+        nonempty, reachable = oracle(reduced)
+        if nonempty:
+            break
+        before = sum(len(g.domain) for g in growth.values())
+        for g in growth.values():
+            g.grow(choice, rng)
+        if sum(len(g.domain) for g in growth.values()) == before:
+            break  # every wTS is full: the full product is empty too
+        iterations += 1
+    return Reduction({r: list(g.domain) for r, g in growth.items()}, sizes,
+                     iterations, nonempty, reachable, stage)
+
+
+PRUNE_OPTIONS = ("choice", "order", "seed", "labels", "disjuncts", "emptiness")
+
+
+def solve_pruned(problem: Problem, nba, engine, *, alpha, limits,
+                 choice: str = "lowest_degree", order: str = "min", seed: int = 0,
+                 labels: str = "all", disjuncts: str = "choose",
+                 emptiness: str = "auto", **options) -> Outcome:
+    """Algorithm 1, then ``engine``'s optimal lasso on the final reduced problem.
+
+    The plan (if any) is optimal over the pruned model and, by trace inclusion,
+    a plan of the full ``problem``. ``emptiness`` picks the per-iteration check:
+    ``"engine"`` (the engine's full solve), ``"builtin"``
+    (:func:`product_nonempty`) or ``"auto"`` (the engine's ``nonempty`` hook
+    when it has one, else the builtin check).
+    """
+    if emptiness not in EMPTINESS:
+        raise ValueError(f"emptiness must be one of {EMPTINESS}, not {emptiness!r}")
+    started = time.perf_counter()
+    last: dict = {}
+
+    def by_engine(reduced):
+        out = engine.solve(reduced, nba, alpha=alpha, limits=limits, **options)
+        last["outcome"], last["problem"] = out, reduced
+        return out.plan is not None, out.stats.get("reachable_states")
+
+    hook = getattr(engine, "nonempty", None)
+    if emptiness == "engine":
+        oracle = by_engine
+    elif emptiness == "auto" and hook is not None:
+        def oracle(reduced):
+            return hook(reduced, nba, limits=limits, **options)
+    else:
+        def oracle(reduced):
+            return product_nonempty(reduced, nba, limits)
+
+    kw = dict(choice=choice, order=order, seed=seed, labels=labels,
+              disjuncts=disjuncts, limits=limits)
+    red = reduce(problem, nba, oracle, **kw)
+    prune_s = time.perf_counter() - started
+    reduced = problem.restrict(red.domains)
+    t0 = time.perf_counter()
+    outcome = _final(last, reduced, by_engine)
+    if outcome.plan is None and red.nonempty and oracle is not by_engine:
+        # the per-iteration check and the engine disagree: trust the engine
+        red = reduce(problem, nba, by_engine, start=red, **kw)
+        reduced = problem.restrict(red.domains)
+        outcome = _final(last, reduced, by_engine)
+    stats = {k: v for k, v in outcome.stats.items() if k != "product_states"}
+    stats.update(_prune_stats(problem, nba, red, choice, order))
+    stats["seconds_prune"] = prune_s
+    stats["seconds_final_solve"] = time.perf_counter() - t0
+    return Outcome(outcome.plan, stats)
+
+
+def _final(last: dict, reduced: Problem, by_engine) -> Outcome:
+    """The engine's optimal lasso on ``reduced`` (reusing the loop's last solve)."""
+    if last.get("problem") is not None and _same(last["problem"], reduced):
+        return last["outcome"]
+    by_engine(reduced)
+    return last["outcome"]
+
+
+def _same(a: Problem, b: Problem) -> bool:
+    return all(a.wts[r].regions == b.wts[r].regions for r in a.robots)
+
+
+def _prune_stats(problem: Problem, nba, red: Reduction, choice: str,
+                 order: str) -> dict:
+    sizes = {r: len(red.domains[r]) for r in problem.robots}
+    nominal = math.prod(sizes.values()) * nba.num_states
+    return {"reduced_regions": sizes,
+            "initial_reduced_regions": dict(red.initial_sizes),
+            "prune_iterations": red.iterations,
+            "prune_stage": red.stage,
+            "reduced_product_states": nominal,
+            "prune_choice": choice, "prune_order": order}

@@ -1,0 +1,344 @@
+"""Pruning (Algorithm 1 of the paper): propositions of phi, the initial reduced
+wTSs, the growth loop, and the pruned planner against the full one (Prop. 4.4,
+Remark 4.5 read the right way: pruned cost >= full cost)."""
+
+from __future__ import annotations
+
+import importlib
+import math
+import random
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from ltlsym import prune as P
+from ltlsym.limits import Limits
+from ltlsym.ltl.nnf import nnf
+from ltlsym.ltl.parser import parse
+from ltlsym.ltl.semantics import holds
+from ltlsym.model.builders import graph_wts, grid_wts
+from ltlsym.model.wts import Group, Problem
+from tests.problems import problems
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def engine():
+    """The explicit engine (the baseline), or the symbolic one until it lands."""
+    for name in ("ltlsym.explicit.engine", "ltlsym.symbolic.engine"):
+        try:
+            return importlib.import_module(name)
+        except ImportError:
+            continue
+    pytest.skip("no engine available")
+
+
+def translate(f):
+    from ltlsym.automata.translate import translate as _translate
+
+    return _translate(f)
+
+
+def check_plan(problem: Problem, plan, alpha) -> float:
+    """Independent check against ``problem`` (the full model): every step a move
+    of every robot, phi on the lasso, costs adding up. Returns the cost."""
+    run = list(plan.prefix) + list(plan.suffix)
+    assert run[0] == problem.initial
+    steps = [problem.joint_cost(a, b) for a, b in zip(run, run[1:], strict=False)]
+    steps.append(problem.joint_cost(plan.suffix[-1], plan.suffix[0]))
+    assert all(c is not None for c in steps), "a step that is not a move"
+    k = len(plan.prefix)
+    assert math.isclose(sum(steps[:k]), plan.prefix_cost, abs_tol=1e-9)
+    assert math.isclose(sum(steps[k:]), plan.suffix_cost, abs_tol=1e-9)
+    word = [problem.letter(j) for j in run]
+    assert holds(problem.formula, word[:k], word[k:])
+    return plan.cost(alpha)
+
+
+def f(text):
+    return nnf(parse(text))
+
+
+# --- propositions of phi ----------------------------------------------------
+
+
+def test_literals_by_polarity_in_first_occurrence_order():
+    lits = P.literals(f("G F r@3 & (!r@5 U r@4) & G !(r@3 & g@2) & F g@2"))
+    assert lits.positive == ("r@3", "r@4", "g@2")
+    assert lits.negative == ("r@5", "r@3", "g@2")
+
+
+@pytest.mark.parametrize("text, never", [
+    ("G !r@2", ("r@2",)),
+    ("G (!r@2 & F r@3) & G F r@4", ("r@2",)),
+    ("G (r@1 -> F r@3) & G !g@5 & G !r@6", ("g@5", "r@6")),
+    ("G (!r@2 | !r@3)", ()),             # only one of them at a time
+    ("F G !r@2", ()),                    # not from the start
+    ("X G !r@2", ()),                    # not at position 0
+    ("!r@2 U r@3", ()),
+    ("G !r@2 | G !r@3", ()),             # either, not both
+    ("G !r@2 | G (!r@2 & F r@3)", ("r@2",)),
+    ("G (F r@1 & G !r@2)", ("r@2",)),
+    ("!F r@2", ("r@2",)),
+    ("!(r@3 U r@2) & !F r@3", ("r@3",)),
+])
+def test_never_visit_only_takes_global_avoidance(text, never):
+    assert P.never_visit(f(text)) == never
+
+
+def test_requirement_options_choose_one_disjunct():
+    opts = P.requirement_options(f("G F r@1 & (G F (r@2 & g@2) | G F (r@3 & g@3))"))
+    assert opts == [frozenset({"r@1", "r@2", "g@2"}), frozenset({"r@1", "r@3", "g@3"})]
+    # a negated proposition is never required
+    assert P.requirement_options(f("!r@1 | !r@2")) == [frozenset()]
+    # minimal sets only: (a | a & b) needs just a
+    assert P.requirement_options(f("F r@1 | F (r@1 & r@2)")) == [frozenset({"r@1"})]
+
+
+def test_requirement_options_are_capped_by_the_union():
+    text = " & ".join(f"(F r@{2 * k} | F r@{2 * k + 1})" for k in range(8))
+    opts = P.requirement_options(f(text), cap=16)
+    assert opts == [frozenset(f"r@{k}" for k in range(16))]
+
+
+# --- shortest paths and initial domains --------------------------------------
+
+
+def line(n, start=1, **kw):
+    """Regions 1..n on a line (undirected unless ``directed``)."""
+    return graph_wts(list(range(1, n + 1)), [[k, k + 1] for k in range(1, n)],
+                     start, **kw)
+
+
+def test_shortest_path_prefers_kept_regions_among_equal_costs():
+    # a 3x3 grid: 1 -> 9 has six shortest paths; with 4 and 7 kept the one
+    # through them wins
+    w = grid_wts(3, 3, 1)
+    path, cost = P.shortest_path(w, {1: 0}, frozenset({9}), kept=frozenset({4, 7}))
+    assert cost == 4 and path == [1, 4, 7, 8, 9]
+    # avoided regions are never entered
+    path, _ = P.shortest_path(w, {1: 0}, frozenset({9}), avoid=frozenset({4, 5}))
+    assert path == [1, 2, 3, 6, 9]
+    assert P.shortest_path(w, {1: 0}, frozenset({9}),
+                           avoid=frozenset({2, 4, 5})) is None
+
+
+def test_paper_example_sets_of_section_4b():
+    # formula (2) of the paper on a line, robot 1 starting at 1
+    task = parse("G F r@12 & G F r@3 & G !r@10 & (!r@3 U r@5) & G F g@9")
+    w = line(18)
+    prob = Problem(("r", "g"), {"r": w, "g": line(18, start=9)}, task,
+                   (Group(("r", "g"), (17, 16)),))
+    props = P.robot_props(prob)["r"]
+    assert props.targets == tuple(frozenset({q}) for q in (1, 12, 3, 5, 17, 16))
+    assert props.negative == frozenset({3, 10})
+    assert props.avoid == frozenset({10})
+    # 10 can never be visited, so 12 and beyond are unreachable: skipped
+    assert P.initial_domain(w, props, "given") == [1, 2, 3, 4, 5]
+
+
+def test_directed_cycle_is_closed_when_missing():
+    # one-way ring 1 -> 2 -> 3 -> 4 -> 1: the chain 1, 2, 3 has no cycle, so
+    # 3 is joined back to 2 (through 4 and 1)
+    ring = [[1, 2], [2, 3], [3, 4], [4, 1]]
+    props = P.RobotProps((frozenset({1}), frozenset({2}), frozenset({3})),
+                         frozenset(), frozenset())
+    w = graph_wts([1, 2, 3, 4], ring, 1, directed=True, stay=False)
+    assert P.initial_domain(w, props, "given") == [1, 2, 3, 4]
+    # with a (costly) shortcut 3 -> 1 the kept regions already cycle
+    w = graph_wts([1, 2, 3, 4], ring + [[3, 1, 5]], 1, directed=True, stay=False)
+    assert P.initial_domain(w, props, "given") == [1, 2, 3]
+    assert P._cycle_within(w, 3, 2, frozenset({1, 2, 3}))
+
+
+def test_labels_all_or_nearest():
+    w = line(7, start=4, labels={1: "dock", 7: "dock", 5: "dock"})
+    prob = Problem(("r",), {"r": w}, parse("G F r@dock"))
+    every = P.robot_props(prob, labels="all")["r"]
+    assert every.targets == tuple(frozenset({q}) for q in (4, 1, 5, 7))
+    nearest = P.robot_props(prob, labels="nearest")["r"]
+    assert nearest.targets == (frozenset({4}), frozenset({1, 5, 7}))
+    assert P.initial_domain(w, nearest, "given") == [4, 5]
+    assert sorted(P.initial_domain(w, every, "given")) == list(range(1, 8))
+
+
+@settings(max_examples=40, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(problems(max_product=400))
+def test_min_order_is_never_larger_than_given_order(problem):
+    for r, props in P.robot_props(problem).items():
+        w = problem.wts[r]
+        given_order = P.initial_domain(w, props, "given")
+        best = P.initial_domain(w, props, "min")
+        assert len(best) <= len(given_order)
+        for dom in (given_order, best):
+            assert dom[0] == w.initial and len(set(dom)) == len(dom)
+            assert set(dom) <= set(w.regions)
+
+
+# --- the growth loop (against abstract emptiness oracles) --------------------
+
+
+@settings(max_examples=40, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(problems(max_product=400), st.sampled_from(P.CHOICES), st.integers(0, 5))
+def test_growth_adds_one_touching_region_until_full(problem, choice, seed):
+    r = problem.robots[0]
+    w = problem.wts[r]
+    props = P.robot_props(problem)[r]
+    dom = P.initial_domain(w, props)
+    g = P.Growth(w, list(dom), P.seed_set(dom, props.negative))
+    rng = random.Random(seed)
+    for _ in range(len(w) + 1):
+        before = set(g.domain)
+        q = g.grow(choice, rng)
+        if q is None:
+            break
+        assert q not in before and set(g.domain) == before | {q}
+        assert any(p in before for p in P.neighbours(w, q))
+    assert g.exhausted and set(g.domain) == set(w.regions)
+    assert len(g.domain) == len(w)
+    assert g.grow(choice, rng) is None
+
+
+def test_choice_rules_pick_by_degree_and_weight():
+    # a star centre 1 with leaves 2, 3 and a path 1 - 4 - 5 - 6
+    w = graph_wts([1, 2, 3, 4, 5, 6],
+                  [[1, 2, 3], [1, 3, 1], [1, 4, 2], [4, 5], [5, 6], [4, 6]], 1)
+    rng = random.Random(0)
+    cands = [2, 3, 4]
+    assert P.choose("lowest_degree", w, cands, {1}, rng) == 2
+    assert P.choose("highest_degree", w, cands, {1}, rng) == 4
+    # adding 3 brings 1->3, 3->1 (cost 1 each) and its stay move (cost 1)
+    assert P.choose("least_weight", w, cands, {1}, rng) == 3
+    picks = {P.choose("random", w, cands, {1}, random.Random(s)) for s in range(20)}
+    assert picks == set(cands)
+    with pytest.raises(ValueError):
+        P.choose("no such rule", w, cands, {1}, rng)
+
+
+def test_seed_set_lines_1_to_5():
+    assert P.seed_set([1, 2, 3, 4], frozenset({3, 9})) == [3]
+    assert P.seed_set([1, 2, 3, 4], frozenset({9})) == [1, 2, 3, 4]
+
+
+def test_loop_advances_k_then_n():
+    # seeds 1 and 9 at the two ends of a line 1..9, kept {1, 2, 8, 9}
+    w = line(9)
+    g = P.Growth(w, [1, 2, 8, 9], [1, 9])
+    rng = random.Random(0)
+    # k=1, n=1: 1's 1-hop ball is kept: skip to k=2 (seed 9): also kept, so
+    # n=2: the 2-hop ball of 1 gives 3; then k=2, n=2: 7
+    assert [g.grow("lowest_degree", rng) for _ in range(2)] == [3, 7]
+    assert (g.k, g.n) == (0, 3)
+
+
+def test_reduce_stops_as_soon_as_the_oracle_says_non_empty():
+    w = grid_wts(4, 4, 1)
+    prob = Problem(("r",), {"r": w}, parse("G F r@4"))
+    seen = []
+
+    def oracle(reduced):
+        regions = set(reduced.wts["r"].regions)
+        seen.append(len(regions))
+        return 11 in regions, None
+
+    red = P.reduce(prob, None, oracle)
+    assert red.nonempty and 11 in red.domains["r"]
+    assert red.initial_sizes == {"r": 4} and red.iterations == len(seen) - 1
+    assert seen == list(range(4, 4 + len(seen)))
+
+
+def test_reduce_ends_full_when_the_oracle_never_agrees():
+    prob = Problem(("r", "g"), {"r": grid_wts(3, 3, 1), "g": line(5, start=3)},
+                   parse("G F r@9 & G F g@5"))
+    red = P.reduce(prob, None, lambda reduced: (False, None))
+    assert not red.nonempty
+    assert {r: sorted(d) for r, d in red.domains.items()} == {
+        "r": list(range(1, 10)), "g": list(range(1, 6))}
+
+
+# --- emptiness and the pruned planner -----------------------------------------
+
+
+def test_builtin_emptiness_on_small_cases():
+    w = line(4, stay=False)
+    for text, expected in [("G F r@4", True), ("G F r@4 & G !r@3", False),
+                           ("G F (r@1 & X r@1)", False), ("F G r@2", False),
+                           ("G F r@1 & G F r@2", True)]:
+        prob = Problem(("r",), {"r": w}, parse(text))
+        nonempty, reachable = P.product_nonempty(prob, translate(prob.formula))
+        assert nonempty is expected, text
+        assert reachable >= 1
+
+
+@pytest.fixture(scope="module")
+def paper():
+    from ltlsym.model.spec import load_spec
+
+    problem = load_spec(ROOT / "specs" / "paper.yaml")
+    return problem, translate(problem.formula)
+
+
+def test_paper_case_study_is_no_larger_than_the_paper(paper):
+    problem, nba = paper
+    eng = engine()
+    out = P.solve_pruned(problem, nba, eng, alpha=1, limits=Limits())
+    st = out.stats
+    assert st["reduced_product_states"] <= 2268
+    assert st["reduced_product_states"] == math.prod(
+        st["reduced_regions"].values()) * nba.num_states
+    assert set(st["reduced_regions"]) == {"r", "g", "b"}
+    assert st["prune_iterations"] == 0
+    assert "product_states" not in st
+    assert out.plan is not None
+    cost = check_plan(problem, out.plan, 1)
+    full = eng.solve(problem, nba, alpha=1, limits=Limits())
+    assert cost >= full.plan.cost(1) - 1e-9
+    # choosing one meeting region is never larger than taking all (the paper's)
+    sizes = {d: math.prod(map(len, P.initial_domains(problem, disjuncts=d)[0].values()))
+             for d in P.DISJUNCTS}
+    assert sizes["choose"] <= sizes["all"]
+
+
+def test_unknown_options_are_refused(paper):
+    problem, nba = paper
+    for bad in ({"choice": "x"}, {"order": "x"}, {"labels": "x"},
+                {"disjuncts": "x"}, {"emptiness": "x"}):
+        with pytest.raises(ValueError):
+            P.solve_pruned(problem, nba, engine(), alpha=1, limits=Limits(), **bad)
+
+
+@settings(max_examples=30, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(problems(max_product=300), st.sampled_from(P.CHOICES),
+       st.sampled_from(P.ORDERS), st.sampled_from(P.DISJUNCTS))
+def test_pruned_planner_agrees_with_the_full_one(problem, choice, order, disjuncts):
+    """Prop. 4.4: a plan iff the full model has one; the plan is one of the full
+    model; and its cost is >= the full optimum (Remark 4.5, corrected)."""
+    eng = engine()
+    nba = translate(problem.formula)
+    alpha = problem.alpha
+    full = eng.solve(problem, nba, alpha=alpha, limits=Limits())
+    out = P.solve_pruned(problem, nba, eng, alpha=alpha, limits=Limits(),
+                         choice=choice, order=order, disjuncts=disjuncts, seed=1)
+    assert (out.plan is None) == (full.plan is None)
+    sizes = out.stats["reduced_regions"]
+    assert all(1 <= sizes[r] <= len(problem.wts[r]) for r in problem.robots)
+    if full.plan is None:
+        assert sizes == {r: len(problem.wts[r]) for r in problem.robots}
+        return
+    cost = check_plan(problem, out.plan, alpha)
+    assert cost >= full.plan.cost(alpha) - 1e-9 * max(1, abs(cost))
+
+
+@settings(max_examples=15, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(problems(max_product=300))
+def test_builtin_emptiness_agrees_with_the_engine(problem):
+    nba = translate(problem.formula)
+    nonempty, _ = P.product_nonempty(problem, nba)
+    full = engine().solve(problem, nba, alpha=problem.alpha, limits=Limits())
+    assert nonempty == (full.plan is not None)
