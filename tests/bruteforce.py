@@ -92,8 +92,8 @@ def best_lasso(problem, alpha, max_prefix: int = 3, max_cycle: int = 3,
             continue
         if nba is not None and not one_turn_product_lasso(problem, nba, prefix, cycle):
             continue
-        letters = [problem.letter(s) for s in prefix], [problem.letter(s) for s in cycle]
-        if holds(problem.formula, *letters):
+        words = [problem.letter(s) for s in prefix], [problem.letter(s) for s in cycle]
+        if holds(problem.formula, *words):
             best = (cost, prefix, cycle)
     return best
 
@@ -181,10 +181,9 @@ def product_optimum_by_accepting(problem, nba, alpha):
             cols.append(ids[t])
             costs.append(float(w))
     n = len(states)
-    g = csr_matrix((costs, (rows, cols)), shape=(n, n))
     if len(set(zip(rows, cols, strict=True))) != len(rows):
         raise AssertionError("parallel product edges")
-    # explicit zeros are edges for csgraph only if stored: keep them stored
+    # zero costs stay stored entries, which csgraph takes as edges
     g = csr_matrix((np.array(costs), (np.array(rows), np.array(cols))), shape=(n, n))
     d = dijkstra(g, indices=[ids[s] for s in init], min_only=True)
     acc = [k for k, s in enumerate(states) if s[1] in nba.accepting]
@@ -197,8 +196,11 @@ def product_optimum_by_accepting(problem, nba, alpha):
     for k, f in enumerate(acc):
         into = cols_a == f
         cyc = np.min(fwd[k][rows_a[into]] + costs_a[into]) if into.any() else math.inf
-        best = min(best, d[f] + alpha * cyc)
-        through = d + alpha * (fwd[k] + bwd[k])
+        if math.isfinite(cyc):
+            best = min(best, d[f] + alpha * cyc)
+        loop = fwd[k] + bwd[k]
+        through = np.where(np.isfinite(loop), d + alpha * np.where(
+            np.isfinite(loop), loop, 0), math.inf)
         through[f] = math.inf
         best = min(best, float(np.min(through)))
     return None if math.isinf(best) else float(best)

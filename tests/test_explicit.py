@@ -1,0 +1,213 @@
+"""The explicit engine: hand-checked cases, the paper case, the bundled specs,
+and random problems against the independent solvers of ``tests/bruteforce.py``."""
+
+from __future__ import annotations
+
+import math
+import random
+from pathlib import Path
+
+import bruteforce as bf
+import pytest
+from hypothesis import HealthCheck, given, settings
+from problems import random_problem, tiny_problem, tiny_problems
+
+import ltlsym
+from ltlsym.automata.nba import NBA, Cube, Edge, Guard
+from ltlsym.explicit import engine
+from ltlsym.ltl.syntax import F, G, ap
+from ltlsym.model.builders import graph_wts
+from ltlsym.model.wts import Problem
+from ltlsym.plan import verify
+
+SPECS = sorted(Path(__file__).resolve().parent.parent.glob("specs/*.yaml"))
+
+
+def close(a, b) -> bool:
+    return math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-9)
+
+
+def gf_nba(name: str) -> NBA:
+    """A hand-made two-state NBA for ``G F name``: state 1 (accepting) = just saw it."""
+    yes, no = Guard((Cube(frozenset({name})),)), Guard((Cube(neg=frozenset({name})),))
+    edges = (Edge(0, no, 0), Edge(0, yes, 1), Edge(1, no, 0), Edge(1, yes, 1))
+    return NBA((name,), 2, frozenset({0}), frozenset({1}), edges)
+
+
+def line(costs=(5, 1), stay=False) -> Problem:
+    """One robot on ``1 -> 2 <-> 3`` (1 -> 2 one-way); task ``G F r@3``."""
+    wts = graph_wts([1, 2, 3], [[1, 2, costs[0]], [2, 3, costs[1]], [3, 2, costs[1]]],
+                    start=1, directed=True, stay=stay)
+    return Problem(("r",), {"r": wts}, G(F(ap("r@3"))), name="line")
+
+
+def test_cycle_entered_before_the_accepting_state():
+    # enter at 2 (d = 5), cycle 2 -> 3 -> 2: J = 5 + 2; entering at 3 costs 6 + 2
+    problem = line()
+    out = engine.solve(problem, gf_nba("r@3"), alpha=1)
+    assert out.plan.prefix == ((1,),)
+    assert out.plan.suffix == ((2,), (3,))
+    assert (out.plan.prefix_cost, out.plan.suffix_cost) == (5, 2)
+    verify(problem, out.plan)
+
+
+def test_alpha_weights_the_suffix():
+    # stays cost 1: either enter at 2 (d = 1) and cycle 2 -> 3 -> 2 (6),
+    # or walk to 3 (d = 4) and stay there (1)
+    problem = line(costs=(1, 3), stay=True)
+    for alpha, want in ((1, 4 + 1), (0.5, 1 + 0.5 * 6), (10, 4 + 10)):
+        out = engine.solve(problem, gf_nba("r@3"), alpha=alpha)
+        assert close(out.plan.cost(alpha), want)
+        verify(problem, out.plan)
+
+
+def test_alpha_zero_takes_the_cheapest_entry():
+    out = engine.solve(line(), gf_nba("r@3"), alpha=0)
+    assert out.plan.prefix_cost == 5 and out.plan.cost(0) == 5
+    verify(line(), out.plan)
+
+
+def test_zero_cost_moves():
+    problem = line(costs=(0, 0))
+    out = engine.solve(problem, gf_nba("r@3"), alpha=1)
+    assert out.plan.cost(1) == 0
+    verify(problem, out.plan)
+
+
+def test_lasso_at_the_initial_state():
+    wts = graph_wts([1, 2], [[1, 2, 1]], start=1, stay_cost=1)
+    problem = Problem(("r",), {"r": wts}, G(F(ap("r@1"))))
+    out = engine.solve(problem, gf_nba("r@1"), alpha=1)
+    assert out.plan.prefix == () and out.plan.suffix == ((1,),)
+    assert out.plan.cost(1) == 1
+
+
+def test_no_accepting_lasso_gives_no_plan_and_sizes():
+    out = engine.solve(line(), gf_nba("r@1"), alpha=1)  # 1 is never revisited
+    assert out.plan is None
+    assert out.stats["reachable_states"] == 3  # (1, acc), (2, 0), (3, 0)
+    assert out.stats["reachable_edges"] == 3
+    assert out.stats["fair_sccs"] == 0
+    assert {"seconds_product", "seconds_scc", "seconds_search"} <= set(out.stats)
+
+
+def test_two_robots_must_meet():
+    # a: 1 <-> 2, b: 3 <-> 2 (shared region 2); meet at 2 infinitely often
+    wa = graph_wts([1, 2], [[1, 2, 1]], start=1, stay_cost=1)
+    wb = graph_wts([2, 3], [[3, 2, 2]], start=3, stay_cost=1)
+    task = G(F(ap("a@2") & ap("b@2")))
+    problem = Problem(("a", "b"), {"a": wa, "b": wb}, task)
+    nba = ltlsym.translate(task)
+    out = engine.solve(problem, nba, alpha=1)
+    # one joint step (1 + 2) into (2, 2), then both stay: 1 + 1 per turn
+    assert (out.plan.prefix_cost, out.plan.suffix_cost) == (3, 2)
+    verify(problem, out.plan)
+
+
+@pytest.fixture(scope="module")
+def paper():
+    problem = ltlsym.load_spec(SPECS[0].with_name("paper.yaml"))
+    return problem, ltlsym.translate(problem.formula)
+
+
+def test_paper_case_alpha_10(paper):
+    """DESIGN's optimum over every lasso of the product (entered anywhere):
+    prefix 15 + 10 x suffix 12 = 135, on 42,571 reachable product states
+    (53,240 is the nominal size 22^3 x 5). The issue's 147 = 27 + 10 x 12 is
+    not the optimum of this product: a lasso entered at an accepting state only
+    gives 144 here. ``tests/bruteforce.product_optimum_by_accepting`` (one
+    Dijkstra per accepting state, a separate product) also gives 135."""
+    problem, nba = paper
+    out = engine.solve(problem, nba, alpha=10)
+    assert out.stats["reachable_states"] == 42571
+    assert problem.nominal_regions * nba.num_states == 53240
+    assert (out.plan.prefix_cost, out.plan.suffix_cost) == (15, 12)
+    verify(problem, out.plan)
+
+
+def test_paper_case_alpha_1(paper):
+    problem, nba = paper
+    out = engine.solve(problem, nba, alpha=1)
+    assert out.plan.cost(1) == 27
+    verify(problem, out.plan)
+
+
+@pytest.mark.parametrize("path", SPECS, ids=[p.stem for p in SPECS])
+def test_every_spec_solves_verifies_and_meets_its_expect(path):
+    problem = ltlsym.load_spec(path)
+    result = ltlsym.solve(problem, engine="explicit", prune=False)
+    assert problem.expect is not None
+    if result.plan is not None:
+        verify(problem, result.plan)
+    assert result.satisfiable == problem.expect.satisfiable
+    if problem.expect.cost is not None:
+        assert close(result.cost, problem.expect.cost)
+
+
+@settings(max_examples=40, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(tiny_problems())
+def test_random_tiny_problems_match_the_textbook_solver(problem):
+    nba = ltlsym.translate(problem.formula)
+    alpha = problem.alpha
+    out = engine.solve(problem, nba, alpha=alpha)
+    ref = bf.product_optimum_by_accepting(problem, nba, alpha)
+    if ref is None:
+        assert out.plan is None
+        return
+    assert out.plan is not None
+    verify(problem, out.plan)
+    assert close(out.plan.cost(alpha), ref)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_problems_match_the_per_entry_solver(seed):
+    rng = random.Random(seed)
+    problem = tiny_problem(rng, max_product=24)
+    nba = ltlsym.translate(problem.formula)
+    out = engine.solve(problem, nba, alpha=problem.alpha)
+    ref = bf.product_optimum(problem, nba, problem.alpha)
+    assert (out.plan is None) == (ref is None)
+    if ref is not None:
+        assert close(out.plan.cost(problem.alpha), ref)
+
+
+def _bounds(problem) -> tuple[int, int]:
+    """Prefix and cycle bounds that keep the lasso enumeration small."""
+    branching = max(sum(1 for _ in bf.joint_post(problem, s))
+                    for s in [problem.initial])
+    length = 2
+    while branching ** (length + 1) <= 4000 and length < 6:
+        length += 1
+    return length // 2, length - length // 2
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_bounded_lassos_are_never_cheaper(seed):
+    rng = random.Random(1000 + seed)
+    problem = tiny_problem(rng)
+    nba = ltlsym.translate(problem.formula)
+    alpha = problem.alpha
+    out = engine.solve(problem, nba, alpha=alpha)
+    P, C = _bounds(problem)
+    if out.plan is not None:
+        verify(problem, out.plan)
+        J = out.plan.cost(alpha)
+        found = bf.best_lasso(problem, alpha, P, C, nba=nba,
+                              budget=J + 1e-6 * max(1, J) + 1)
+        assert found is None or found[0] >= J - 1e-9 * max(1, J)
+        if len(out.plan.prefix) <= P and len(out.plan.suffix) <= C:
+            assert found is not None and close(found[0], J)
+    else:
+        # no product lasso: then no bounded lasso satisfies phi at all
+        assert bf.best_lasso(problem, alpha, P, C) is None
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_random_small_problems_give_verified_plans(seed):
+    problem = random_problem(random.Random(2000 + seed), max_robots=3, max_regions=12)
+    result = ltlsym.solve(problem, engine="explicit", prune=False)
+    assert result.satisfiable is not None
+    if result.plan is not None:
+        verify(problem, result.plan)
+        assert result.stats["reachable_states"] <= result.stats["product_states"]
