@@ -10,6 +10,7 @@ every ``benchmarks/results/*.json`` is read and turned into
 ``benchmarks/results/scaling.png`` (seconds against product size per engine).
 
     python benchmarks/run.py [--budget S] [--only NAME ...] [--summary-only]
+        [--script-args NAME='FLAGS' ...]
 """
 
 from __future__ import annotations
@@ -21,9 +22,11 @@ import math
 import os
 import platform
 import re
+import shlex
 import subprocess
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -31,7 +34,7 @@ RESULTS = HERE / "results"
 SCRIPTS = ("translate", "explicit", "engines", "paper")
 SIZE_KEYS = ("product_states", "nominal_product", "nominal_states", "product",
              "reachable_states", "states")
-TIME_KEYS = ("seconds", "seconds_total", "time", "wall", "total_seconds")
+TIME_KEYS = ("seconds", "wall_s", "seconds_total", "total_seconds", "time", "wall")
 ENGINE_KEYS = ("engine", "method", "solver")
 
 
@@ -48,21 +51,23 @@ def script_flags(path: Path) -> str:
     return out.stdout + out.stderr
 
 
-def command_for(path: Path, budget: float | None) -> list[str]:
+def command_for(path: Path, budget: float | None,
+                extra: Sequence[str] = ()) -> list[str]:
     """The script's command line: ``--budget`` only when the script takes it."""
-    cmd = [sys.executable, str(path)]
+    cmd = [sys.executable, str(path), *extra]
     if budget is not None and "--budget" in script_flags(path):
         cmd += ["--budget", f"{budget:g}"]
     return cmd
 
 
-def run_script(name: str, budget: float | None, wall: float) -> dict:
+def run_script(name: str, budget: float | None, wall: float,
+               extra: Sequence[str] = ()) -> dict:
     """Run one benchmark script; a record of what happened (never raises)."""
     path = HERE / f"{name}.py"
     if not path.exists():
         return {"name": name, "status": "absent", "seconds": 0.0,
                 "note": f"{path.relative_to(HERE.parent)} does not exist"}
-    cmd = command_for(path, budget)
+    cmd = command_for(path, budget, extra)
     started = time.monotonic()
     print(f"== {name}: {' '.join(cmd[1:])}", flush=True)
     try:
@@ -126,6 +131,10 @@ def markdown_table(rows: list[dict], max_rows: int = 60) -> str:
     keys: list[str] = []
     for r in rows:
         keys.extend(k for k in r if k not in keys)
+    nested = {k for k in keys
+              if all(isinstance(r.get(k), (dict, list, type(None))) for r in rows)
+              and any(r.get(k) is not None for r in rows)}
+    keys = [k for k in keys if k not in nested]  # details stay in the JSON
     lines = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
     for r in rows[:max_rows]:
         lines.append("| " + " | ".join(cell(r.get(k)) for k in keys) + " |")
@@ -151,13 +160,15 @@ def cell(v) -> str:
 # --- the scaling plot ------------------------------------------------------------
 
 
-def scaling_points(data) -> dict[str, list[tuple[float, float]]]:
-    """``engine -> [(product size, seconds)]`` from engines.json rows: either
+def scaling_points(data) -> dict[str, list[tuple[float, float, str]]]:
+    """``engine -> [(product size, seconds, case)]`` from engines.json rows: either
     long rows (an ``engine`` key, a size key and a time key) or wide rows (a
     size key and ``<engine>_seconds`` / ``seconds_<engine>`` keys)."""
     points: dict[str, list[tuple[float, float]]] = {}
     for _, rows in tables_of(data):
         for r in rows:
+            if r.get("status", "ok") != "ok":
+                continue
             size = _first_number(r, SIZE_KEYS)
             if size is None or size <= 0:
                 continue
@@ -167,13 +178,26 @@ def scaling_points(data) -> dict[str, list[tuple[float, float]]]:
                     engine += "+prune"
                 t = _first_number(r, TIME_KEYS)
                 if t is not None and t > 0:
-                    points.setdefault(engine, []).append((size, t))
+                    points.setdefault(engine, []).append((size, t, _label(r)))
                 continue
             for k, v in r.items():
                 m = re.fullmatch(r"(?:seconds_(\w+)|(\w+?)_seconds)", k)
                 if m and _is_number(v) and v > 0:
-                    points.setdefault(m.group(1) or m.group(2), []).append((size, v))
+                    points.setdefault(m.group(1) or m.group(2), []).append(
+                        (size, v, _label(r)))
     return {e: sorted(p) for e, p in points.items()}
+
+
+def _label(row: dict) -> str:
+    """A short name for a benchmark case: its name, else robots x grid side."""
+    if row.get("name"):
+        return str(row["name"])
+    robots, grid = row.get("robots"), row.get("grid")
+    if robots == 0:
+        return "paper"
+    if robots is not None and grid is not None:
+        return f"{robots}r {grid}x{grid}"
+    return ""
 
 
 def _is_number(v) -> bool:
@@ -187,7 +211,8 @@ def _first_number(row: dict, keys) -> float | None:
     return None
 
 
-def plot_scaling(points: dict[str, list[tuple[float, float]]], path: Path) -> bool:
+def plot_scaling(points: dict[str, list[tuple[float, float, str]]],
+                 path: Path) -> bool:
     """Log-log plot of seconds against product size, one line per engine."""
     if not points:
         return False
@@ -199,8 +224,13 @@ def plot_scaling(points: dict[str, list[tuple[float, float]]], path: Path) -> bo
     fig = Figure(figsize=(7, 5), dpi=120)
     FigureCanvasAgg(fig)
     ax = fig.subplots()
-    for engine, pts in sorted(points.items()):
-        ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", label=engine)
+    for k, (engine, pts) in enumerate(sorted(points.items())):
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], "os^dv"[k % 5],
+                linestyle="none", markersize=7, alpha=0.8, label=engine)
+        for x, y, label in pts:
+            if label:
+                ax.annotate(label, (x, y), xytext=(5, -3 + 8 * (k % 2)),
+                            textcoords="offset points", fontsize=7, alpha=0.8)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("product states (nominal)")
@@ -265,12 +295,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--wall", type=float, default=1800,
                     help="wall limit per script in seconds (default 1800)")
     ap.add_argument("--only", nargs="+", choices=SCRIPTS, help="run only these")
+    ap.add_argument("--script-args", action="append", default=[],
+                    metavar="NAME=ARGS", help="extra flags for one script, e.g. "
+                    "engines='--sizes 1x5 2x5' (repeatable)")
     ap.add_argument("--summary-only", action="store_true",
                     help="do not run anything; summarise the JSON files there")
     args = ap.parse_args(argv)
     RESULTS.mkdir(parents=True, exist_ok=True)
+    extra = dict(a.split("=", 1) for a in args.script_args if "=" in a)
     runs = [] if args.summary_only else [
-        run_script(n, args.budget, args.wall) for n in (args.only or SCRIPTS)]
+        run_script(n, args.budget, args.wall, shlex.split(extra.get(n, "")))
+        for n in (args.only or SCRIPTS)]
     results = load_results()
     plotted = plot_scaling(scaling_points(results.get("engines", {})),
                            RESULTS / "scaling.png")
