@@ -448,6 +448,7 @@ def _run_on(executor: Executor, todo: Sequence[str], args: tuple,
         pending = set(futures)
         seen_running: dict[Future, float] = {}
         limit = None if timeout is None else 2 * timeout + BACKSTOP_GRACE
+        capacity = _capacity(executor)
         while pending:
             done, pending = wait(pending, timeout=POLL_SECONDS,
                                  return_when=FIRST_COMPLETED)
@@ -458,7 +459,8 @@ def _run_on(executor: Executor, todo: Sequence[str], args: tuple,
             overdue = {f for f in pending if limit is not None
                        and f in seen_running and now - seen_running[f] > limit}
             pending -= overdue
-            running = sum(f.running() for f in pending)
+            running = (min(len(pending), capacity) if capacity
+                       else sum(f.running() for f in pending))
             for f in done:
                 finish(_row_of(f, futures[f]), running)
             for f in overdue:
@@ -469,6 +471,19 @@ def _run_on(executor: Executor, todo: Sequence[str], args: tuple,
         for f in futures:
             f.cancel()
         raise
+
+
+def _capacity(executor: Executor) -> int | None:
+    """How many jobs ``executor`` runs at once, when it says (process and
+    thread pools, dask clients); ``None`` otherwise."""
+    n = getattr(executor, "_max_workers", None)
+    if isinstance(n, int) and n > 0:
+        return n
+    client = getattr(executor, "_client", None)
+    try:
+        return sum(client.nthreads().values()) or None
+    except Exception:  # not a dask client, or it cannot answer now
+        return None
 
 
 def _row_of(future: Future, path: str) -> dict:
