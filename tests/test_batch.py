@@ -14,6 +14,8 @@ from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from ltlsym import batch
 from ltlsym.batch import (
@@ -144,6 +146,31 @@ def test_partial_last_line_is_ignored_and_cut(tmp_path):
         w.write({"path": "/x/c.yaml", "exit_code": 1})
     assert out.read_bytes().count(b"\n") == 2
     assert [r["path"] for r in read_rows(out)] == ["/x/a.yaml", "/x/c.yaml"]
+
+
+VALUES = st.one_of(st.none(), st.integers(), st.text(max_size=8))
+ROWS = st.lists(st.dictionaries(st.sampled_from(["path", "name", "cost", "error"]),
+                                VALUES, min_size=1), min_size=1, max_size=6)
+
+
+@settings(max_examples=40, deadline=None)
+@given(rows=ROWS, cut=st.integers(min_value=0), extra=ROWS)
+def test_a_torn_file_keeps_exactly_its_complete_rows(tmp_path_factory, rows, cut,
+                                                     extra):
+    out = tmp_path_factory.mktemp("torn") / "rows.jsonl"
+    with RowWriter(out) as w:
+        for r in rows:
+            w.write(r)
+    data = out.read_bytes()
+    cut %= len(data) + 1
+    out.write_bytes(data[:cut])  # a crash anywhere, even inside a line
+    whole = data[:cut].count(b"\n")
+    assert read_rows(out) == rows[:whole]
+    with RowWriter(out) as w:  # appending after the crash
+        for r in extra:
+            w.write(r)
+    assert read_rows(out) == rows[:whole] + extra
+    assert out.read_bytes().count(b"\n") == whole + len(extra)
 
 
 def test_bad_input_missing_file_and_time_limit(tmp_path):
