@@ -522,9 +522,10 @@ class executor_for:
     """The executor ``--jobs`` / ``--scheduler`` ask for, as a context manager.
 
     ``scheduler``: ``"local"`` starts a ``dask.distributed.LocalCluster`` on
-    loopback (``jobs`` workers), any other value is a scheduler address
-    (``tcp://HOST:PORT``); both need the ``dask`` extra. Otherwise ``jobs > 1``
-    gives a process pool and ``jobs <= 1`` ``None`` (in-process, serial). On
+    loopback (``jobs`` workers when above 1, else one per CPU), any other
+    value is a scheduler address (``tcp://HOST:PORT``); both need the ``dask``
+    extra. Otherwise ``jobs > 1`` gives a process pool and ``jobs <= 1``
+    ``None`` (in-process, serial). On
     leaving, a process pool's workers that are still busy (abandoned specs, an
     interrupt) are terminated: they are this batch's own processes.
     """
@@ -553,7 +554,8 @@ class executor_for:
                              "pip install 'ltlsym[dask]'") from exc
         if self.scheduler == "local":
             self.cluster = distributed.LocalCluster(
-                n_workers=self.jobs or os.cpu_count() or 1, threads_per_worker=1,
+                n_workers=self.jobs if self.jobs and self.jobs > 1
+                else os.cpu_count() or 1, threads_per_worker=1,
                 processes=True, host="127.0.0.1", dashboard_address=None,
                 silence_logs=40)
             self.client = distributed.Client(self.cluster)
