@@ -525,9 +525,9 @@ class executor_for:
     loopback (``jobs`` workers when above 1, else one per CPU), any other
     value is a scheduler address (``tcp://HOST:PORT``); both need the ``dask``
     extra. Otherwise ``jobs > 1`` gives a process pool and ``jobs <= 1``
-    ``None`` (in-process, serial). On
-    leaving, a process pool's workers that are still busy (abandoned specs, an
-    interrupt) are terminated: they are this batch's own processes.
+    ``None`` (in-process, serial). On leaving, a process pool's workers that
+    are still busy (abandoned specs, an interrupt) are terminated: they are
+    this batch's own processes.
     """
 
     def __init__(self, jobs: int | None = None, scheduler: str | None = None):
