@@ -152,6 +152,11 @@ def compile_nba(nba, bit: dict[str, int], words: int) -> CompiledNBA:
 def guard_holds(masks: np.ndarray, pos: np.ndarray, neg: np.ndarray) -> np.ndarray:
     """Which letters (rows of ``masks``) satisfy the guard ``OR_c (pos_c, neg_c)``."""
     out = np.zeros(len(masks), dtype=bool)
+    if masks.shape[1] == 1:  # the usual case: at most 64 propositions
+        flat = masks[:, 0]
+        for p, n in zip(pos[:, 0], neg[:, 0], strict=True):
+            out |= ((flat & p) == p) & ((flat & n) == 0)
+        return out
     for p, n in zip(pos, neg, strict=True):
         out |= np.all((masks & p) == p, axis=1) & np.all((masks & n) == 0, axis=1)
     return out
@@ -209,6 +214,19 @@ class _KeyIndex:
         self.dense = (np.full(nominal, -1, dtype=np.int64)
                       if nominal <= DENSE_INDEX_LIMIT else None)
         self.table: dict[int, int] = {}
+
+    def lookup(self, keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Ids of any ``keys`` (repeats allowed), numbering the unseen ones in
+        increasing key order; and the sorted array of the new keys."""
+        if self.dense is None:
+            uniq, inv = np.unique(keys, return_inverse=True)
+            ids, new = self.ids(uniq)
+            return ids[inv], uniq[new]
+        ids = self.dense[keys]
+        fresh_keys = np.unique(keys[ids < 0])
+        self.dense[fresh_keys] = np.arange(self.count, self.count + len(fresh_keys))
+        self.count += len(fresh_keys)
+        return self.dense[keys], fresh_keys
 
     def ids(self, keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Ids of ``keys`` (sorted, unique), numbering the unseen ones; and the
@@ -282,12 +300,11 @@ def build_product(problem: Problem, nba, limits: Limits = NO_LIMITS) -> Product:
             ids = np.arange(lo + a, lo + b, dtype=np.int64)
             e_src, e_key, e_cost = _expand(fcode[a:b], fq[a:b], ids, moves, cnba,
                                            sizes, strides, encode, letters, nq)
-            uniq, inv = np.unique(e_key, return_inverse=True)
-            uid, new = index.ids(uniq)  # new ids ascend with the sorted keys
-            code_parts.append(uniq[new] // nq)
-            q_parts.append(uniq[new] % nq)
+            e_dst, fresh = index.lookup(e_key)  # new ids ascend with the keys
+            code_parts.append(fresh // nq)
+            q_parts.append(fresh % nq)
             srcs.append(e_src)
-            dsts.append(uid[inv])
+            dsts.append(e_dst)
             costs.append(e_cost)
         lo, hi = hi, index.count
     codes, qs = code_parts, q_parts

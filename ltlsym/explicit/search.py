@@ -141,27 +141,33 @@ class LassoSearch:
         return np.maximum(back, via)
 
     def seed_bounds(self, cand: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """For each entry ``v`` in ``cand``: a lower bound on ``C(v)`` (the best
-        first step plus :meth:`remaining`) and the cost of a one-step cycle
-        (a self-loop through an accepting state) or ``inf``."""
+        """For each entry ``v`` in ``cand``: a lower bound on ``C(v)`` and the cost
+        of a one-step cycle (a self-loop at an accepting state) or ``inf``.
+
+        Off ``F`` the bound is ``dist(v, F) + dist(F, v)``; at an accepting
+        ``v`` (where that is 0) it is the best first step plus
+        :meth:`remaining`."""
         prod, comp = self.prod, self.sccs.comp
-        lo, hi = prod.indptr[cand], prod.indptr[cand + 1]
+        bound = self.to_acc[cand] + self.from_acc[cand]
+        self_loop = np.full(len(cand), np.inf)
+        at = np.flatnonzero(self.acc[cand])
+        acc = cand[at]
+        lo, hi = prod.indptr[acc], prod.indptr[acc + 1]
         cnt = hi - lo
-        rows = np.repeat(np.arange(len(cand)), cnt)
+        rows = np.repeat(np.arange(len(acc)), cnt)
         first = np.cumsum(cnt) - cnt
         edge = lo[rows] + (np.arange(len(rows)) - first[rows])
-        v = cand[rows]
-        y = prod.succ[edge]
-        c = prod.cost[edge]
+        v, y, c = acc[rows], prod.succ[edge], prod.cost[edge]
         inside = comp[y] == comp[v]
-        seen = self.acc[v] | self.acc[y]
+        seen = np.ones(len(v), dtype=bool)
         with np.errstate(invalid="ignore"):
             step = np.where(inside, c + self.remaining(y, v, seen), np.inf)
-        loop = np.where(inside & (y == v) & seen, c, np.inf)
-        bound = np.full(len(cand), np.inf)
-        self_loop = np.full(len(cand), np.inf)
-        np.minimum.at(bound, rows, step)
-        np.minimum.at(self_loop, rows, loop)
+        loop = np.where(inside & (y == v), c, np.inf)
+        acc_bound = np.full(len(acc), np.inf)
+        acc_loop = np.full(len(acc), np.inf)
+        np.minimum.at(acc_bound, rows, step)
+        np.minimum.at(acc_loop, rows, loop)
+        bound[at], self_loop[at] = acc_bound, acc_loop
         return bound, self_loop
 
     # -- the search ---------------------------------------------------------
@@ -182,15 +188,26 @@ class LassoSearch:
             best = (int(cand[k]), None)
         n = prod.num_states
         order = np.argsort(seed_f, kind="stable")
-        heap = [(float(seed_f[j]), float(self.d[cand[j]]),
-                 (int(cand[j]) * n + int(cand[j])) * 2 + int(self.acc[cand[j]]))
-                for j in order if seed_f[j] < best_cost]
-        self.stats["seeds"] = len(heap)
-        g_best = {key: g for _, g, key in heap}
+        seed_f = seed_f[order].tolist()
+        seeds = cand[order].tolist()
+        seed_g = self.d[cand[order]].tolist()
+        heap: list[tuple[float, float, int]] = []
+        g_best: dict[int, float] = {}
         parent: dict[int, int] = {}
         indptr, succ, cost, comp = prod.indptr, prod.succ, prod.cost, self.sccs.comp
-        acc, pops = self.acc, 0
-        while heap:
+        acc, pops, next_seed = self.acc, 0, 0
+        while True:
+            # seeds enter the open list lazily, in order of their bound
+            top = heap[0][0] if heap else math.inf
+            while next_seed < len(seeds) and seed_f[next_seed] <= top:
+                v = seeds[next_seed]
+                key = (v * n + v) * 2 + int(acc[v])
+                g_best[key] = seed_g[next_seed]
+                heapq.heappush(heap, (seed_f[next_seed], seed_g[next_seed], key))
+                next_seed += 1
+                top = heap[0][0]
+            if not heap:
+                break
             f, g, key = heapq.heappop(heap)
             if f >= best_cost - _tol(best_cost):
                 break
@@ -223,8 +240,7 @@ class LassoSearch:
                     parent[k2] = key
                     heapq.heappush(heap, (fy, gy, k2))
                     self.stats["pushes"] += 1
-        self.stats["pops"] = pops
-        self.stats["triples"] = len(g_best)
+        self.stats.update(pops=pops, triples=len(g_best), seeds=next_seed)
         if best is None:
             return None
         v, key = best
