@@ -120,6 +120,8 @@ def _explanation(problem, engine, pruned, seconds_left, options):
                               alpha=options.get("alpha"), check_whole=pruned)
     except ResourceLimit:
         return None, "no explanation: time limit reached"
+    except Exception as exc:  # the answer stands even if explaining it fails
+        return None, f"no explanation: {type(exc).__name__}: {exc}"
     if found is None:
         return None, "no plan on the pruned model, but the full model has one"
     return list(found), None
