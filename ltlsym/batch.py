@@ -201,22 +201,16 @@ def _fail_row(row: dict, exc: Exception) -> None:
     row["error"] = str(exc)
 
 
-def _in_worker() -> bool:
-    import multiprocessing
-
-    return multiprocessing.parent_process() is not None
-
-
 class _hard_deadline:
-    """Backstop for ``timeout`` in a worker process: an alarm at
-    ``2 * timeout + 1`` s raises :class:`ResourceLimit` in pure-Python code
-    that does not call ``limits.check()``. Only in a worker's main thread
-    (signals need it), never in the caller's own process."""
+    """Backstop for ``timeout``: an alarm at ``2 * timeout + 1`` s raises
+    :class:`ResourceLimit` in Python code that does not call
+    ``limits.check()`` (a long translation, say). Only in a main thread (signals
+    need it) and only when nobody else handles ``SIGALRM``."""
 
     def __init__(self, timeout: float | None):
-        self.active = (timeout is not None and _in_worker()
+        self.active = (timeout is not None and hasattr(signal, "setitimer")
                        and threading.current_thread() is threading.main_thread()
-                       and hasattr(signal, "setitimer"))
+                       and signal.getsignal(signal.SIGALRM) == signal.SIG_DFL)
         self.seconds = None if timeout is None else 2 * timeout + 1
 
     def __enter__(self):

@@ -184,6 +184,18 @@ def test_bad_input_missing_file_and_time_limit(tmp_path):
     assert batch_exit_code(rows) == 3
 
 
+def test_code_that_ignores_the_deadline_is_stopped_by_the_alarm(monkeypatch):
+    def spin(row, *args):  # pure Python that never calls limits.check()
+        end = time.monotonic() + 20
+        while time.monotonic() < end:
+            pass
+
+    monkeypatch.setattr(batch, "_fill_row", spin)
+    row = batch.check_spec(str(SPECS / "paper.yaml"), timeout=0.1)
+    assert row["exit_code"] == 3 and "hard time limit" in row["error"]
+    assert signal.getsignal(signal.SIGALRM) == signal.SIG_DFL  # restored
+
+
 def test_a_worker_that_never_answers_is_abandoned(monkeypatch):
     release = threading.Event()
 
