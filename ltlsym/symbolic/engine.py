@@ -19,8 +19,7 @@ from .fixpoints import FixpointStats, fair_states
 from .lasso import (
     Point,
     accepting_states,
-    cycle_seeds,
-    cycle_step,
+    best_cycle,
     cycle_target,
     dijkstra,
     pick_point,
@@ -53,7 +52,7 @@ def solve(problem, nba, *, alpha, limits=NO_LIMITS, backend=None, reorder=False,
     stats = {"bdd_relation_nodes": trans.nodes(), "clusters": len(trans.clusters)}
     clock.lap(stats, "encode")
 
-    prefix = dijkstra(bdd, [(0, init)], trans.post_by_cost, limits)
+    prefix = dijkstra(bdd, [(0, init)], lambda f, _c: trans.post_by_cost(f), limits)
     reach = prefix.visited
     nbits = enc.num_state_bits
     stats["reachable_states"] = count_states(bdd, reach, nbits)
@@ -69,13 +68,13 @@ def solve(problem, nba, *, alpha, limits=NO_LIMITS, backend=None, reorder=False,
 
     plan = None
     if (init & fair) != bdd.false:
-        seeds = cycle_seeds(enc, prefix, fair)
-        cycle = dijkstra(bdd, seeds, cycle_step(trans, alpha, fair, accepting), limits,
-                         target=cycle_target(enc))
-        stats["cycle_layers"] = len(cycle.layers)
-        stats["fixpoint_iterations"] += cycle.iterations
+        cycle, layers = best_cycle(enc, trans, prefix, fair, accepting, alpha, limits,
+                                   split=options.get("split_seeds", True),
+                                   bounds=options.get("bounds", True))
+        stats["cycle_layers"] = layers
+        stats["fixpoint_iterations"] += layers
         clock.lap(stats, "cycle")
-        if cycle.hit is None:
+        if cycle is None:
             raise AssertionError("symbolic engine: a fair initial state but no cycle")
         plan = witness(enc, prefix, cycle, init, alpha, limits)
         clock.lap(stats, "witness")

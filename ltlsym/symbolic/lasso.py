@@ -12,6 +12,7 @@ stored layers one concrete state at a time, so its costs are the layers' costs.
 
 from __future__ import annotations
 
+import bisect
 import heapq
 import math
 from dataclasses import dataclass, field
@@ -38,9 +39,10 @@ class Search:
     iterations: int = 0
 
 
-def dijkstra(bdd, seeds, step, limits, target=None) -> Search:
-    """Bucketed symbolic Dijkstra: ``seeds`` are ``(cost, S)``; ``step(F)`` gives
-    ``[(increment, post_c(F))]``. Stops at the first layer meeting ``target``."""
+def dijkstra(bdd, seeds, step, limits, target=None, bound=None) -> Search:
+    """Bucketed symbolic Dijkstra: ``seeds`` are ``(cost, S)``; ``step(F, cost)`` gives
+    ``[(increment, post_c(F))]``. Stops at the first layer meeting ``target``,
+    or before the first bucket whose cost is not below ``bound``."""
     false = bdd.false
     buckets: dict[float, list] = {}
     heap: list[float] = []
@@ -61,6 +63,8 @@ def dijkstra(bdd, seeds, step, limits, target=None) -> Search:
     while heap:
         k = heapq.heappop(heap)
         cost, frontier = buckets.pop(k)
+        if bound is not None and cost >= bound - 1e-9:
+            break
         frontier = frontier & ~out.visited
         while frontier != false:
             limits.check()
@@ -71,7 +75,7 @@ def dijkstra(bdd, seeds, step, limits, target=None) -> Search:
                 out.hit = len(out.layers) - 1
                 return out
             same = false
-            for inc, img in step(frontier):
+            for inc, img in step(frontier, cost):
                 if cost_key(cost + inc) == k:
                     same = same | img
                 else:
@@ -94,22 +98,159 @@ def acc_update(bdd, s, accepting):
     return (acc & (s1 | (s0 & accepting))) | (~acc & s0 & ~accepting)
 
 
-def cycle_seeds(enc: Encoding, prefix: Search, fair):
-    """``(d(v), {(v, v, 0) : v in D_d & fair})`` for every prefix layer."""
-    eq = enc.equal(CUR, FRZ) & ~enc.bdd.var(ACC)
-    return [(layer.cost, layer.states & fair & eq) for layer in prefix.layers]
+def prefix_by_cost(prefix: Search) -> list[tuple[float, object]]:
+    """``[(d, D_d)]``: the prefix layers merged per cost, increasing."""
+    out: list[list] = []
+    for layer in prefix.layers:
+        if out and cost_key(out[-1][0]) == cost_key(layer.cost):
+            out[-1][1] = out[-1][1] | layer.states
+        else:
+            out.append([layer.cost, layer.states])
+    return [(d, u) for d, u in out]
 
 
-def cycle_step(trans, alpha, fair, accepting):
-    """One move of the extended product at cost ``alpha * w``, kept inside ``fair``."""
+class Distance:
+    """A distance function ``h`` on product states, from a Dijkstra's layers."""
+
+    def __init__(self, bdd, search: Search):
+        self.bdd = bdd
+        self.costs = [layer.cost for layer in search.layers]
+        self.layers = [layer.states for layer in search.layers]
+        self.upto = []
+        acc = bdd.false
+        for u in self.layers:
+            acc = acc | u
+            self.upto.append(acc)
+
+    def below(self, c: float):
+        """``{s : h(s) < c}``."""
+        k = bisect.bisect_left(self.costs, c - 1e-9)
+        return self.upto[k - 1] if k > 0 else self.bdd.false
+
+
+def cycle_bounds(bdd, trans, fair, accepting, limits) -> tuple[Distance, Distance]:
+    """``h_to(v) = dist(v, A)`` and ``h_from(v) = dist(A, v)`` inside ``fair``
+    (``A`` = fair accepting states): every cycle through ``v`` visiting ``A``
+    costs at least ``h_to(v) + h_from(v)``. Single-copy searches, no pairs."""
+    goal = accepting & fair
+
+    def back(frontier, _cost):
+        return [(c, u & fair) for c, u in trans.pre_by_cost(frontier)]
+
+    def fwd(frontier, _cost):
+        return [(c, u & fair) for c, u in trans.post_by_cost(frontier)]
+
+    h_to = Distance(bdd, dijkstra(bdd, [(0, goal)], back, limits))
+    h_from = Distance(bdd, dijkstra(bdd, [(0, goal)], fwd, limits))
+    return h_to, h_from
+
+
+def lower_bound_below(bdd, h_to: Distance, h_from: Distance, r: float):
+    """``{v : h_to(v) + h_from(v) < r}``."""
+    out = bdd.false
+    for c, u in zip(h_to.costs, h_to.layers, strict=True):
+        if c >= r - 1e-9:
+            break
+        out = out | (u & h_from.below(r - c))
+    return out
+
+
+class LowerBound:
+    """``L_s = {v : h_to(v) + h_from(v) = s}``, built on demand and cached."""
+
+    def __init__(self, bdd, h_to: Distance, h_from: Distance):
+        self.bdd, self.h_to, self.h_from = bdd, h_to, h_from
+        sums = {cost_key(a + b): a + b for a in h_to.costs for b in h_from.costs}
+        self.sums = sorted(sums.values())
+        self._cache: dict[float, object] = {}
+
+    def level(self, s: float):
+        k = cost_key(s)
+        u = self._cache.get(k)
+        if u is None:
+            u = self.bdd.false
+            for a, x in zip(self.h_to.costs, self.h_to.layers, strict=True):
+                for b, y in zip(self.h_from.costs, self.h_from.layers, strict=True):
+                    if cost_key(a + b) == k:
+                        u = u | (x & y)
+            self._cache[k] = u
+        return u
+
+
+def seed_groups(bdd, layers_by_cost, lb: LowerBound | None, alpha):
+    """Candidate seed groups ``(bound, d, states)`` in increasing lower bound
+    ``d + alpha * s``, the states (single copy) computed lazily."""
+    if lb is None:
+        for d, u in layers_by_cost:
+            yield d, d, u
+        return
+    keys = sorted((d + alpha * s, d, i, s) for i, (d, _) in enumerate(layers_by_cost)
+                  for s in lb.sums)
+    for bound, d, i, s in keys:
+        yield bound, d, layers_by_cost[i][1] & lb.level(s)
+
+
+def best_cycle(enc: Encoding, trans, prefix: Search, fair, accepting, alpha, limits,
+               split=True, bounds=True):
+    """The optimal lasso's cycle search (best-first over seed groups).
+
+    Seeds ``(v, v, 0)`` are grouped by prefix cost ``d`` and lower bound
+    ``d + alpha * (h_to(v) + h_from(v))``; groups are searched in increasing
+    bound, each by its own frozen-copy Dijkstra cut at the best ``J`` so far
+    (and pruning states ``(x, v, 0)`` with ``K + alpha * h_to(x) >= J``), until
+    the next group's bound reaches ``J``. Small seed sets keep the pair BDDs
+    small. Returns the winning search (``hit`` set) or ``None``, and the number
+    of layers expanded in all.
+    """
+    bdd = enc.bdd
+    target = cycle_target(enc)
+    eq = enc.equal(CUR, FRZ) & ~bdd.var(ACC)
+    by_cost = [(d, u & fair) for d, u in prefix_by_cost(prefix)]
+    if not split:
+        step = cycle_step(trans, alpha, fair, accepting)
+        search = dijkstra(bdd, [(d, u & eq) for d, u in by_cost], step, limits, target)
+        return (search if search.hit is not None else None), len(search.layers)
+    h_to = lb = None
+    if bounds and alpha > 0:
+        h_to, h_from = cycle_bounds(bdd, trans, fair, accepting, limits)
+        lb = LowerBound(bdd, h_to, h_from)
+    best, best_j, layers = None, None, 0
+    for bound, d, states in seed_groups(bdd, by_cost, lb, alpha):
+        limits.check()
+        if best_j is not None and bound >= best_j - 1e-9:
+            break
+        if states == bdd.false:
+            continue
+        seeds = states & eq
+        step = cycle_step(trans, alpha, fair, accepting, h_to,
+                          None if best_j is None else best_j)
+        search = dijkstra(bdd, [(d, seeds)], step, limits, target, bound=best_j)
+        layers += len(search.layers)
+        if search.hit is not None:
+            best, best_j = search, search.layers[search.hit].cost
+    return best, layers
+
+
+def cycle_step(trans, alpha, fair, accepting, h_to: Distance | None = None,
+               best_j: float | None = None):
+    """One move of the extended product at cost ``alpha * w``, kept inside
+    ``fair``; with ``h_to`` and ``best_j``, states ``(x, v, 0)`` reached at ``K``
+    with ``K + alpha * h_to(x) >= best_j`` are cut (they cannot beat ``J``)."""
     bdd = trans.enc.bdd
+    acc = bdd.var(ACC)
 
-    def step(frontier):
+    def step(frontier, cost):
         out = []
         for inc, img in trans.post_by_cost(frontier, alpha):
             img = img & fair
+            if img == bdd.false:
+                continue
+            img = acc_update(bdd, img, accepting)
+            if h_to is not None and best_j is not None and alpha > 0:
+                room = (best_j - cost - inc) / alpha
+                img = (img & acc) | (img & ~acc & h_to.below(room))
             if img != bdd.false:
-                out.append((inc, acc_update(bdd, img, accepting)))
+                out.append((inc, img))
         return out
 
     return step

@@ -164,22 +164,38 @@ class Transitions:
         by the cost accumulated so far, so only distinct sums are kept.
         """
         false = self.enc.bdd.false
+        out = []
+        for tot, x in self._move_robots(s, self.clusters, "qcur"):
+            x = self.and_exists(x, self.nba_rel, self._q_cur)
+            if x != false:
+                out.append((scale * tot, self.enc.bdd.let(self._to_cur, x)))
+        return out
+
+    def pre_by_cost(self, s, scale=1) -> list[tuple[float, object]]:
+        """Predecessors of ``S`` split by step cost: ``[(scale * cost, S_c)]``."""
+        x = self.enc.bdd.let(self._to_nxt, s)
+        x = self.and_exists(x, self.nba_rel, self._q_nxt)
+        if x == self.enc.bdd.false:
+            return []
+        return [(scale * tot, y) for tot, y in
+                self._move_robots(x, list(reversed(self.clusters)), "qnxt")]
+
+    def _move_robots(self, s, clusters, quantify: str) -> list[tuple[float, object]]:
+        """Conjoin each cluster's classes in turn, quantifying its ``quantify``
+        bits; partial results are keyed by the cost accumulated so far."""
+        false = self.enc.bdd.false
         parts: dict[float, list] = {0.0: [0, s]}
-        for c in self.clusters:
+        for c in clusters:
+            qvars = getattr(c, quantify)
             new: dict[float, list] = {}
             for acc, x in parts.values():
-                items = [(w, self.and_exists(x, r, c.qcur)) for w, r in c.classes]
                 self.images += 1
-                for w, y in items:
+                for w, r in c.classes:
+                    y = self.and_exists(x, r, qvars)
                     if y == false:
                         continue
                     tot = acc + w
                     entry = new.setdefault(cost_key(tot), [tot, false])
                     entry[1] = entry[1] | y
             parts = new
-        out = []
-        for tot, x in parts.values():
-            x = self.and_exists(x, self.nba_rel, self._q_cur)
-            if x != false:
-                out.append((scale * tot, self.enc.bdd.let(self._to_cur, x)))
-        return out
+        return [(tot, x) for tot, x in parts.values()]
