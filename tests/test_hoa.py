@@ -136,6 +136,7 @@ Alias: @ab @a & @b
 acc-name: Buchi
 Acceptance: 1 Inf(0)
 properties: trans-labels explicit-labels trans-acc
+spot.highlight.edges: 1 2 2 3
 --BODY--
 State: 0 "only"
 [@ab] 0 {0}   /* both */

@@ -82,7 +82,8 @@ def test_nnf_duals():
     ("G (a R b)", "G b"), ("(a U c) & (b U c)", "(a & b) U c"),
     ("(a U b) | (a U c)", "a U (b | c)"), ("G a & F !a", "false"),
     ("b & a", "a & b"), ("G F a & G F b", "G (F a & F b)"),
-    ("a U a", "a"), ("X (G F a & F G b)", "F G b & G F a"),
+    ("F X a", "X F a"), ("G X a", "X G a"), ("G F X X a", "G F a"),
+    ("F G X a", "F G a"), ("a U a", "a"), ("X (G F a & F G b)", "F G b & G F a"),
 ])
 def test_rule_results(text, expected):
     assert simplify(parse(text)) is parse(expected)
@@ -132,6 +133,9 @@ RULES = {
     "aR(FGb)": lambda x, y, z: (S.R(x, S.F(S.G(y))), S.F(S.G(y))),
     "X(GFa&FGb)": lambda x, y, z: (S.X(S.And(S.G(S.F(x)), S.F(S.G(y)))),
                                    S.And(S.G(S.F(x)), S.F(S.G(y)))),
+    "FX": lambda x, y, z: (S.F(S.X(x)), S.X(S.F(x))),
+    "GX": lambda x, y, z: (S.G(S.X(x)), S.X(S.G(x))),
+    "GFX": lambda x, y, z: (S.G(S.F(S.X(x))), S.G(S.F(x))),
     "trueUb": lambda x, y, z: (S.U(S.true, y), S.F(y)),
     "falseRb": lambda x, y, z: (S.R(S.false, y), S.G(y)),
     "aWfalse": lambda x, y, z: (S.W(x, S.false), S.G(x)),

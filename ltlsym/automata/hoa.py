@@ -75,7 +75,7 @@ def to_hoa(nba: NBA, name: str | None = None) -> str:
 _TOKEN = re.compile(r"""
     (?P<ws>[ \t\r\f\v]+) | (?P<nl>\n) | (?P<comment>/\*.*?\*/)
   | (?P<string>"(?:[^"\\\n]|\\.)*")
-  | (?P<header>[A-Za-z_][A-Za-z0-9_-]*:)
+  | (?P<header>[A-Za-z_][A-Za-z0-9_.-]*:)
   | (?P<sep>--BODY--|--END--|--ABORT--)
   | (?P<int>\d+)
   | (?P<ident>[A-Za-z_][A-Za-z0-9_-]*)

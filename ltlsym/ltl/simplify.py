@@ -12,7 +12,8 @@ Works on negation normal form, bottom-up, to a fixpoint, memoised. Rules:
   ``(a U c) & (b U c) = (a & b) U c``, ``(a U b) | (a U c) = a U (b | c)``,
   and the duals for ``R``, ``W``, ``M``);
 - ``X a U X b = X (a U b)`` (likewise ``R W M``), ``a U (a U b) = a U b``,
-  ``(a U b) U b = a U b``, ``F (a U b) = F b``, ``G (a R b) = G b``;
+  ``(a U b) U b = a U b``, ``F (a U b) = F b``, ``G (a R b) = G b``,
+  ``F X a = X F a``, ``G X a = X G a`` (so ``G F X a = G F a``);
 - purely eventual / purely universal formulas (Etessami & Holzmann, CONCUR
   2000; Babiak et al., TACAS 2012). ``e`` is *eventual* when ``w |= e`` implies
   ``u w |= e`` for every finite ``u``; ``u`` is *universal* when ``u w |= f``
@@ -192,6 +193,8 @@ def _rewrite_unary(f: Formula) -> Formula:
     if op == S.FINALLY:
         if is_eventual(a):
             return a  # F e = e (also F F a = F a, F G F a = G F a)
+        if a.op == S.NEXT:
+            return S.X(S.F(a.args[0]))  # F X a = X F a (so G F X a = G F a)
         if a.op == S.UNTIL:
             return S.F(a.args[1])  # F (a U b) = F b
         if a.op == S.STRONG_RELEASE:
@@ -199,6 +202,8 @@ def _rewrite_unary(f: Formula) -> Formula:
         return f
     if is_universal(a):
         return a  # G u = u (also G G a = G a, G F G a = F G a)
+    if a.op == S.NEXT:
+        return S.X(S.G(a.args[0]))  # G X a = X G a
     if a.op == S.RELEASE:
         return S.G(a.args[1])  # G (a R b) = G b
     if a.op == S.WEAK_UNTIL:
