@@ -33,6 +33,8 @@ from ..limits import NO_LIMITS, Limits
 from .product import Product
 
 CHECK_EVERY = 4096
+CHEAP_TRIES = 3  # accepting states whose cheapest cycle seeds the upper bound
+POTENTIAL_CACHE_BYTES = 1 << 28
 
 
 def graph(prod: Product, reverse: bool = False) -> csr_matrix:
@@ -114,9 +116,31 @@ class LassoSearch:
         self.stats: dict = {}
         fair_acc = np.flatnonzero(prod.accepting & sccs.fair)
         self.acc = prod.accepting & sccs.fair
-        self.to_acc, _ = shortest_from(graph(prod, reverse=True), fair_acc)
-        self.from_acc, _ = shortest_from(graph(prod), fair_acc)
+        self.g, self.g_rev = graph(prod), graph(prod, reverse=True)
+        self.to_acc, _ = shortest_from(self.g_rev, fair_acc)
+        self.from_acc, _ = shortest_from(self.g, fair_acc)
         self.rob = robot_distances(prod)
+
+    def cheap_lasso(self, accs) -> Lasso | None:
+        """A good feasible lasso, for the first upper bound: for each accepting
+        ``f`` given, its cheapest cycle (one Dijkstra from ``f``), entered at the
+        cycle's state of least prefix cost."""
+        best = None
+        rev = self.g_rev
+        for f in accs:
+            dist, pred = shortest_from(self.g, [int(f)])
+            into = rev.indices[rev.indptr[f]:rev.indptr[f + 1]]
+            total = dist[into] + rev.data[rev.indptr[f]:rev.indptr[f + 1]]
+            if not len(total) or not np.isfinite(total.min()):
+                continue
+            j = int(np.argmin(total))
+            cycle = path_to(pred, int(into[j]))  # f ... u, and u -> f closes it
+            p = int(np.argmin(self.d[cycle]))
+            cost = float(self.d[cycle[p]] + self.alpha * total[j])
+            if best is None or cost < best.cost:
+                best = Lasso(path_to(self.d_pred, cycle[p])[:-1],
+                             cycle[p:] + cycle[:p], cost)
+        return best
 
     # -- lower bounds -------------------------------------------------------
     def robot_return(self, xs: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -170,6 +194,25 @@ class LassoSearch:
         bound[at], self_loop[at] = acc_bound, acc_loop
         return bound, self_loop
 
+    def potentials(self, v: int, cache: dict) -> tuple[np.ndarray, np.ndarray]:
+        """``alpha * remaining(x, v, seen)`` for every state ``x``, for
+        ``seen`` false and true; ``inf`` outside ``v``'s SCC (a cycle through
+        ``v`` never leaves it). Cached per frozen state ``v``."""
+        got = cache.get(v)
+        if got is None:
+            n = self.prod.num_states
+            if len(cache) * 16 * n > POTENTIAL_CACHE_BYTES:
+                cache.clear()
+            xs = np.arange(n)
+            vv = np.full(n, v)
+            out = np.where(self.sccs.comp == self.sccs.comp[v], self.alpha, np.inf)
+            with np.errstate(invalid="ignore"):
+                got = (out * self.remaining(xs, vv, np.zeros(n, dtype=bool)),
+                       out * self.remaining(xs, vv, np.ones(n, dtype=bool)))
+            got = tuple(np.where(np.isnan(h), np.inf, h) for h in got)
+            cache[v] = got
+        return got
+
     # -- the search ---------------------------------------------------------
     def run(self) -> Lasso | None:
         prod, alpha = self.prod, self.alpha
@@ -181,21 +224,27 @@ class LassoSearch:
             return self._zero_alpha(cand)
         bound, self_loop = self.seed_bounds(cand)
         seed_f = self.d[cand] + alpha * bound
-        best_cost, best = math.inf, None
+        at = np.flatnonzero(self.acc[cand])
+        first = cand[at[np.argsort(seed_f[at], kind="stable")[:CHEAP_TRIES]]]
+        cheap = self.cheap_lasso(first)
+        best_cost, best = (math.inf, None) if cheap is None else (cheap.cost, cheap)
         k = int(np.argmin(self.d[cand] + alpha * self_loop))
-        if np.isfinite(self_loop[k]):
+        if self.d[cand[k]] + alpha * self_loop[k] < best_cost:
             best_cost = float(self.d[cand[k]] + alpha * self_loop[k])
-            best = (int(cand[k]), None)
+            v = int(cand[k])
+            best = Lasso(path_to(self.d_pred, v)[:-1], [v], best_cost)
+        self.stats["first_bound"] = best_cost
         n = prod.num_states
         order = np.argsort(seed_f, kind="stable")
         seed_f = seed_f[order].tolist()
         seeds = cand[order].tolist()
         seed_g = self.d[cand[order]].tolist()
-        heap: list[tuple[float, float, int]] = []
+        heap: list[tuple[float, float, int]] = []  # (f, -g, triple)
         g_best: dict[int, float] = {}
         parent: dict[int, int] = {}
-        indptr, succ, cost, comp = prod.indptr, prod.succ, prod.cost, self.sccs.comp
+        indptr, succ, cost = prod.indptr, prod.succ, prod.cost
         acc, pops, next_seed = self.acc, 0, 0
+        cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         while True:
             # seeds enter the open list lazily, in order of their bound
             top = heap[0][0] if heap else math.inf
@@ -203,12 +252,13 @@ class LassoSearch:
                 v = seeds[next_seed]
                 key = (v * n + v) * 2 + int(acc[v])
                 g_best[key] = seed_g[next_seed]
-                heapq.heappush(heap, (seed_f[next_seed], seed_g[next_seed], key))
+                heapq.heappush(heap, (seed_f[next_seed], -seed_g[next_seed], key))
                 next_seed += 1
                 top = heap[0][0]
             if not heap:
                 break
             f, g, key = heapq.heappop(heap)
+            g = -g  # ties on f go deepest first
             if f >= best_cost - _tol(best_cost):
                 break
             if g > g_best[key]:
@@ -219,18 +269,15 @@ class LassoSearch:
             xv, b = divmod(key, 2)
             x, v = divmod(xv, n)
             ys = succ[indptr[x]:indptr[x + 1]]
-            cs = cost[indptr[x]:indptr[x + 1]]
-            keep = comp[ys] == comp[v]
-            ys, cs = ys[keep], cs[keep]
-            g2 = g + alpha * cs
+            g2 = g + alpha * cost[indptr[x]:indptr[x + 1]]
             b2 = acc[ys] | bool(b)
             closing = (ys == v) & b2
             if closing.any():
                 j = int(np.argmin(np.where(closing, g2, np.inf)))
                 if g2[j] < best_cost:
-                    best_cost, best = float(g2[j]), (v, key)
-            vv = np.full(len(ys), v)
-            f2 = g2 + alpha * self.remaining(ys, vv, b2)
+                    best_cost, best = float(g2[j]), (v, key)  # closed at (v, v, 1)
+            h_open, h_seen = self.potentials(v, cache)
+            f2 = g2 + np.where(b2, h_seen[ys], h_open[ys])
             ok = (ys != v) & (f2 < best_cost - _tol(best_cost))
             for y, gy, by, fy in zip(ys[ok].tolist(), g2[ok].tolist(),
                                      b2[ok].tolist(), f2[ok].tolist(), strict=True):
@@ -238,11 +285,11 @@ class LassoSearch:
                 if gy < g_best.get(k2, math.inf):
                     g_best[k2] = gy
                     parent[k2] = key
-                    heapq.heappush(heap, (fy, gy, k2))
+                    heapq.heappush(heap, (fy, -gy, k2))
                     self.stats["pushes"] += 1
         self.stats.update(pops=pops, triples=len(g_best), seeds=next_seed)
-        if best is None:
-            return None
+        if best is None or isinstance(best, Lasso):
+            return best
         v, key = best
         cycle = []
         while key is not None:
