@@ -74,7 +74,7 @@ def to_hoa(nba: NBA, name: str | None = None) -> str:
 
 _TOKEN = re.compile(r"""
     (?P<ws>[ \t\r\f\v]+) | (?P<nl>\n) | (?P<comment>/\*.*?\*/)
-  | (?P<string>"(?:[^"\\\n]|\\.)*")
+  | (?P<string>"(?:[^"\\]|\\.)*")
   | (?P<header>[A-Za-z_][A-Za-z0-9_.-]*:)
   | (?P<sep>--BODY--|--END--|--ABORT--)
   | (?P<int>\d+)
