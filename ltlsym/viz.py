@@ -325,8 +325,10 @@ def plan_figure(problem: Problem, result=None, *, faint: bool = False):
                     line.set_alpha(0.3)
             here = [q for q in met if q in pos]
             if here:
-                stars = ax.scatter([pos[q][0] for q in here], [pos[q][1] for q in here],
-                                   marker="*", s=420, c=MEET_FILL, edgecolors="black",
+                corner = 0.3 * unit  # off the centre: ids and paths stay visible
+                stars = ax.scatter([pos[q][0] + corner for q in here],
+                                   [pos[q][1] - corner for q in here],
+                                   marker="*", s=300, c=MEET_FILL, edgecolors="black",
                                    linewidths=1.0, zorder=6)
                 stars.set_gid("meetings")
         ax.set_aspect("equal")
