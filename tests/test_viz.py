@@ -138,6 +138,18 @@ def test_animation_steps_through_prefix_and_two_turns(paper, tmp_path):
     assert 2 <= n <= steps
 
 
+def test_cli_plot_and_animate(tmp_path, capsys):
+    from ltlsym.cli import main
+
+    png, gif = tmp_path / "p.png", tmp_path / "p.gif"
+    code = main(["plan", str(SPECS / "relay.yaml"), "--engine", ENGINE,
+                 "--plot", str(png), "--animate", str(gif)])
+    assert code == 0
+    assert png_size(png.read_bytes())[0] >= 400
+    assert gif.read_bytes()[:6] == b"GIF89a"
+    assert f"picture: {png}" in capsys.readouterr().err
+
+
 def test_spring_layout_separates_nodes():
     nodes = list(range(8))
     edges = [(k, (k + 1) % 8) for k in nodes] + [(0, 4)]
