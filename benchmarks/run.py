@@ -2,14 +2,15 @@
 
 Each benchmark script (translate, explicit, engines, paper) runs as its own
 subprocess, one after the other (the figures are measured side by side in one
-run, on one machine), with its own flags; ``--budget`` is passed on to the
-scripts whose ``--help`` offers it. A script that is absent, fails or overruns
+run, on one machine), with its own flags; ``--budget`` (as the script's
+``--budget`` or ``--timeout``) and ``--quick`` are passed on to the scripts
+whose ``--help`` offers them. A script that is absent, fails or overruns
 its wall limit is reported in the summary, and the rest still run. Afterwards
 every ``benchmarks/results/*.json`` is read and turned into
 ``benchmarks/results/summary.md``, and ``engines.json`` into the log-log plot
 ``benchmarks/results/scaling.png`` (seconds against product size per engine).
 
-    python benchmarks/run.py [--budget S] [--only NAME ...] [--summary-only]
+    python benchmarks/run.py [--budget S] [--quick] [--only NAME ...] [--summary-only]
         [--script-args NAME='FLAGS' ...]
 """
 
@@ -51,23 +52,31 @@ def script_flags(path: Path) -> str:
     return out.stdout + out.stderr
 
 
-def command_for(path: Path, budget: float | None,
-                extra: Sequence[str] = ()) -> list[str]:
-    """The script's command line: ``--budget`` only when the script takes it."""
+def command_for(path: Path, budget: float | None, extra: Sequence[str] = (),
+                quick: bool = False) -> list[str]:
+    """The script's command line: the budget as ``--budget`` (or ``--timeout``)
+    and ``--quick`` only when the script's ``--help`` offers them."""
     cmd = [sys.executable, str(path), *extra]
-    if budget is not None and "--budget" in script_flags(path):
-        cmd += ["--budget", f"{budget:g}"]
+    if budget is None and not quick:
+        return cmd
+    flags = set(re.findall(r"--[a-z][a-z-]*", script_flags(path)))
+    if budget is not None:
+        flag = next((f for f in ("--budget", "--timeout") if f in flags), None)
+        if flag and flag not in extra:
+            cmd += [flag, f"{budget:g}"]
+    if quick and "--quick" in flags:
+        cmd.append("--quick")
     return cmd
 
 
 def run_script(name: str, budget: float | None, wall: float,
-               extra: Sequence[str] = ()) -> dict:
+               extra: Sequence[str] = (), quick: bool = False) -> dict:
     """Run one benchmark script; a record of what happened (never raises)."""
     path = HERE / f"{name}.py"
     if not path.exists():
         return {"name": name, "status": "absent", "seconds": 0.0,
                 "note": f"{path.relative_to(HERE.parent)} does not exist"}
-    cmd = command_for(path, budget, extra)
+    cmd = command_for(path, budget, extra, quick)
     started = time.monotonic()
     print(f"== {name}: {' '.join(cmd[1:])}", flush=True)
     try:
@@ -291,7 +300,9 @@ def summary(runs: list[dict], results: dict, plotted: bool) -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--budget", type=float, default=None,
-                    help="per-solve budget in seconds, passed to scripts that take it")
+                    help="per-solve budget in seconds, passed as --budget or --timeout")
+    ap.add_argument("--quick", action="store_true",
+                    help="pass --quick to the scripts that offer it")
     ap.add_argument("--wall", type=float, default=1800,
                     help="wall limit per script in seconds (default 1800)")
     ap.add_argument("--only", nargs="+", choices=SCRIPTS, help="run only these")
@@ -304,7 +315,8 @@ def main(argv: list[str] | None = None) -> int:
     RESULTS.mkdir(parents=True, exist_ok=True)
     extra = dict(a.split("=", 1) for a in args.script_args if "=" in a)
     runs = [] if args.summary_only else [
-        run_script(n, args.budget, args.wall, shlex.split(extra.get(n, "")))
+        run_script(n, args.budget, args.wall, shlex.split(extra.get(n, "")),
+                   args.quick)
         for n in (args.only or SCRIPTS)]
     results = load_results()
     plotted = plot_scaling(scaling_points(results.get("engines", {})),
