@@ -77,7 +77,10 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     try:
         outcome = _run(problem, nba, eng, alpha, limits, prune, engine_options)
         if compare_full and prune:
-            full = eng.solve(problem, nba, alpha=alpha, limits=limits, **engine_options)
+            t_full = time.perf_counter()
+            full = eng.solve(problem, nba, alpha=alpha, limits=limits,
+                             **_engine_only(engine_options))
+            outcome.stats["full_seconds"] = time.perf_counter() - t_full
             outcome.stats["full_cost"] = None if full.plan is None else full.plan.cost(alpha)
             if full.plan is not None and outcome.plan is not None:
                 outcome.stats["optimality_gap"] = outcome.plan.cost(alpha) - full.plan.cost(alpha)
@@ -115,7 +118,14 @@ def _run(problem, nba, eng, alpha, limits, prune, options) -> Outcome:
         from .prune import solve_pruned
 
         return solve_pruned(problem, nba, eng, alpha=alpha, limits=limits, **options)
-    return eng.solve(problem, nba, alpha=alpha, limits=limits, **options)
+    return eng.solve(problem, nba, alpha=alpha, limits=limits, **_engine_only(options))
+
+
+def _engine_only(options: dict) -> dict:
+    """``options`` without the pruning ones (choice, order, ...) of ltlsym.prune."""
+    from .prune import PRUNE_OPTIONS
+
+    return {k: v for k, v in options.items() if k not in PRUNE_OPTIONS}
 
 
 def _base_stats(problem, nba, started: float, translate_s: float) -> dict:
