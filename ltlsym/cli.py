@@ -40,6 +40,9 @@ def _parser() -> argparse.ArgumentParser:
                     help="draw the plan (png, svg or pdf; needs the plot extra)")
     pl.add_argument("--animate", metavar="FILE.gif",
                     help="a GIF of the prefix and two turns of the suffix")
+    pl.add_argument("--compare-full", action="store_true",
+                    help="also solve the full model and report pruning's "
+                    "optimality gap")
 
     ck = sub.add_parser("check", help="solve specs and compare with their expect")
     ck.add_argument("specs", nargs="+", metavar="SPEC_OR_DIR")
@@ -93,7 +96,7 @@ def cmd_plan(args) -> int:
     problem = api.load_spec(args.spec)
     result = api.solve(problem, engine=args.engine, prune=args.prune,
                        alpha=_alpha(args.alpha), timeout=args.timeout,
-                       explain=args.explain)
+                       explain=args.explain, compare_full=args.compare_full)
     print(result.to_json(indent=2) if args.json else report.render_plan(result))
     if args.plot or args.animate:
         _pictures(problem, result, args.plot, args.animate)

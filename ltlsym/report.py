@@ -60,7 +60,24 @@ def render_plan(result: Result) -> str:
         lines.append(f"  {'':<{width}}  suffix: ({suf_text})^omega")
     lines.append(f"steps: prefix {len(plan.prefix)}, suffix {len(plan.suffix)}; "
                  f"{sizes(result.stats)}; {result.stats.get('seconds', 0):.3f} s")
+    if result.pruned:
+        lines += pruning(result.stats)
     return "\n".join(lines)
+
+
+def pruning(stats: dict) -> list[str]:
+    """What Algorithm 1 kept (|Q~_i|, growth iterations, the reduced product) and,
+    after ``--compare-full``, the full model's optimum and the gap."""
+    if stats.get("reduced_regions") is None:
+        return []
+    kept = ", ".join(f"{r} {n}" for r, n in stats["reduced_regions"].items())
+    out = [f"pruned model: |Q~| {kept}; {stats.get('prune_iterations', 0)} growth "
+           f"iterations; reduced product {stats.get('reduced_product_states')} "
+           f"nominal, {num(stats.get('reachable_states'))} reachable"]
+    if "full_cost" in stats:
+        out.append(f"full model optimum {num(stats['full_cost'])}, pruning's "
+                   f"optimality gap {num(stats.get('optimality_gap'))}")
+    return out
 
 
 def render_nba_stats(nba, seconds: float) -> str:
