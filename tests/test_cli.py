@@ -151,3 +151,9 @@ def test_usage_errors_exit_2(args):
     with pytest.raises(SystemExit) as exc:
         main(args)
     assert exc.value.code == 2
+
+
+def test_plan_resource_limit_exits_3(capsys):
+    assert main(["plan", str(SPECS / "paper.yaml"), *EXPLICIT,
+                 "--timeout", "0.000001"]) == 3
+    assert "resource limit" in capsys.readouterr().out

@@ -211,3 +211,42 @@ def test_random_small_problems_give_verified_plans(seed):
     if result.plan is not None:
         verify(problem, result.plan)
         assert result.stats["reachable_states"] <= result.stats["product_states"]
+
+
+def test_more_than_64_propositions():
+    """Letters span two 64-bit words: the guard reads proposition 70."""
+    wts = graph_wts(list(range(1, 71)), [[k, k + 1, 1] for k in range(1, 70)],
+                    start=68, stay=False)
+    problem = Problem(("r",), {"r": wts}, G(F(ap("r@70"))))
+    aps = tuple(f"r@{k}" for k in range(1, 71))
+    small = gf_nba("r@70")
+    nba = NBA(aps, 2, small.initial, small.accepting, small.edges)
+    out = engine.solve(problem, nba, alpha=1)
+    # 68 -> 69 -> 70, then 70 <-> 69 (enter at 69: d = 1, cycle 2)
+    assert (out.plan.prefix_cost, out.plan.suffix_cost) == (1, 2)
+    verify(problem, out.plan)
+
+
+def test_resource_limit_is_raised_and_reported():
+    from ltlsym.errors import ResourceLimit
+    from ltlsym.limits import Limits
+
+    problem = ltlsym.load_spec(SPECS[0].with_name("paper.yaml"))
+    nba = ltlsym.translate(problem.formula)
+    with pytest.raises(ResourceLimit):
+        engine.solve(problem, nba, alpha=1, limits=Limits(timeout=0))
+    result = ltlsym.solve(problem, engine="explicit", prune=False, timeout=1e-6,
+                          nba=nba)
+    assert result.status == "resource limit" and result.satisfiable is None
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_random_larger_problems_match_the_textbook_solver(seed):
+    problem = random_problem(random.Random(5000 + seed), max_product=300)
+    nba = ltlsym.translate(problem.formula)
+    out = engine.solve(problem, nba, alpha=problem.alpha)
+    ref = bf.product_optimum_by_accepting(problem, nba, problem.alpha)
+    assert (out.plan is None) == (ref is None)
+    if ref is not None:
+        verify(problem, out.plan)
+        assert close(out.plan.cost(problem.alpha), ref)

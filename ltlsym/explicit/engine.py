@@ -11,8 +11,6 @@ from __future__ import annotations
 import time
 from itertools import pairwise
 
-import numpy as np
-
 from ..limits import NO_LIMITS, Limits
 from ..model.wts import Problem
 from ..plan import Outcome, Plan
@@ -70,8 +68,3 @@ def plan_of(problem: Problem, prod: Product, prefix: list[int],
     suffix_cost = sum((problem.joint_cost(a, b) for a, b in pairwise(loop)), 0)
     return Plan(problem.robots, tuple(pre), tuple(suf), prefix_cost, suffix_cost)
 
-
-def reachable_costs(problem: Problem, nba) -> np.ndarray:
-    """Prefix costs ``d`` of every reachable product state (for tests)."""
-    prod = build_product(problem, nba)
-    return shortest_from(graph(prod), prod.initial)[0]
