@@ -250,3 +250,26 @@ def test_random_larger_problems_match_the_textbook_solver(seed):
     if ref is not None:
         verify(problem, out.plan)
         assert close(out.plan.cost(problem.alpha), ref)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_product_matches_a_dictionary_product(seed):
+    """The numpy product (CSR) has exactly the states and weighted edges of a
+    plain-dictionary product built from ``wts.post`` and ``nba.post``."""
+    from ltlsym.explicit.product import build_product
+
+    problem = tiny_problem(random.Random(3000 + seed))
+    nba = ltlsym.translate(problem.formula)
+    prod = build_product(problem, nba)
+    states = [(prod.joint(p), int(prod.q[p])) for p in range(prod.num_states)]
+    edges = {(states[s], states[int(t)], float(c))
+             for s in range(prod.num_states)
+             for t, c in zip(prod.succ[prod.indptr[s]:prod.indptr[s + 1]],
+                             prod.cost[prod.indptr[s]:prod.indptr[s + 1]], strict=True)}
+    succ, init = bf.product_graph(problem, nba)
+    assert set(states) == set(succ)
+    assert sorted(states[p] for p in prod.initial) == sorted(init)
+    assert edges == {(s, t, float(c)) for s, out in succ.items() for t, c in out}
+    assert len(edges) == prod.num_edges
+    assert all(prod.accepting[p] == (states[p][1] in nba.accepting)
+               for p in range(prod.num_states))
