@@ -86,16 +86,18 @@ class Encoding:
     _preds: dict = field(default_factory=dict)
 
     @classmethod
-    def build(cls, problem: Problem, nba: NBA, bdd, order=None) -> Encoding:
+    def build(cls, problem: Problem, nba: NBA, bdd, order=None,
+              nba_first: bool = True) -> Encoding:
+        """Declare the variables: ``acc`` and the NBA bits first (or last)."""
         enc = cls(problem, nba, bdd, tuple(order or robot_order(problem)))
-        names = [ACC]
         enc.q = _make_var("q", nba.num_states)
-        names += _interleave(enc.q)
+        robots = []
         for r in enc.order:
             v = _make_var(f"r{len(enc.robot_vars)}", len(problem.wts[r]))
             enc.robot_vars[r] = v
-            names += _interleave(v)
-        bdd.declare(*names)
+            robots += _interleave(v)
+        top = [ACC, *_interleave(enc.q)]
+        bdd.declare(*(top + robots if nba_first else robots + top))
         return enc
 
     # -- variable sets ---------------------------------------------------------

@@ -46,7 +46,8 @@ def solve(problem, nba, *, alpha, limits=NO_LIMITS, backend=None, reorder=False,
     clock = _Clock()
     be = make_backend(backend, reorder)
     bdd = be.bdd
-    enc = Encoding.build(problem, nba, bdd, options.get("order"))
+    enc = Encoding.build(problem, nba, bdd, options.get("order"),
+                         options.get("nba_first", True))
     trans = Transitions.build(enc, be.and_exists, **options)
     init = initial_states(enc)
     stats = {"bdd_relation_nodes": trans.nodes(), "clusters": len(trans.clusters)}

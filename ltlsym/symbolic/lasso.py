@@ -177,15 +177,15 @@ class LowerBound:
         return u
 
 
-def seed_groups(bdd, layers_by_cost, lb: LowerBound | None, alpha):
+def seed_groups(bdd, layers_by_cost, lb: LowerBound | None, alpha, floor=0.0):
     """Candidate seed groups ``(bound, d, states)`` in increasing lower bound
-    ``d + alpha * s``, the states (single copy) computed lazily."""
+    ``d + max(alpha * s, floor)``, the states (single copy) computed lazily."""
     if lb is None:
         for d, u in layers_by_cost:
-            yield d, d, u
+            yield d + floor, d, u
         return
-    keys = sorted((d + alpha * s, d, i, s) for i, (d, _) in enumerate(layers_by_cost)
-                  for s in lb.sums)
+    keys = sorted((d + max(alpha * s, floor), d, i, s)
+                  for i, (d, _) in enumerate(layers_by_cost) for s in lb.sums)
     for bound, d, i, s in keys:
         yield bound, d, layers_by_cost[i][1] & lb.level(s)
 
@@ -205,24 +205,40 @@ def best_cycle(enc: Encoding, trans, prefix: Search, fair, accepting, alpha, lim
     bdd = enc.bdd
     target = cycle_target(enc)
     eq = enc.equal(CUR, FRZ) & ~bdd.var(ACC)
+    # states on a cycle through a fair v are fair; restrict only when it cuts
+    restrict = None if fair == prefix.visited else fair
     by_cost = [(d, u & fair) for d, u in prefix_by_cost(prefix)]
     if not split:
-        step = cycle_step(trans, alpha, fair, accepting)
+        step = cycle_step(trans, alpha, restrict, accepting)
         search = dijkstra(bdd, [(d, u & eq) for d, u in by_cost], step, limits, target)
         return (search if search.hit is not None else None), len(search.layers)
     h_to = lb = None
+    best, best_j, layers, floor = None, None, 0, 0.0
     if bounds and alpha > 0:
+        # cycles starting at an accepting state: an upper bound on J, and the
+        # cheapest accepting cycle, a lower bound on every cycle's cost
+        goal = accepting & fair
+        step = cycle_step(trans, alpha, restrict, accepting)
+        search = dijkstra(bdd, [(d, u & goal & eq) for d, u in by_cost], step,
+                          limits, target)
+        layers += len(search.layers)
+        if search.hit is not None:
+            best, best_j = search, search.layers[search.hit].cost
+        cheapest = dijkstra(bdd, [(0, goal & eq)], step, limits, target)
+        layers += len(cheapest.layers)
+        if cheapest.hit is not None:
+            floor = cheapest.layers[cheapest.hit].cost
+        by_cost = [(d, u & ~goal) for d, u in by_cost]
         h_to, h_from = cycle_bounds(bdd, trans, fair, accepting, limits)
         lb = LowerBound(bdd, h_to, h_from)
-    best, best_j, layers = None, None, 0
-    for bound, d, states in seed_groups(bdd, by_cost, lb, alpha):
+    for bound, d, states in seed_groups(bdd, by_cost, lb, alpha, floor):
         limits.check()
         if best_j is not None and bound >= best_j - 1e-9:
             break
         if states == bdd.false:
             continue
         seeds = states & eq
-        step = cycle_step(trans, alpha, fair, accepting, h_to,
+        step = cycle_step(trans, alpha, restrict, accepting, h_to,
                           None if best_j is None else best_j)
         search = dijkstra(bdd, [(d, seeds)], step, limits, target, bound=best_j)
         layers += len(search.layers)
@@ -242,7 +258,8 @@ def cycle_step(trans, alpha, fair, accepting, h_to: Distance | None = None,
     def step(frontier, cost):
         out = []
         for inc, img in trans.post_by_cost(frontier, alpha):
-            img = img & fair
+            if fair is not None:
+                img = img & fair
             if img == bdd.false:
                 continue
             img = acc_update(bdd, img, accepting)

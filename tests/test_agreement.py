@@ -1,0 +1,57 @@
+"""The symbolic and explicit engines agree: satisfiability and optimal cost, on
+every spec in ``specs/`` and on random small problems; every symbolic plan
+passes the independent ``ltlsym.plan.verify``."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from problems import problems
+
+from ltlsym.api import load_spec, translate
+from ltlsym.explicit import engine as explicit
+from ltlsym.limits import Limits
+from ltlsym.plan import verify
+from ltlsym.symbolic import engine as symbolic
+from ltlsym.symbolic.bdd import available_backends
+
+SPECS = sorted((Path(__file__).resolve().parents[1] / "specs").glob("*.yaml"))
+# autoref is several times slower than CUDD: one example in five uses it
+BACKEND_MIX = [b for b in available_backends() for _ in range(4 if b == "cudd" else 1)]
+
+
+def agree(problem, nba, alpha, **options):
+    """Solve with both engines over the same NBA; assert they agree."""
+    ex = explicit.solve(problem, nba, alpha=alpha, limits=Limits())
+    sy = symbolic.solve(problem, nba, alpha=alpha, limits=Limits(), **options)
+    assert (ex.plan is None) == (sy.plan is None), (ex.plan, sy.plan)
+    if sy.plan is not None:
+        verify(problem, sy.plan)
+        assert math.isclose(sy.plan.cost(alpha), ex.plan.cost(alpha),
+                            rel_tol=1e-9, abs_tol=1e-9), (sy.plan, ex.plan)
+    if "reachable_states" in ex.stats:
+        assert sy.stats["reachable_states"] == ex.stats["reachable_states"]
+    return ex, sy
+
+
+@pytest.mark.parametrize("path", SPECS, ids=[p.stem for p in SPECS])
+def test_specs_agree(path):
+    problem = load_spec(path)
+    nba = translate(problem.formula)
+    _, sy = agree(problem, nba, problem.alpha)
+    if problem.expect is not None and problem.expect.satisfiable is not None:
+        assert (sy.plan is not None) == problem.expect.satisfiable
+
+
+@settings(max_examples=300, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
+                                 HealthCheck.filter_too_much])
+@given(problem=problems(max_product=300), backend=st.sampled_from(BACKEND_MIX),
+       reorder=st.booleans())
+def test_random_problems_agree(problem, backend, reorder):
+    nba = translate(problem.formula)
+    agree(problem, nba, problem.alpha, backend=backend, reorder=reorder)
