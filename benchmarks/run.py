@@ -199,8 +199,9 @@ def scaling_points(data) -> dict[str, list[tuple[float, float, str]]]:
 
 def _label(row: dict) -> str:
     """A short name for a benchmark case: its name, else robots x grid side."""
-    if row.get("name"):
-        return str(row["name"])
+    for key in ("name", "case", "spec"):
+        if row.get(key):
+            return str(row[key])
     robots, grid = row.get("robots"), row.get("grid")
     if robots == 0:
         return "paper"
