@@ -1,7 +1,6 @@
-"""Text rendering of results, automata statistics and check tables.
-
-Everything the ``ltlsym`` command prints is made here, from the public API's
-values, so that ``ltlsym.cli`` stays argument parsing and exit codes.
+"""Text rendering of plans and automata statistics for ``ltlsym plan`` and
+``ltlsym translate`` (``ltlsym check`` tables come from :mod:`ltlsym.batch`), so
+that ``ltlsym.cli`` stays argument parsing and exit codes.
 """
 
 from __future__ import annotations
