@@ -205,11 +205,10 @@ class LassoSearch:
                 cache.clear()
             xs = np.arange(n)
             vv = np.full(n, v)
-            out = np.where(self.sccs.comp == self.sccs.comp[v], self.alpha, np.inf)
+            inside = self.sccs.comp == self.sccs.comp[v]
             with np.errstate(invalid="ignore"):
-                got = (out * self.remaining(xs, vv, np.zeros(n, dtype=bool)),
-                       out * self.remaining(xs, vv, np.ones(n, dtype=bool)))
-            got = tuple(np.where(np.isnan(h), np.inf, h) for h in got)
+                got = tuple(np.where(inside, self.alpha * self.remaining(
+                    xs, vv, np.full(n, seen)), np.inf) for seen in (False, True))
             cache[v] = got
         return got
 
