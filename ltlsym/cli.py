@@ -70,8 +70,36 @@ def _solve_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-prune", dest="prune", action="store_false",
                    help="search the full wTSs (exact optimum of the full model)")
     p.add_argument("--timeout", type=float, default=None, help="seconds per spec")
+    p.add_argument("--max-memory", type=_bytes, default=None, metavar="BYTES",
+                   help="memory cap per spec (resident set; suffixes K, M, G)")
+    p.add_argument("--backend", choices=("cudd", "autoref"), default=None,
+                   help="BDD backend of the symbolic engine (default: cudd if present)")
+    p.add_argument("--reorder", action="store_true",
+                   help="dynamic BDD reordering (symbolic engine; default off)")
     p.add_argument("--no-explain", dest="explain", action="store_false",
                    help="do not look for the conjuncts that make a spec unsatisfiable")
+
+
+def _bytes(text: str) -> int:
+    """``--max-memory 2G`` -> bytes (suffixes K, M, G; plain numbers are bytes)."""
+    scale = {"K": 2**10, "M": 2**20, "G": 2**30}.get(text[-1:].upper(), 1)
+    number = text[:-1] if scale > 1 else text
+    try:
+        return int(float(number) * scale)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a memory size: {text!r}") from None
+
+
+def _engine_options(args) -> dict:
+    """``--max-memory``, ``--backend``, ``--reorder`` as solve options."""
+    out = {}
+    if args.max_memory is not None:
+        out["max_memory"] = args.max_memory
+    if args.backend is not None:
+        out["backend"] = args.backend
+    if args.reorder:
+        out["reorder"] = True
+    return out
 
 
 def _alpha(value):
@@ -96,7 +124,8 @@ def cmd_plan(args) -> int:
     problem = api.load_spec(args.spec)
     result = api.solve(problem, engine=args.engine, prune=args.prune,
                        alpha=_alpha(args.alpha), timeout=args.timeout,
-                       explain=args.explain, compare_full=args.compare_full)
+                       explain=args.explain, compare_full=args.compare_full,
+                       **_engine_options(args))
     print(result.to_json(indent=2) if args.json else report.render_plan(result))
     if args.plot or args.animate:
         _pictures(problem, result, args.plot, args.animate)
@@ -139,6 +168,7 @@ def cmd_check(args) -> int:
     if args.resume and not args.output:
         raise InputError("--resume needs --output FILE.jsonl")
     options = {} if args.alpha is None else {"alpha": _alpha(args.alpha)}
+    options.update(_engine_options(args))
     progress = None if args.quiet else Progress(sys.stderr)
     try:
         with executor_for(args.jobs, args.scheduler) as executor:
