@@ -447,7 +447,7 @@ class Growth:
         if self.exhausted:
             return None
         if self._component <= self._set:
-            self._take(q for q in self.wts.regions if q not in self._set)
+            self.fill()
             return None
         while True:
             seed = self.seeds[self.k]
@@ -464,6 +464,10 @@ class Growth:
                 self._take([q])
                 return q
 
+    def fill(self) -> None:
+        """``Q~_i := Q_i``."""
+        self._take([q for q in self.wts.regions if q not in self._set])
+
     def _take(self, regions: Iterable[Region]) -> None:
         for q in regions:
             self._set.add(q)
@@ -474,43 +478,54 @@ class Growth:
 # --- emptiness of the product, without optimal lassos -----------------------
 
 
-def product_nonempty(problem: Problem, nba, limits=None) -> tuple[bool, int]:
+def product_nonempty(problem: Problem, nba, limits=None,
+                     max_states: int | None = None) -> tuple[bool | None, int]:
     """Has the product of ``problem``'s wTSs with ``nba`` an accepting lasso?
 
     Explicit on-the-fly product (DESIGN section 1: the initial label is read),
     then Tarjan's SCCs: non-empty iff a reachable non-trivial SCC holds an
-    accepting state. Returns ``(non-empty, reachable product states)``.
+    accepting state. Returns ``(non-empty, product states explored)``; the
+    answer is ``None`` when more than ``max_states`` states would be explored.
     """
     robots = problem.robots
     post = [{q: [d for d, _ in problem.wts[r].post(q)] for q in problem.wts[r].regions}
             for r in robots]
     own = [_region_letters(problem, r, nba.aps) for r in robots]
+    interned: dict = {}
     letters: dict = {}
 
     def letter(joint):
         out = letters.get(joint)
         if out is None:
-            out = letters[joint] = _union(o[q] for o, q in zip(own, joint, strict=True))
+            out = _union(o[q] for o, q in zip(own, joint, strict=True))
+            out = letters[joint] = interned.setdefault(out, out)
+        return out
+
+    joints: dict = {}
+
+    def joint_post(joint):
+        out = joints.get(joint)
+        if out is None:
+            steps = itertools.product(*(p[s] for p, s in zip(post, joint, strict=True)))
+            out = joints[joint] = [(nxt, letter(nxt)) for nxt in steps]
         return out
 
     moves: dict = {}
 
-    def nba_post(q, joint):
-        key = (q, joint)
-        out = moves.get(key)
+    def nba_post(q, let):
+        out = moves.get((q, let))
         if out is None:
-            out = moves[key] = nba.post(q, letter(joint))
+            out = moves[(q, let)] = nba.post(q, let)
         return out
 
     def succ(state):
         joint, q = state
-        for nxt in itertools.product(*(p[s] for p, s in zip(post, joint, strict=True))):
-            for q2 in nba_post(q, nxt):
-                yield (nxt, q2)
+        return [(nxt, q2) for nxt, let in joint_post(joint) for q2 in nba_post(q, let)]
 
     s0 = problem.initial
-    init = [(s0, q) for q0 in sorted(nba.initial) for q in nba_post(q0, s0)]
-    return _accepting_scc(init, succ, lambda s: s[1] in nba.accepting, limits)
+    init = [(s0, q) for q0 in sorted(nba.initial) for q in nba_post(q0, letter(s0))]
+    return _accepting_scc(init, succ, lambda s: s[1] in nba.accepting, limits,
+                          max_states)
 
 
 def _region_letters(problem: Problem, robot: str, nba_aps=()) -> dict:
@@ -522,8 +537,10 @@ def _region_letters(problem: Problem, robot: str, nba_aps=()) -> dict:
             for q in wts.regions}
 
 
-def _accepting_scc(init, succ, accepting, limits) -> tuple[bool, int]:
-    """Iterative Tarjan from ``init``; stops at the first accepting cycle."""
+def _accepting_scc(init, succ, accepting, limits,
+                   max_states: int | None = None) -> tuple[bool | None, int]:
+    """Iterative Tarjan from ``init``; stops at the first accepting cycle (or,
+    answering ``None``, beyond ``max_states`` states)."""
     index: dict = {}
     low: dict = {}
     on_stack: set = set()
@@ -547,8 +564,11 @@ def _accepting_scc(init, succ, accepting, limits) -> tuple[bool, int]:
                 if w not in index:
                     index[w] = low[w] = counter
                     counter += 1
-                    if limits is not None and counter % 4096 == 0:
-                        limits.check()
+                    if counter % 4096 == 0:
+                        if limits is not None:
+                            limits.check()
+                        if max_states is not None and counter > max_states:
+                            return None, counter
                     stack.append(w)
                     on_stack.add(w)
                     work.append((w, iter(succ(w)), False))
@@ -628,6 +648,7 @@ class Reduction:
     nonempty: bool
     reachable: int | None = None
     stage: int = 1
+    full_check: str | None = None
 
 
 Oracle = Callable[[Problem], tuple[bool, "int | None"]]
@@ -636,13 +657,19 @@ Oracle = Callable[[Problem], tuple[bool, "int | None"]]
 def reduce(problem: Problem, nba, oracle: Oracle, *, choice: str = "lowest_degree",
            order: str = "min", seed: int = 0, labels: str = "all",
            disjuncts: str = "choose", limits=None,
-           start: Reduction | None = None) -> Reduction:
+           start: Reduction | None = None,
+           full_oracle: Callable[[], bool | None] | None = None) -> Reduction:
     """Algorithm 1: grow the reduced wTSs until ``oracle`` finds the product non-empty.
 
     ``oracle(reduced_problem) -> (non_empty, reachable_states or None)``. The
     candidates of :func:`initial_domains` are tried in turn, then the last one
     grows. Ends non-empty, or empty with every robot's wTS full (then the full
     product is empty too: Prop. 4.4). ``start`` resumes an earlier reduction.
+
+    ``full_oracle() -> True | False | None`` (unknown), asked once when the
+    first growth step has not helped, cuts the loop short on an empty full
+    product: the loop would end there anyway (Prop. 4.4), after up to
+    ``|Q_i| - |Q~_i|`` more emptiness checks of ever larger products.
     """
     if choice not in CHOICES:
         raise ValueError(f"choice must be one of {CHOICES}, not {choice!r}")
@@ -666,6 +693,7 @@ def reduce(problem: Problem, nba, oracle: Oracle, *, choice: str = "lowest_degre
               for r, d in candidates[-1].items()}
     iterations = 0 if start is None else start.iterations
     rng = random.Random(seed)
+    full_check = None
     while True:
         if limits is not None:
             limits.check()
@@ -673,6 +701,14 @@ def reduce(problem: Problem, nba, oracle: Oracle, *, choice: str = "lowest_degre
         nonempty, reachable = oracle(reduced)
         if nonempty:
             break
+        if iterations == 1 and full_oracle is not None and full_check is None:
+            answer = full_oracle()
+            full_check = {True: "non-empty", False: "empty", None: "unknown"}[answer]
+            if answer is False:
+                for g in growth.values():
+                    g.fill()
+                reachable = None
+                break
         before = sum(len(g.domain) for g in growth.values())
         for g in growth.values():
             g.grow(choice, rng)
@@ -680,23 +716,29 @@ def reduce(problem: Problem, nba, oracle: Oracle, *, choice: str = "lowest_degre
             break  # every wTS is full: the full product is empty too
         iterations += 1
     return Reduction({r: list(g.domain) for r, g in growth.items()}, sizes,
-                     iterations, nonempty, reachable, stage)
+                     iterations, nonempty, reachable, stage, full_check)
 
 
-PRUNE_OPTIONS = ("choice", "order", "seed", "labels", "disjuncts", "emptiness")
+PRUNE_OPTIONS = ("choice", "order", "seed", "labels", "disjuncts", "emptiness",
+                 "full_check")
+FULL_CHECK_STATES = 50_000
 
 
 def solve_pruned(problem: Problem, nba, engine, *, alpha, limits,
                  choice: str = "lowest_degree", order: str = "min", seed: int = 0,
                  labels: str = "all", disjuncts: str = "choose",
-                 emptiness: str = "auto", **options) -> Outcome:
+                 emptiness: str = "auto", full_check: bool = True,
+                 **options) -> Outcome:
     """Algorithm 1, then ``engine``'s optimal lasso on the final reduced problem.
 
     The plan (if any) is optimal over the pruned model and, by trace inclusion,
     a plan of the full ``problem``. ``emptiness`` picks the per-iteration check:
     ``"engine"`` (the engine's full solve), ``"builtin"``
     (:func:`product_nonempty`) or ``"auto"`` (the engine's ``nonempty`` hook
-    when it has one, else the builtin check).
+    when it has one, else the builtin check). With ``full_check`` the full
+    product's emptiness is asked once when the first growth step has not
+    helped (the hook, or the builtin check up to ``FULL_CHECK_STATES``
+    states), so that a problem without plan is not grown region by region.
     """
     if emptiness not in EMPTINESS:
         raise ValueError(f"emptiness must be one of {EMPTINESS}, not {emptiness!r}")
@@ -718,9 +760,16 @@ def solve_pruned(problem: Problem, nba, engine, *, alpha, limits,
         def oracle(reduced):
             return product_nonempty(reduced, nba, limits)
 
+    def full_oracle():
+        if hook is not None:
+            return hook(problem, nba, limits=limits, **options)[0]
+        return product_nonempty(problem, nba, limits, FULL_CHECK_STATES)[0]
+
     kw = dict(choice=choice, order=order, seed=seed, labels=labels,
               disjuncts=disjuncts, limits=limits)
-    red = reduce(problem, nba, oracle, **kw)
+    red = reduce(problem, nba, oracle, **kw,
+                 full_oracle=full_oracle if full_check and oracle is not by_engine
+                 else None)
     prune_s = time.perf_counter() - started
     reduced = problem.restrict(red.domains)
     t0 = time.perf_counter()
@@ -757,5 +806,6 @@ def _prune_stats(problem: Problem, nba, red: Reduction, choice: str,
             "initial_reduced_regions": dict(red.initial_sizes),
             "prune_iterations": red.iterations,
             "prune_stage": red.stage,
+            "prune_full_check": red.full_check,
             "reduced_product_states": nominal,
             "prune_choice": choice, "prune_order": order}

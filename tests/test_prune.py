@@ -342,3 +342,20 @@ def test_builtin_emptiness_agrees_with_the_engine(problem):
     nonempty, _ = P.product_nonempty(problem, nba)
     full = engine().solve(problem, nba, alpha=problem.alpha, limits=Limits())
     assert nonempty == (full.plan is not None)
+
+
+def test_full_check_cuts_an_empty_loop_short():
+    # r2 can never reach 9 (walled off), so the team never meets there
+    w1, w2 = grid_wts(3, 3, 1), grid_wts(3, 3, 1, obstacles=[6, 8])
+    prob = Problem(("r1", "r2"), {"r1": w1, "r2": w2},
+                   parse("G F (r1@9 & r2@9) & G F r1@5"))
+    nba = translate(prob.formula)
+    outs = [P.solve_pruned(prob, nba, engine(), alpha=1, limits=Limits(),
+                           full_check=check) for check in (True, False)]
+    for out in outs:
+        assert out.plan is None
+        assert out.stats["reduced_regions"] == {"r1": 9, "r2": 7}
+    assert outs[0].stats["prune_full_check"] == "empty"
+    assert outs[0].stats["prune_iterations"] == 1
+    assert outs[1].stats["prune_full_check"] is None
+    assert outs[1].stats["prune_iterations"] > 1
