@@ -232,7 +232,7 @@ class LassoSearch:
             best_cost = float(self.d[cand[k]] + alpha * self_loop[k])
             v = int(cand[k])
             best = Lasso(path_to(self.d_pred, v)[:-1], [v], best_cost)
-        self.stats["first_bound"] = best_cost
+        self.stats["first_bound"] = best_cost if math.isfinite(best_cost) else None
         n = prod.num_states
         order = np.argsort(seed_f, kind="stable")
         seed_f = seed_f[order].tolist()
