@@ -91,6 +91,15 @@ def same(rows: list[dict]) -> list[dict]:
     return [{k: v for k, v in r.items() if k != "seconds"} for r in rows]
 
 
+def differences(rows: list[dict], want: list[dict]) -> list[tuple]:
+    """``(spec, key, got, wanted)`` for every field (but seconds) that differs."""
+    if len(rows) != len(want):
+        return [("*", "rows", len(rows), len(want))]
+    return [(w["name"], k, r.get(k), w.get(k))
+            for r, w in zip(same(rows), same(want), strict=True)
+            for k in sorted(set(r) | set(w)) if r.get(k) != w.get(k)]
+
+
 def test_the_batch_holds_forty_specs_with_every_outcome(spec_dirs, reference):
     assert len(expand_paths(spec_dirs)) == len(reference) == 40
     codes = [r["exit_code"] for r in reference]
@@ -108,7 +117,7 @@ def test_the_batch_holds_forty_specs_with_every_outcome(spec_dirs, reference):
 def test_two_worker_processes_give_the_same_rows(spec_dirs, reference):
     with ProcessPoolExecutor(2) as pool:
         rows = run_batch(spec_dirs, pool, **OPTIONS)
-    assert same(rows) == same(reference)
+    assert not differences(rows, reference)
 
 
 def test_rows_are_plain_json(reference):
@@ -116,7 +125,7 @@ def test_rows_are_plain_json(reference):
         text = format_rows(reference, fmt)
         back = json.loads(text) if fmt == "json" else [
             json.loads(line) for line in text.splitlines()]
-        assert same(back) == same(reference)
+        assert not differences(back, reference)
     table = format_rows(reference, "table")
     assert len(table.splitlines()) >= 41
     assert "40 specs: 39 ok" in table
@@ -133,7 +142,7 @@ def test_output_file_and_resume_in_process(tmp_path, spec_dirs, reference):
                      **OPTIONS)
     assert len(seen) == 6  # the two already there were not run again
     by_path = {r["path"]: r for r in reference}
-    assert same(rows) == same([by_path[resolved(p)] for p in more + first])
+    assert not differences(rows, [by_path[resolved(p)] for p in more + first])
     paths = [r["path"] for r in read_rows(out)]
     assert sorted(paths) == sorted(resolved(p) for p in more + first)
 
@@ -268,9 +277,9 @@ def test_killed_batch_resumes_with_every_spec_once(tmp_path, spec_dirs, referenc
     assert len(set(paths)) == 40
     assert set(paths) == {resolved(p) for p in expand_paths(spec_dirs)}
     by_path = {r["path"]: r for r in rows}
-    assert same([by_path[r["path"]] for r in reference]) == same(reference)
+    assert not differences([by_path[r["path"]] for r in reference], reference)
     printed = [json.loads(line) for line in run.stdout.splitlines()]
-    assert same(printed) == same(reference)
+    assert not differences(printed, reference)
 
 
 def test_cli_exit_code_is_the_highest_among_specs(tmp_path):
@@ -301,7 +310,7 @@ def test_dask_cluster_gives_the_same_rows(cluster, spec_dirs, reference):
 
     with distributed.Client(cluster) as client:
         rows = run_batch(spec_dirs, client.get_executor(pure=False), **OPTIONS)
-    assert same(rows) == same(reference)
+    assert not differences(rows, reference)
 
 
 def test_cli_scheduler_address(cluster, tmp_path):
