@@ -1,0 +1,349 @@
+"""Transition-based (generalized) Büchi automata and their reductions.
+
+:class:`TA` is the translator's working automaton: states ``0..n-1``, initial
+states, and per state a list of edges ``(dst, marks, cubes)`` (``marks`` a bitmask
+of acceptance sets, ``cubes`` a DNF over indexed propositions). A state-based
+Büchi automaton is a TA with one set whose edges are marked exactly when their
+source is accepting. Reductions, all language-preserving:
+
+- ``prune``: drop states that are unreachable or reach no accepting cycle;
+- ``clean_marks``: re-mark edges by SCC (marks only matter inside accepting SCCs);
+- ``simulation`` / ``quotient``: direct simulation (Etessami, Wilke & Schuller;
+  Somenzi & Bloem), merging simulation-equivalent states and removing edges to
+  "little brothers" (a state simulated by a sibling target reached at least as
+  easily and with at least the same marks).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ._cubes import LETTER_LIMIT, covers_all, letters, minimize
+
+Edge = tuple[int, int, tuple]  # (dst, marks, cubes)
+
+
+@dataclass
+class TA:
+    """A transition-based generalized Büchi automaton with ``nacc`` sets."""
+
+    nacc: int
+    init: list[int]
+    edges: list[list[Edge]]
+    names: list[str] = field(default_factory=list)
+    accepting: set[int] | None = None  # set for a state-based Büchi automaton
+    nvars: int = 64  # number of propositions (guards become letter sets if few)
+
+    @property
+    def n(self) -> int:
+        return len(self.edges)
+
+    @property
+    def all_marks(self) -> int:
+        return (1 << self.nacc) - 1
+
+
+def group_edges(raw) -> list[Edge]:
+    """Merge ``(dst, marks, cube)`` triples into one edge per ``(dst, marks)``."""
+    by: dict[tuple[int, int], list] = {}
+    for dst, marks, cubes in raw:
+        by.setdefault((dst, marks), []).extend(cubes)
+    return [(d, m, tuple(minimize(cs))) for (d, m), cs in sorted(by.items())]
+
+
+def restrict(ta: TA, keep: list[int]) -> TA:
+    """The sub-automaton on ``keep`` (in that order), renumbered."""
+    new = {q: i for i, q in enumerate(keep)}
+    edges = [[(new[d], m, cs) for d, m, cs in ta.edges[q] if d in new] for q in keep]
+    names = [ta.names[q] for q in keep] if ta.names else []
+    acc = None if ta.accepting is None else {new[q] for q in ta.accepting if q in new}
+    return TA(ta.nacc, [new[q] for q in ta.init if q in new], edges, names, acc,
+              ta.nvars)
+
+
+def sccs(n: int, succ) -> list[int]:
+    """Tarjan's algorithm, iterative: the SCC id of every state."""
+    index = [-1] * n
+    low = [0] * n
+    comp = [-1] * n
+    on_stack = [False] * n
+    stack: list[int] = []
+    counter = ncomp = 0
+    for root in range(n):
+        if index[root] >= 0:
+            continue
+        work = [(root, iter(succ(root)))]
+        index[root] = low[root] = counter
+        counter += 1
+        stack.append(root)
+        on_stack[root] = True
+        while work:
+            v, it = work[-1]
+            pushed = False
+            for w in it:
+                if index[w] < 0:
+                    index[w] = low[w] = counter
+                    counter += 1
+                    stack.append(w)
+                    on_stack[w] = True
+                    work.append((w, iter(succ(w))))
+                    pushed = True
+                    break
+                if on_stack[w]:
+                    low[v] = min(low[v], index[w])
+            if pushed:
+                continue
+            work.pop()
+            if work:
+                u = work[-1][0]
+                low[u] = min(low[u], low[v])
+            if low[v] == index[v]:
+                while True:
+                    w = stack.pop()
+                    on_stack[w] = False
+                    comp[w] = ncomp
+                    if w == v:
+                        break
+                ncomp += 1
+    return comp
+
+
+def _reachable(ta: TA) -> list[int]:
+    seen = set(ta.init)
+    order = list(dict.fromkeys(ta.init))
+    i = 0
+    while i < len(order):
+        for d, _, _ in ta.edges[order[i]]:
+            if d not in seen:
+                seen.add(d)
+                order.append(d)
+        i += 1
+    return order
+
+
+def scc_info(ta: TA):
+    """SCC ids, and per SCC: is it nontrivial, the marks on its inner edges, and
+    does it hold an accepting state (state-based case)."""
+    comp = sccs(ta.n, lambda q: [d for d, _, _ in ta.edges[q]])
+    k = max(comp, default=-1) + 1
+    nontrivial = [False] * k
+    marks = [0] * k
+    has_acc = [False] * k
+    for q in range(ta.n):
+        for d, m, _ in ta.edges[q]:
+            if comp[d] == comp[q]:
+                nontrivial[comp[q]] = True
+                marks[comp[q]] |= m
+        if ta.accepting is not None and q in ta.accepting:
+            has_acc[comp[q]] = True
+    return comp, nontrivial, marks, has_acc
+
+
+def accepting_sccs(ta: TA, info) -> list[bool]:
+    """Which SCCs hold an accepting cycle."""
+    comp, nontrivial, marks, has_acc = info
+    if ta.accepting is not None:
+        return [nt and a for nt, a in zip(nontrivial, has_acc, strict=True)]
+    return [nt and m == ta.all_marks for nt, m in zip(nontrivial, marks, strict=True)]
+
+
+def prune(ta: TA) -> TA:
+    """Keep the reachable states from which an accepting cycle is reachable."""
+    ta = restrict(ta, _reachable(ta))
+    info = scc_info(ta)
+    comp = info[0]
+    good_scc = accepting_sccs(ta, info)
+    pred: list[list[int]] = [[] for _ in range(ta.n)]
+    for q in range(ta.n):
+        for d, _, _ in ta.edges[q]:
+            pred[d].append(q)
+    live = {q for q in range(ta.n) if good_scc[comp[q]]}
+    stack = list(live)
+    while stack:
+        q = stack.pop()
+        for p in pred[q]:
+            if p not in live:
+                live.add(p)
+                stack.append(p)
+    return restrict(ta, [q for q in range(ta.n) if q in live])
+
+
+def _acyclic_without(ta: TA, members: list[int], comp, c: int, bad) -> bool:
+    """Is the SCC ``c`` acyclic once the edges ``bad(q, marks)`` are removed?"""
+    local = {q: i for i, q in enumerate(members)}
+    succ = [[local[d] for d, m, _ in ta.edges[q] if comp[d] == c and not bad(q, m)]
+            for q in members]
+    for i, s in enumerate(succ):
+        if i in s:
+            return False
+    sub = sccs(len(members), lambda i: succ[i])
+    return len(set(sub)) == len(members)
+
+
+def clean_marks(ta: TA, crossing: str = "keep") -> TA:
+    """Re-mark edges by SCC: edges between SCCs keep their marks (or get none
+    or all, per ``crossing``: they never matter), inner edges of rejecting SCCs
+    get none, and a mark that every cycle of an accepting SCC sees is put on
+    all of that SCC's inner edges."""
+    info = scc_info(ta)
+    comp = info[0]
+    good = accepting_sccs(ta, info)
+    members: dict[int, list[int]] = {}
+    for q in range(ta.n):
+        members.setdefault(comp[q], []).append(q)
+    extra = [0] * len(good)
+    for c, qs in members.items():
+        if not good[c]:
+            continue
+        for j in range(ta.nacc):
+            bit = 1 << j
+            if _acyclic_without(ta, qs, comp, c, lambda q, m, b=bit: bool(m & b)):
+                extra[c] |= bit
+    full = ta.all_marks
+    edges = []
+    for q in range(ta.n):
+        raw = []
+        for d, m, cs in ta.edges[q]:
+            if comp[d] != comp[q]:
+                m = {"keep": m, "none": 0, "all": full}[crossing]
+            elif not good[comp[q]]:
+                m = 0
+            else:
+                m |= extra[comp[q]]
+            raw.append((d, m, cs))
+        edges.append(group_edges(raw))
+    return TA(ta.nacc, ta.init, edges, ta.names, ta.accepting, ta.nvars)
+
+
+def weak_accepting(ta: TA) -> TA:
+    """State-based case: make every state of an accepting SCC accepting when
+    every cycle of that SCC already passes an accepting state."""
+    info = scc_info(ta)
+    comp = info[0]
+    good = accepting_sccs(ta, info)
+    members: dict[int, list[int]] = {}
+    for q in range(ta.n):
+        members.setdefault(comp[q], []).append(q)
+    acc = set(ta.accepting)
+    for c, qs in members.items():
+        if good[c] and not all(q in acc for q in qs):
+            if _acyclic_without(ta, qs, comp, c, lambda q, m: q in ta.accepting):
+                acc.update(qs)
+    return with_state_marks(TA(1, ta.init, ta.edges, ta.names, acc, ta.nvars))
+
+
+def with_state_marks(ta: TA) -> TA:
+    """State-based case: mark exactly the edges leaving accepting states."""
+    edges = [group_edges((d, int(q in ta.accepting), cs) for d, _, cs in ta.edges[q])
+             for q in range(ta.n)]
+    return TA(1, ta.init, edges, ta.names, ta.accepting, ta.nvars)
+
+
+def _bits(x: int):
+    while x:
+        low = x & -x
+        yield low.bit_length() - 1
+        x ^= low
+
+
+def simulation(ta: TA) -> list[int]:
+    """Direct simulation: ``sim[q]`` is the bitmask of states ``q2`` such that
+    every edge ``q -a,m-> p`` is matched by edges ``q2 -a,m2-> p2`` with ``m``
+    included in ``m2`` and ``p2`` simulating ``p`` (greatest fixpoint)."""
+    n = ta.n
+    full = (1 << n) - 1
+    sim = [full] * n
+    if ta.accepting is not None:  # an accepting state is simulated by accepting ones
+        accmask = sum(1 << q for q in ta.accepting)
+        sim = [accmask if q in ta.accepting else full for q in range(n)]
+    included = _included(ta)
+    changed = True
+    while changed:
+        changed = False
+        for q in range(n):
+            s = sim[q]
+            new = s
+            for q2 in _bits(s & ~(1 << q)):
+                if not _simulates(ta, sim, q, q2, included):
+                    new &= ~(1 << q2)
+            if new != s:
+                sim[q] = new
+                changed = True
+    return sim
+
+
+def _included(ta: TA):
+    """``included(cubes, pool)``: is the DNF ``cubes`` inside the union of the
+    DNFs in ``pool``? Letter sets for few propositions, else cube splitting."""
+    if ta.nvars <= LETTER_LIMIT:
+        n = ta.nvars
+
+        def included(cubes, pool):
+            u = 0
+            for cs in pool:
+                u |= letters(cs, n)
+            return not letters(cubes, n) & ~u
+    else:
+        def included(cubes, pool):
+            flat = [c for cs in pool for c in cs]
+            return bool(flat) and covers_all(flat, cubes)
+    return included
+
+
+def _simulates(ta: TA, sim: list[int], q: int, q2: int, included) -> bool:
+    out2 = ta.edges[q2]
+    for p, m, cubes in ta.edges[q]:
+        sp = sim[p]
+        pool = [cs for p2, m2, cs in out2 if not (m & ~m2) and sp >> p2 & 1]
+        if not pool or not included(cubes, pool):
+            return False
+    return True
+
+
+def quotient(ta: TA, sim: list[int]) -> TA:
+    """Merge simulation-equivalent states, then drop edges to little brothers
+    and initial states simulated by other initial states."""
+    n = ta.n
+    rep = []
+    for q in range(n):
+        eq = [q2 for q2 in _bits(sim[q]) if sim[q2] >> q & 1]
+        rep.append(min(eq))
+    reps = sorted(set(rep))
+    cls = {r: i for i, r in enumerate(reps)}
+    of = [cls[rep[q]] for q in range(n)]
+    csim = [0] * len(reps)
+    for i, r in enumerate(reps):
+        for q2 in _bits(sim[r]):
+            csim[i] |= 1 << of[q2]
+    edges = []
+    included = _included(ta)
+    for r in reps:
+        grouped = group_edges((of[d], m, cs) for d, m, cs in ta.edges[r])
+        edges.append(_drop_little_brothers(grouped, csim, included))
+    init = sorted({of[q] for q in ta.init})
+    init = [q for q in init
+            if not any(q2 != q and csim[q] >> q2 & 1 for q2 in init)]
+    names = [ta.names[r] for r in reps] if ta.names else []
+    acc = None if ta.accepting is None else {of[q] for q in ta.accepting}
+    return TA(ta.nacc, init, edges, names, acc, ta.nvars)
+
+
+def _drop_little_brothers(edges: list[Edge], csim: list[int], included) -> list[Edge]:
+    kept = []
+    for i, (p, m, cubes) in enumerate(edges):
+        pool = [cs for j, (p2, m2, cs) in enumerate(edges)
+                if j != i and csim[p] >> p2 & 1 and not (m & ~m2)]
+        if not (pool and included(cubes, pool)):
+            kept.append((p, m, cubes))
+    return kept
+
+
+def reduce_sim(ta: TA) -> TA:
+    """Prune, then quotient by direct simulation until nothing changes."""
+    ta = prune(ta)
+    for _ in range(4):
+        before = (ta.n, sum(len(e) for e in ta.edges))
+        ta = prune(quotient(ta, simulation(ta)))
+        if (ta.n, sum(len(e) for e in ta.edges)) == before:
+            break
+    return ta

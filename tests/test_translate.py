@@ -1,0 +1,148 @@
+"""LTL -> NBA translation: language against the lasso semantics, and sizes."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from ltlsym.automata.translate import translate
+from ltlsym.ltl import syntax as S
+from ltlsym.ltl.parser import parse
+from ltlsym.ltl.semantics import holds
+from tests.strategies import formulas, lasso_words
+
+try:
+    from ltlsym.automata.words import accepts_lasso
+except ImportError:  # pragma: no cover - until words.py lands
+    accepts_lasso = None
+
+ROOT = Path(__file__).resolve().parents[1]
+CORPUS = ROOT.parent / "shared" / "bench" / "ltl_corpus.tsv"
+PAPER = ("G F (r@13 & g@14) & (!(r@13 & g@14) U b@23) & G F b@15 & (!b@15 U b@23)"
+         " & (G F (r@17 & g@17 & b@17) | G F (r@19 & g@19 & b@19))")
+
+
+def _accepts(nba, prefix, cycle) -> bool:
+    """Lasso acceptance: an accepting product node ``(q, i)`` on a cycle."""
+    if accepts_lasso is not None:
+        return accepts_lasso(nba, prefix, cycle)
+    word = list(prefix) + list(cycle)
+    n = len(word)
+
+    def nxt(i):
+        return i + 1 if i + 1 < n else len(prefix)
+
+    def succ(node):
+        q, i = node
+        return [(d, nxt(i)) for d in nba.post(q, word[i])]
+
+    start = [(q, 0) for q in nba.initial]
+    seen = set(start)
+    stack = list(start)
+    while stack:
+        for m in succ(stack.pop()):
+            if m not in seen:
+                seen.add(m)
+                stack.append(m)
+    for node in seen:
+        if node[0] in nba.accepting:
+            todo, visited = succ(node), set()
+            while todo:
+                m = todo.pop()
+                if m == node:
+                    return True
+                if m not in visited:
+                    visited.add(m)
+                    todo.extend(succ(m))
+    return False
+
+
+def _check(f, words):
+    for simp in (True, False):
+        nba = translate(f, simplify=simp)
+        for prefix, cycle in words:
+            expected = holds(f, prefix, cycle)
+            got = _accepts(nba, prefix, cycle)
+            assert got == expected, (str(f), simp, prefix, cycle)
+
+
+@settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(formulas(("a", "b", "c"), max_depth=5),
+       st.lists(lasso_words(("a", "b", "c")), min_size=5, max_size=5))
+def test_language_three_props(f, words):
+    """NBA accepts a lasso iff the formula holds on it (with and without simplify)."""
+    _check(f, words)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(formulas(("a", "b", "c", "d"), max_depth=5),
+       st.lists(lasso_words(("a", "b", "c", "d")), min_size=5, max_size=5))
+def test_language_four_props(f, words):
+    _check(f, words)
+
+
+@pytest.mark.parametrize("text", [
+    "false", "true", "G F a", "F G a", "a U b", "a R b", "a W b", "a M b", "X X a",
+    "G (a -> F b)", "!(G F a <-> G F b)", "(a U b) U c", "G (a | X G b)",
+    "F (a & X (b U c))", "(a W b) M (c R a)", "G F a -> G F b",
+])
+def test_language_examples(text):
+    f = parse(text)
+    props = ("a", "b", "c")
+    words = [([], [frozenset()]), ([], [frozenset(props)])]
+    for k in range(8):
+        letter = frozenset(p for i, p in enumerate(props) if k >> i & 1)
+        words.append(([letter], [frozenset(), letter]))
+        words.append(([frozenset({"a"}), letter], [frozenset({"b"}), frozenset({"c"})]))
+    _check(f, words)
+
+
+def test_false_is_small_and_empty():
+    nba = translate(S.false)
+    assert nba.num_states <= 1 and not nba.accepting
+    nba = translate(parse("a & !a"))
+    assert nba.num_states <= 1 and not nba.accepting
+
+
+def test_initial_letter_is_read():
+    nba = translate(parse("a"))
+    assert _accepts(nba, [{"a"}], [set()])
+    assert not _accepts(nba, [set()], [{"a"}])
+
+
+def test_paper_formula_three():
+    """The paper's formula (3) gives at most 5 states (ltl2ba and Spot give 5)."""
+    nba = translate(parse(PAPER))
+    assert nba.num_states <= 5
+
+
+@pytest.mark.parametrize("n", range(1, 9))
+def test_gf_conjunction(n):
+    """G F p1 & ... & G F pn gives at most n + 1 states."""
+    f = S.And(*(S.G(S.F(S.ap(f"p{i}"))) for i in range(1, n + 1)))
+    assert translate(f).num_states <= n + 1
+
+
+def _corpus_rows():
+    assert CORPUS.exists(), f"benchmark corpus missing: {CORPUS}"
+    with CORPUS.open(newline="") as fh:
+        return list(csv.DictReader(fh, delimiter="\t"))
+
+
+def test_corpus_sizes():
+    """Ours <= ltl2ba on >= 95% of the corpus, total <= ltl2ba's, <= 2x Spot each."""
+    rows = _corpus_rows()
+    assert len(rows) == 150
+    ours = [translate(parse(r["formula"])).num_states for r in rows]
+    ltl2ba = [int(r["ltl2ba_states"]) for r in rows]
+    spot = [int(r["spot_B_states"]) for r in rows]
+    at_most = sum(o <= b for o, b in zip(ours, ltl2ba, strict=True))
+    assert at_most >= 0.95 * len(rows)
+    assert sum(ours) <= sum(ltl2ba)
+    too_big = [(r["formula"], o, s)
+               for r, o, s in zip(rows, ours, spot, strict=True) if o > 2 * s]
+    assert not too_big
