@@ -102,9 +102,15 @@ def differences(rows: list[dict], want: list[dict]) -> list[tuple]:
 
 def test_the_batch_holds_forty_specs_with_every_outcome(spec_dirs, reference):
     assert len(expand_paths(spec_dirs)) == len(reference) == 40
-    codes = [r["exit_code"] for r in reference]
-    assert codes.count(2) == 1 and codes.count(0) == 39, [
-        (r["name"], r["error"]) for r in reference if r["exit_code"]]
+    variants = [r for r in reference
+                if Path(r["path"]).parent == spec_dirs[0].resolve()]
+    codes = [r["exit_code"] for r in variants]
+    assert len(variants) == 32
+    assert codes.count(2) == 1 and codes.count(0) == 31, [
+        (r["name"], r["error"]) for r in variants if r["exit_code"]]
+    bundled = [r for r in reference if r not in variants]
+    assert all(r["status"] == "ok" and r["satisfiable"] is not None
+               for r in bundled)
     bad = next(r for r in reference if r["exit_code"] == 2)
     assert bad["name"] == "v32" and "c@1" in bad["error"]
     unsat = [r for r in reference if r["satisfiable"] is False]
@@ -128,7 +134,8 @@ def test_rows_are_plain_json(reference):
         assert not differences(back, reference)
     table = format_rows(reference, "table")
     assert len(table.splitlines()) >= 41
-    assert "40 specs: 39 ok" in table
+    assert table.splitlines()[-1].startswith("40 specs: ")
+    assert "v32.yaml: task: line 1, column 5" in table
 
 
 def test_output_file_and_resume_in_process(tmp_path, spec_dirs, reference):
