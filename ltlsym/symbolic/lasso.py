@@ -160,7 +160,13 @@ class LowerBound:
 
     def __init__(self, bdd, h_to: Distance, h_from: Distance):
         self.bdd, self.h_to, self.h_from = bdd, h_to, h_from
-        sums = {cost_key(a + b): a + b for a in h_to.costs for b in h_from.costs}
+        self._pairs: dict[float, list] = {}
+        sums: dict[float, float] = {}
+        for i, a in enumerate(h_to.costs):
+            for j, b in enumerate(h_from.costs):
+                k = cost_key(a + b)
+                sums[k] = a + b
+                self._pairs.setdefault(k, []).append((i, j))
         self.sums = sorted(sums.values())
         self._cache: dict[float, object] = {}
 
@@ -169,10 +175,8 @@ class LowerBound:
         u = self._cache.get(k)
         if u is None:
             u = self.bdd.false
-            for a, x in zip(self.h_to.costs, self.h_to.layers, strict=True):
-                for b, y in zip(self.h_from.costs, self.h_from.layers, strict=True):
-                    if cost_key(a + b) == k:
-                        u = u | (x & y)
+            for i, j in self._pairs.get(k, ()):
+                u = u | (self.h_to.layers[i] & self.h_from.layers[j])
             self._cache[k] = u
         return u
 
@@ -231,20 +235,44 @@ def best_cycle(enc: Encoding, trans, prefix: Search, fair, accepting, alpha, lim
         by_cost = [(d, u & ~goal) for d, u in by_cost]
         h_to, h_from = cycle_bounds(bdd, trans, fair, accepting, limits)
         lb = LowerBound(bdd, h_to, h_from)
-    for bound, d, states in seed_groups(bdd, by_cost, lb, alpha, floor):
-        limits.check()
-        if best_j is not None and bound >= best_j - 1e-9:
-            break
-        if states == bdd.false:
-            continue
-        seeds = states & eq
-        step = cycle_step(trans, alpha, restrict, accepting, h_to,
-                          None if best_j is None else best_j)
-        search = dijkstra(bdd, [(d, seeds)], step, limits, target, bound=best_j)
+    groups = seed_groups(bdd, by_cost, lb, alpha, floor)
+    found = [best_j]                       # the best J so far, read by batches()
+    for batch in batches(groups, limits, found, bdd.false):
+        step = cycle_step(trans, alpha, restrict, accepting, h_to, found[0])
+        seeds = [(d, u & eq) for d, u in batch]
+        search = dijkstra(bdd, seeds, step, limits, target, bound=found[0])
         layers += len(search.layers)
         if search.hit is not None:
-            best, best_j = search, search.layers[search.hit].cost
+            best, found[0] = search, search.layers[search.hit].cost
     return best, layers
+
+
+def batches(groups, limits, best: list, false, first: int = 2, most: int = 64):
+    """Seed groups, in increasing bound, merged into searches of 1, 1, 2, 4, ...
+    groups (at most ``most``): the first searches are narrow (small BDDs), and
+    the number of searches stays logarithmic when there are many distinct costs
+    (each batch is ``[(d, states)]``, one entry per prefix cost). Stops when the
+    next group's bound reaches ``best[0]`` (the best J so far, or ``None``)."""
+    size, count = 1, 0
+    batch: dict[float, list] = {}
+    for bound, d, states in groups:
+        limits.check()
+        j = best[0]
+        if j is not None and bound >= j - 1e-9:
+            break
+        if states == false:
+            continue
+        entry = batch.setdefault(cost_key(d), [d, false])
+        entry[1] = entry[1] | states
+        count += 1
+        if count >= size:
+            yield list(batch.values())
+            batch, count = {}, 0
+            first -= 1
+            if first <= 0:
+                size = min(2 * size, most)
+    if batch:
+        yield list(batch.values())
 
 
 def cycle_step(trans, alpha, fair, accepting, h_to: Distance | None = None,
