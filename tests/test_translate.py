@@ -70,7 +70,7 @@ def _check(f, words):
             assert got == expected, (str(f), simp, prefix, cycle)
 
 
-@settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(formulas(("a", "b", "c"), max_depth=5),
        st.lists(lasso_words(("a", "b", "c")), min_size=5, max_size=5))
 def test_language_three_props(f, words):
@@ -78,7 +78,7 @@ def test_language_three_props(f, words):
     _check(f, words)
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(formulas(("a", "b", "c", "d"), max_depth=5),
        st.lists(lasso_words(("a", "b", "c", "d")), min_size=5, max_size=5))
 def test_language_four_props(f, words):

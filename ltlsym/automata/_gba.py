@@ -113,13 +113,15 @@ def _bits(x: int):
         x ^= low
 
 
-def degeneralize(ta: TA, order: list[int] | None = None) -> TA:
+def degeneralize(ta: TA, order: list[int] | None = None, start_accepting: bool = True
+                 ) -> TA:
     """The state-based Büchi automaton of the (pruned, cleaned) TGBA ``ta``.
 
     A state is ``(q, level)``; in an accepting SCC with ``r`` relevant sets the
     level counts the sets seen in ``order`` so far and level ``r`` is accepting.
     Initial states start at the accepting level (their first edge restarts the
-    count); entering an SCC reuses the first level its target was given.
+    count), or at level 0 unless ``start_accepting``; entering an SCC reuses
+    the first level its target was given.
     """
     comp, nontrivial, marks, _ = scc_info(ta)
     ncomp = len(nontrivial)
@@ -145,7 +147,8 @@ def degeneralize(ta: TA, order: list[int] | None = None) -> TA:
             entry.setdefault(q, lvl)
         return index[key]
 
-    init = [state(q, len(relevant[comp[q]])) for q in ta.init]
+    init = [state(q, len(relevant[comp[q]]) if start_accepting else 0)
+            for q in ta.init]
     edges = []
     i = 0
     while i < len(keys):

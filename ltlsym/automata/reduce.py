@@ -256,6 +256,8 @@ def simulation(ta: TA) -> list[int]:
     if ta.accepting is not None:  # an accepting state is simulated by accepting ones
         accmask = sum(1 << q for q in ta.accepting)
         sim = [accmask if q in ta.accepting else full for q in range(n)]
+    if ta.nvars <= LETTER_LIMIT:
+        return _simulation_letters(ta, sim)
     included = _included(ta)
     changed = True
     while changed:
@@ -266,6 +268,50 @@ def simulation(ta: TA) -> list[int]:
             for q2 in _bits(s & ~(1 << q)):
                 if not _simulates(ta, sim, q, q2, included):
                     new &= ~(1 << q2)
+            if new != s:
+                sim[q] = new
+                changed = True
+    return sim
+
+
+def _simulation_letters(ta: TA, sim: list[int]) -> list[int]:
+    """``simulation`` with guards as letter sets (few propositions)."""
+    n = ta.n
+    nv = ta.nvars
+    out = [[(p, m, letters(cs, nv)) for p, m, cs in ta.edges[q]] for q in range(n)]
+    enabled = [0] * n
+    for q in range(n):
+        for _, _, lt in out[q]:
+            enabled[q] |= lt
+    for q in range(n):  # q2 must read every letter q reads
+        for q2 in _bits(sim[q]):
+            if enabled[q] & ~enabled[q2]:
+                sim[q] &= ~(1 << q2)
+    cache: dict[tuple[int, int, int], int] = {}
+
+    def reach(q2: int, sp: int, m: int) -> int:
+        """Letters on which ``q2`` has an edge to ``sp`` with marks above ``m``."""
+        key = (q2, sp, m)
+        u = cache.get(key)
+        if u is None:
+            u = 0
+            for p2, m2, lt2 in out[q2]:
+                if sp >> p2 & 1 and not (m & ~m2):
+                    u |= lt2
+            cache[key] = u
+        return u
+
+    changed = True
+    while changed:
+        changed = False
+        for q in range(n):
+            s = sim[q]
+            new = s
+            for q2 in _bits(s & ~(1 << q)):
+                for p, m, lt in out[q]:
+                    if lt & ~reach(q2, sim[p], m):
+                        new &= ~(1 << q2)
+                        break
             if new != s:
                 sim[q] = new
                 changed = True
@@ -347,3 +393,25 @@ def reduce_sim(ta: TA) -> TA:
         if (ta.n, sum(len(e) for e in ta.edges)) == before:
             break
     return ta
+
+
+def transient_states(ta: TA) -> set[int]:
+    """States on no cycle: whether they are accepting never matters."""
+    comp, nontrivial, _, _ = scc_info(ta)
+    return {q for q in range(ta.n) if not nontrivial[comp[q]]}
+
+
+def with_accepting(ta: TA, accepting: set[int]) -> TA:
+    return with_state_marks(TA(1, ta.init, ta.edges, ta.names, accepting, ta.nvars))
+
+
+def merge_initial(ta: TA) -> TA:
+    """One fresh initial state with the union of the initial states' edges."""
+    raw = [e for q in ta.init for e in ta.edges[q]]
+    edges = ta.edges + [group_edges(raw)]
+    names = ta.names + [" | ".join(ta.names[q] for q in ta.init)] if ta.names else []
+    return TA(ta.nacc, [ta.n], edges, names, set(ta.accepting), ta.nvars)
+
+
+def size_key(ta: TA) -> tuple[int, int]:
+    return (ta.n, sum(len(e) for e in ta.edges))

@@ -17,7 +17,17 @@ from ..ltl.syntax import Formula, atoms
 from ._cubes import minimize
 from ._gba import build_gba, degeneralize
 from .nba import NBA, Cube, Edge, Guard
-from .reduce import TA, clean_marks, prune, reduce_sim, weak_accepting, with_state_marks
+from .reduce import (
+    TA,
+    clean_marks,
+    merge_initial,
+    prune,
+    reduce_sim,
+    size_key,
+    transient_states,
+    weak_accepting,
+    with_accepting,
+)
 
 
 def translate(formula: Formula, simplify: bool = True) -> NBA:
@@ -32,8 +42,9 @@ def translate(formula: Formula, simplify: bool = True) -> NBA:
     bit = {p: i for i, p in enumerate(aps)}
     tgba = reduce_sim(clean_marks(prune(build_gba(f, bit))))
     tgba = clean_marks(tgba)
-    ba = degeneralize(tgba)
-    ba = reduce_ba(ba)
+    ba = reduce_ba(degeneralize(tgba))
+    if ba.n <= VARIANT_LIMIT:
+        ba = min(ba, reduce_ba(degeneralize(tgba, start_accepting=False)), key=size_key)
     return to_nba(ba, aps)
 
 
@@ -48,14 +59,29 @@ def split_globally(f: Formula) -> Formula:
     return Formula(f.op, args, f.name)
 
 
+VARIANT_LIMIT = 40  # try acceptance / initial-state variants up to this size
+
+
 def reduce_ba(ba: TA) -> TA:
-    """Prune, widen acceptance over weak SCCs and quotient by simulation."""
+    """Prune, widen acceptance over weak SCCs, quotient by simulation; on small
+    automata also try the free choices (acceptance of transient states, one
+    merged initial state) and keep the smallest result."""
     ba = prune(ba)
     if ba.n == 0:
         return ba
-    ba = weak_accepting(ba)
-    ba = reduce_sim(ba)
-    return with_state_marks(ba)
+    best = reduce_sim(weak_accepting(ba))
+    if best.n > VARIANT_LIMIT:
+        return best
+    tried = [best]
+    if len(best.init) > 1:
+        tried.append(reduce_sim(weak_accepting(merge_initial(best))))
+    for cand in list(tried):
+        free = transient_states(cand)
+        if free:
+            for acc in (cand.accepting | free, cand.accepting - free):
+                if acc != cand.accepting:
+                    tried.append(reduce_sim(weak_accepting(with_accepting(cand, acc))))
+    return min(tried, key=size_key)
 
 
 def _guard(cubes, aps: tuple[str, ...]) -> Guard:
