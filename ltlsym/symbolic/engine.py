@@ -69,9 +69,10 @@ def solve(problem, nba, *, alpha, limits=NO_LIMITS, backend=None, reorder=False,
 
     plan = None
     if (init & fair) != bdd.false:
-        cycle, layers = best_cycle(enc, trans, prefix, fair, accepting, alpha, limits,
-                                   split=options.get("split_seeds", True),
-                                   bounds=options.get("bounds", True))
+        cycle, layers = best_cycle(
+            enc, trans, prefix, fair, accepting, alpha, limits,
+            split=options.get("split_seeds", True), bounds=options.get("bounds", True),
+            accepting_first=options.get("accepting_first", False))
         stats["cycle_layers"] = layers
         stats["fixpoint_iterations"] += layers
         clock.lap(stats, "cycle")

@@ -195,7 +195,7 @@ def seed_groups(bdd, layers_by_cost, lb: LowerBound | None, alpha, floor=0.0):
 
 
 def best_cycle(enc: Encoding, trans, prefix: Search, fair, accepting, alpha, limits,
-               split=True, bounds=True):
+               split=True, bounds=True, accepting_first=False):
     """The optimal lasso's cycle search (best-first over seed groups).
 
     Seeds ``(v, v, 0)`` are grouped by prefix cost ``d`` and lower bound
@@ -218,7 +218,7 @@ def best_cycle(enc: Encoding, trans, prefix: Search, fair, accepting, alpha, lim
         return (search if search.hit is not None else None), len(search.layers)
     h_to = lb = None
     best, best_j, layers, floor = None, None, 0, 0.0
-    if bounds and alpha > 0:
+    if bounds and alpha > 0 and accepting_first:
         # cycles starting at an accepting state: an upper bound on J, and the
         # cheapest accepting cycle, a lower bound on every cycle's cost
         goal = accepting & fair
@@ -233,8 +233,14 @@ def best_cycle(enc: Encoding, trans, prefix: Search, fair, accepting, alpha, lim
         if cheapest.hit is not None:
             floor = cheapest.layers[cheapest.hit].cost
         by_cost = [(d, u & ~goal) for d, u in by_cost]
+    if bounds and alpha > 0:
         h_to, h_from = cycle_bounds(bdd, trans, fair, accepting, limits)
         lb = LowerBound(bdd, h_to, h_from)
+        # a cycle through an accepting state lies in the part of ``fair``
+        # reachable from the accepting states: seeds and moves stay there
+        on_cycles = h_from.upto[-1] if h_from.upto else bdd.false
+        by_cost = [(d, u & on_cycles) for d, u in by_cost]
+        restrict = None if on_cycles == prefix.visited else on_cycles
     groups = seed_groups(bdd, by_cost, lb, alpha, floor)
     found = [best_j]                       # the best J so far, read by batches()
     for batch in batches(groups, limits, found, bdd.false):
