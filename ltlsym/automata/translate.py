@@ -38,7 +38,7 @@ def translate(formula: Formula, simplify: bool = True) -> NBA:
         from ..ltl.simplify import simplify as _simplify
 
         f = _simplify(f)
-    f = split_globally(nnf(f))
+    f = normalize(nnf(f))
     bit = {p: i for i, p in enumerate(aps)}
     tgba = reduce_sim(clean_marks(prune(build_gba(f, bit))))
     tgba = clean_marks(tgba)
@@ -48,15 +48,82 @@ def translate(formula: Formula, simplify: bool = True) -> NBA:
     return to_nba(ba, aps)
 
 
-def split_globally(f: Formula) -> Formula:
-    """``G (a & b)`` as ``G a & G b``, everywhere: each ``G F p`` conjunct then
-    becomes one Büchi-style VWAA state (:mod:`._vwaa`)."""
+def is_suspendable(f: Formula) -> bool:
+    """Is ``f`` prefix-independent: ``G F a``, ``F G a`` or and/or of such
+    (it holds at every position or at none)."""
+    if f.op in (S.AND, S.OR):
+        return all(is_suspendable(a) for a in f.args)
+    if f.op in (S.GLOBALLY, S.FINALLY):
+        inner = f.args[0].op
+        return inner == (S.FINALLY if f.op == S.GLOBALLY else S.GLOBALLY) or \
+            is_suspendable(f.args[0])
+    return False
+
+
+def _strip_next(f: Formula) -> Formula:
+    while f.op == S.NEXT:
+        f = f.args[0]
+    return f
+
+
+def normalize(f: Formula) -> Formula:
+    """Language-preserving rewrites of an NNF formula that shrink the automaton:
+    ``G (a & b) = G a & G b``; for a suspendable ``s``: ``X s = F s = G s = s``,
+    ``F (a & s) = F a & s``, ``G (a | s) = G a | s``, ``F (a | b) = F a | F b``
+    (to expose those); ``G F (a & F b) =
+    G F a & G F b`` and ``G F X a = G F a``, ``G X F a = G F a``."""
     if not f.args:
         return f
-    args = tuple(split_globally(a) for a in f.args)
-    if f.op == S.GLOBALLY and args[0].op == S.AND:
-        return S.And(*(S.G(a) for a in args[0].args))
-    return Formula(f.op, args, f.name)
+    args = tuple(normalize(a) for a in f.args)
+    op = f.op
+    if op in (S.NEXT, S.FINALLY, S.GLOBALLY) and is_suspendable(args[0]):
+        return args[0]
+    if op == S.GLOBALLY:
+        a = args[0]
+        if a.op == S.AND:
+            return normalize(S.And(*(S.G(b) for b in a.args)))
+        if a.op == S.NEXT and _strip_next(a).op == S.FINALLY:
+            return normalize(S.G(_strip_next(a)))
+        if a.op == S.OR and any(is_suspendable(b) for b in a.args):
+            rest = [b for b in a.args if not is_suspendable(b)]
+            susp = [b for b in a.args if is_suspendable(b)]
+            return normalize(S.Or(S.G(S.Or(*rest)), *susp)) if rest else S.Or(*susp)
+        if a.op == S.FINALLY:
+            return _gf(a.args[0])
+    if op == S.FINALLY:
+        a = args[0]
+        if a.op == S.OR and any(b.op == S.AND and any(map(is_suspendable, b.args))
+                                for b in a.args):
+            return normalize(S.Or(*(S.F(b) for b in a.args)))
+        if a.op == S.AND and any(is_suspendable(b) for b in a.args):
+            rest = [b for b in a.args if not is_suspendable(b)]
+            susp = [b for b in a.args if is_suspendable(b)]
+            return normalize(S.And(S.F(S.And(*rest)), *susp)) if rest else S.And(*susp)
+    if op in (S.AND, S.OR):
+        return (S.And if op == S.AND else S.Or)(*args)
+    return Formula(op, args, f.name)
+
+
+def _gf(a: Formula) -> Formula:
+    """``G F a``, with ``X`` stripped and eventualities under ``&`` pulled out."""
+    a = _strip_next(a)
+    if a.op == S.FINALLY:
+        return _gf(a.args[0])
+    if a.op == S.AND:
+        plain, pulled = [], []
+        for b in a.args:
+            core = _strip_next(b)
+            if core.op == S.FINALLY:
+                pulled.append(_gf(core.args[0]))
+            elif is_suspendable(b):
+                pulled.append(b)
+            else:
+                plain.append(b)
+        if pulled:
+            return S.And(*([_gf(S.And(*plain))] if plain else []), *pulled)
+    if a.op == S.TRUE:
+        return S.true
+    return S.G(S.F(a))
 
 
 VARIANT_LIMIT = 40  # try acceptance / initial-state variants up to this size
