@@ -104,32 +104,68 @@ def test_two_robots_must_meet():
     verify(problem, out.plan)
 
 
+PAPER_NBA = """HOA: v1
+States: 5
+Start: 0
+AP: 10 "r@13" "g@14" "b@23" "b@15" "r@17" "g@17" "b@17" "r@19" "g@19" "b@19"
+acc-name: Buchi
+Acceptance: 1 Inf(0)
+properties: state-acc trans-labels explicit-labels
+--BODY--
+State: 0
+[!1&!3 | !0&!3] 0
+[2] 1
+State: 1
+[t] 1
+[4&5&6 | 7&8&9] 2
+[0&1&4&5&6 | 0&1&7&8&9] 3
+[0&1&3&4&5&6 | 0&1&3&7&8&9] 4
+State: 2
+[t] 2
+[0&1] 3
+[0&1&3] 4
+State: 3
+[t] 3
+[3] 4
+State: 4 {0}
+[t] 1
+[4&5&6 | 7&8&9] 2
+[0&1&4&5&6 | 0&1&7&8&9] 3
+[0&1&3&4&5&6 | 0&1&3&7&8&9] 4
+--END--
+"""
+"""A 5-state automaton for formula (3) & phi_com (an earlier ltlsym translation),
+fixed here so that product sizes do not move with the translator."""
+
+
 @pytest.fixture(scope="module")
 def paper():
-    problem = ltlsym.load_spec(SPECS[0].with_name("paper.yaml"))
-    return problem, ltlsym.translate(problem.formula)
+    return ltlsym.load_spec(SPECS[0].with_name("paper.yaml"))
 
 
-def test_paper_case_alpha_10(paper):
+def test_paper_case_alpha_10_fixed_automaton(paper):
     """DESIGN's optimum over every lasso of the product (entered anywhere):
     prefix 15 + 10 x suffix 12 = 135, on 42,571 reachable product states
     (53,240 is the nominal size 22^3 x 5). The issue's 147 = 27 + 10 x 12 is
-    not the optimum of this product: a lasso entered at an accepting state only
-    gives 144 here. ``tests/bruteforce.product_optimum_by_accepting`` (one
+    not the optimum of this product: lassos entered at an accepting state only
+    give 144 here. ``tests/bruteforce.product_optimum_by_accepting`` (one
     Dijkstra per accepting state, a separate product) also gives 135."""
-    problem, nba = paper
-    out = engine.solve(problem, nba, alpha=10)
+    nba = ltlsym.read_hoa(PAPER_NBA)
+    out = engine.solve(paper, nba, alpha=10)
     assert out.stats["reachable_states"] == 42571
-    assert problem.nominal_regions * nba.num_states == 53240
+    assert paper.nominal_regions * nba.num_states == 53240
     assert (out.plan.prefix_cost, out.plan.suffix_cost) == (15, 12)
-    verify(problem, out.plan)
+    verify(paper, out.plan)
+    assert engine.solve(paper, nba, alpha=1).plan.cost(1) == 27
 
 
-def test_paper_case_alpha_1(paper):
-    problem, nba = paper
-    out = engine.solve(problem, nba, alpha=1)
-    assert out.plan.cost(1) == 27
-    verify(problem, out.plan)
+@pytest.mark.parametrize("alpha, cost", [(1, 27), (10, 135)])
+def test_paper_case_with_the_translator(paper, alpha, cost):
+    nba = ltlsym.translate(paper.formula)
+    out = engine.solve(paper, nba, alpha=alpha)
+    assert out.plan.cost(alpha) == cost
+    assert out.stats["reachable_states"] <= paper.nominal_regions * nba.num_states
+    verify(paper, out.plan)
 
 
 @pytest.mark.parametrize("path", SPECS, ids=[p.stem for p in SPECS])
