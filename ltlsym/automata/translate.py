@@ -11,11 +11,15 @@ state and accepts when it visits accepting states infinitely often.
 
 from __future__ import annotations
 
+import itertools
+
 from ..ltl import syntax as S
-from ..ltl.nnf import nnf
+from ..ltl.nnf import negate, nnf
+from ..ltl.simplify import simplify as _simplify
 from ..ltl.syntax import Formula, atoms
 from ._cubes import minimize
 from ._gba import build_gba, degeneralize
+from ._vwaa import is_propositional
 from .nba import NBA, Cube, Edge, Guard
 from .reduce import (
     TA,
@@ -35,16 +39,25 @@ def translate(formula: Formula, simplify: bool = True) -> NBA:
     aps = atoms(formula)
     f = formula
     if simplify:
-        from ..ltl.simplify import simplify as _simplify
-
         f = _simplify(f)
-    f = normalize(nnf(f))
     bit = {p: i for i, p in enumerate(aps)}
+    f = normalize(nnf(f))
+    if simplify:
+        folded = fold_constants(f, bit)
+        if folded is not f:
+            f = normalize(nnf(_simplify(folded)))
     tgba = reduce_sim(clean_marks(prune(build_gba(f, bit))))
     tgba = clean_marks(tgba)
     ba = reduce_ba(degeneralize(tgba))
     if ba.n <= VARIANT_LIMIT:
-        ba = min(ba, reduce_ba(degeneralize(tgba, start_accepting=False)), key=size_key)
+        orders = [list(range(tgba.nacc))]
+        if tgba.n <= ORDER_LIMIT:
+            orders = [list(o) for o in itertools.permutations(range(tgba.nacc))]
+            orders = orders if len(orders) <= 6 else orders[:1] + orders[-1:]
+        for order in orders:
+            for start in (True, False):
+                cand = reduce_ba(degeneralize(tgba, order, start_accepting=start))
+                ba = min(ba, cand, key=size_key)
     return to_nba(ba, aps)
 
 
@@ -126,6 +139,40 @@ def _gf(a: Formula) -> Formula:
     return S.G(S.F(a))
 
 
+FOLD_CHECKS = 16  # emptiness checks per formula
+FOLD_SIZE = 40  # largest subformula (in nodes) checked
+
+
+def fold_constants(f: Formula, bit: dict[str, int]) -> Formula:
+    """Replace valid disjunctions by ``true`` and unsatisfiable conjunctions by
+    ``false`` (proper subformulas with temporal operators, checked by the
+    emptiness of their generalized Büchi automata or their negations')."""
+    budget = [FOLD_CHECKS]
+
+    def empty(g: Formula) -> bool:
+        return prune(build_gba(normalize(g), bit)).n == 0
+
+    def visit(g: Formula, root: bool) -> Formula:
+        if not g.args or is_propositional(g):
+            return g
+        if (g.op == S.OR or not root) and g.op in (S.AND, S.OR) and budget[0] > 0 \
+                and S.size(g) <= FOLD_SIZE:
+            budget[0] -= 1
+            if g.op == S.OR and empty(negate(g)):
+                return S.true
+            if g.op == S.AND and empty(g):
+                return S.false
+        args = tuple(visit(a, False) for a in g.args)
+        if all(a is b for a, b in zip(args, g.args, strict=True)):
+            return g
+        if g.op in (S.AND, S.OR):
+            return (S.And if g.op == S.AND else S.Or)(*args)
+        return Formula(g.op, args, g.name)
+
+    return visit(f, True)
+
+
+ORDER_LIMIT = 12  # TGBAs up to this size try several orders of their sets
 VARIANT_LIMIT = 40  # try acceptance / initial-state variants up to this size
 
 
