@@ -27,6 +27,37 @@ ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "benchmarks" / "results" / "explicit.json"
 NAMES = ("r1", "r2", "r3", "r4", "r5")
 MAX_JOINT_EDGES = 4e7  # nominal joint steps; bigger cases are skipped
+PAPER_NBA = """HOA: v1
+States: 5
+Start: 0
+AP: 10 "r@13" "g@14" "b@23" "b@15" "r@17" "g@17" "b@17" "r@19" "g@19" "b@19"
+acc-name: Buchi
+Acceptance: 1 Inf(0)
+--BODY--
+State: 0
+[!1&!3 | !0&!3] 0
+[2] 1
+State: 1
+[t] 1
+[4&5&6 | 7&8&9] 2
+[0&1&4&5&6 | 0&1&7&8&9] 3
+[0&1&3&4&5&6 | 0&1&3&7&8&9] 4
+State: 2
+[t] 2
+[0&1] 3
+[0&1&3] 4
+State: 3
+[t] 3
+[3] 4
+State: 4 {0}
+[t] 1
+[4&5&6 | 7&8&9] 2
+[0&1&4&5&6 | 0&1&7&8&9] 3
+[0&1&3&4&5&6 | 0&1&3&7&8&9] 4
+--END--
+"""
+"""A fixed 5-state automaton for the paper formula (case suffix ``/hoa5``), so
+that its product sizes do not move with the translator."""
 
 
 def corners(n: int) -> list[int]:
@@ -59,9 +90,9 @@ def joint_edges(problem: Problem) -> float:
     return total
 
 
-def run(problem: Problem, alpha, timeout: float) -> dict:
+def run(problem: Problem, alpha, timeout: float, hoa: str | None = None) -> dict:
     t0 = time.perf_counter()
-    nba = ltlsym.translate(problem.formula)
+    nba = ltlsym.translate(problem.formula) if hoa is None else ltlsym.read_hoa(hoa)
     t_translate = time.perf_counter() - t0
     t0 = time.perf_counter()
     try:
@@ -72,7 +103,8 @@ def run(problem: Problem, alpha, timeout: float) -> dict:
     if out.plan is not None:
         verify(problem, out.plan)
     s = out.stats
-    return {"case": problem.name, "alpha": alpha, "status": "ok",
+    return {"case": problem.name + ("" if hoa is None else "/hoa5"), "alpha": alpha,
+            "status": "ok",
             "robots": len(problem.robots), "nba_states": nba.num_states,
             "nominal_states": problem.nominal_regions * nba.num_states,
             "reachable_states": s["reachable_states"],
@@ -90,13 +122,15 @@ def run(problem: Problem, alpha, timeout: float) -> dict:
 
 def cases(quick: bool):
     paper = ltlsym.load_spec(ROOT / "specs" / "paper.yaml")
-    yield paper, 1
-    yield paper, 10
+    yield paper, 1, None
+    yield paper, 10, None
+    yield paper, 1, PAPER_NBA
+    yield paper, 10, PAPER_NBA
     family = [(2, 4), (2, 6), (2, 8), (3, 3), (3, 4), (3, 5)]
     if not quick:
         family += [(2, 10), (2, 12), (4, 3), (3, 6)]
     for robots, n in family:
-        yield grid_problem(robots, n), 1
+        yield grid_problem(robots, n), 1, None
 
 
 def main(argv=None) -> None:
@@ -105,22 +139,22 @@ def main(argv=None) -> None:
     ap_.add_argument("--timeout", type=float, default=120)
     args = ap_.parse_args(argv)
     rows = []
-    head = (f"{'case':<18} {'alpha':>5} {'nba':>4} {'reachable':>10} {'edges':>11} "
+    head = (f"{'case':<23} {'alpha':>5} {'nba':>4} {'reachable':>10} {'edges':>11} "
             f"{'cost':>7} {'product':>8} {'scc':>6} {'search':>7} {'total':>7}")
     print(head)
     print("-" * len(head))
-    for problem, alpha in cases(args.quick):
+    for problem, alpha, hoa in cases(args.quick):
         if joint_edges(problem) > MAX_JOINT_EDGES:
             rows.append({"case": problem.name, "alpha": alpha, "status": "skipped"})
-            print(f"{problem.name:<18} skipped (too many joint steps)")
+            print(f"{problem.name:<23} skipped (too many joint steps)")
             continue
-        row = run(problem, alpha, args.timeout)
+        row = run(problem, alpha, args.timeout, hoa)
         rows.append(row)
         if row["status"] != "ok":
-            print(f"{row['case']:<18} {alpha:>5} {row['status']}")
+            print(f"{row['case']:<23} {alpha:>5} {row['status']}")
             continue
         cost = "-" if row["cost"] is None else f"{row['cost']:g}"
-        print(f"{row['case']:<18} {alpha:>5} {row['nba_states']:>4} "
+        print(f"{row['case']:<23} {alpha:>5} {row['nba_states']:>4} "
               f"{row['reachable_states']:>10} {row['reachable_edges']:>11} {cost:>7} "
               f"{row['seconds_product']:>8.3f} {row['seconds_scc']:>6.3f} "
               f"{row['seconds_search']:>7.3f} {row['seconds_solve']:>7.3f}", flush=True)
