@@ -113,8 +113,57 @@ def normalize(f: Formula) -> Formula:
             susp = [b for b in a.args if is_suspendable(b)]
             return normalize(S.And(S.F(S.And(*rest)), *susp)) if rest else S.And(*susp)
     if op in (S.AND, S.OR):
-        return (S.And if op == S.AND else S.Or)(*args)
+        args = _weaken(op, args)
+        out = _absorb(op, (S.And if op == S.AND else S.Or)(*args))
+        return out if out.op != op or out.args == args else normalize(out)
     return Formula(op, args, f.name)
+
+
+def _weaken(op: str, args: tuple[Formula, ...]) -> tuple[Formula, ...]:
+    """``a U b | G a = a W b``, ``a M b | G b = a R b``; ``a W b & F b = a U b``,
+    ``a R b & F a = a M b`` (the ``G`` or ``F`` operand is then dropped)."""
+    present = set(args)
+    pairs = ([(S.UNTIL, S.WEAK_UNTIL, S.GLOBALLY, 0), (S.STRONG_RELEASE, S.RELEASE,
+                                                     S.GLOBALLY, 1)]
+             if op == S.OR else
+             [(S.WEAK_UNTIL, S.UNTIL, S.FINALLY, 1), (S.RELEASE, S.STRONG_RELEASE,
+                                                    S.FINALLY, 0)])
+    out = list(args)
+    for a in args:
+        for src, dst, unary, side in pairs:
+            if a.op == src:
+                partner = Formula(unary, (a.args[side],))
+                if partner in present and a in out:
+                    out[out.index(a)] = Formula(dst, a.args)
+                    if partner in out:
+                        out.remove(partner)
+    return tuple(out)
+
+
+def _absorb(op: str, f: Formula) -> Formula:
+    """``a & (a & b | c) = a & (b | c)`` and ``a & (a | c) = a``; dually for
+    ``|``: drop from the children of a child what a sibling already says."""
+    if f.op != op:
+        return f
+    dual = S.OR if op == S.AND else S.AND
+    siblings = set(f.args)
+    build, build_dual = (S.And, S.Or) if op == S.AND else (S.Or, S.And)
+    args = []
+    for a in f.args:
+        if a.op == dual:
+            parts = []
+            for d in a.args:
+                if d in siblings:  # a & (a | c) = a
+                    parts = None
+                    break
+                if d.op == op:
+                    d = build(*(c for c in d.args if c not in siblings))
+                parts.append(d)
+            if parts is None:
+                continue
+            a = build_dual(*parts)
+        args.append(a)
+    return build(*args)
 
 
 def _gf(a: Formula) -> Formula:
