@@ -103,6 +103,9 @@ def normalize(f: Formula) -> Formula:
             return normalize(S.Or(S.G(S.Or(*rest)), *susp)) if rest else S.Or(*susp)
         if a.op == S.FINALLY:
             return _gf(a.args[0])
+    if op == S.UNTIL and args[1].op == S.OR and S.G(args[0]) in args[1].args:
+        rest = [b for b in args[1].args if b is not S.G(args[0])]
+        return normalize(S.W(args[0], S.Or(*rest)))  # a U (b | G a) = a W b
     if op == S.FINALLY:
         a = args[0]
         if a.op == S.OR and any(b.op == S.AND and any(map(is_suspendable, b.args))
