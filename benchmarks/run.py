@@ -7,7 +7,8 @@ run, on one machine), with its own flags; ``--budget`` (as the script's
 whose ``--help`` offers them. A script that is absent, fails or overruns
 its wall limit is reported in the summary, and the rest still run. Afterwards
 every ``benchmarks/results/*.json`` is read and turned into
-``benchmarks/results/summary.md``, and ``engines.json`` into the log-log plot
+``benchmarks/results/summary.md`` (how each script ran is kept in
+``run.json``), and ``engines.json`` into the log-log plot
 ``benchmarks/results/scaling.png`` (seconds against product size per engine).
 
     python benchmarks/run.py [--budget S] [--quick] [--only NAME ...] [--summary-only]
@@ -161,6 +162,8 @@ def cell(v) -> str:
         if math.isnan(v) or math.isinf(v):
             return str(v)
         return str(int(v)) if v.is_integer() and abs(v) < 1e15 else f"{v:.4g}"
+    if isinstance(v, int) and abs(v) >= 10**9:
+        return f"{v:.3g}"
     if isinstance(v, (dict, list)):
         return json.dumps(v, separators=(",", ":"))[:80].replace("|", "\\|")
     return str(v).replace("|", "\\|").replace("\n", " ")
@@ -269,10 +272,16 @@ def machine() -> str:
             f"{platform.release()}, Python {platform.python_version()}")
 
 
-def summary(runs: list[dict], results: dict, plotted: bool) -> str:
+def utc_now() -> str:
+    return datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+
+
+def summary(runs: list[dict], results: dict, plotted: bool,
+            settings: str = "", when: str | None = None) -> str:
     """The markdown summary: how each script ran, then each result's tables."""
-    now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
-    out = ["# ltlsym benchmarks", "", f"Run {now} on {machine()}.", ""]
+    out = ["# ltlsym benchmarks", "", f"Run {when or utc_now()} on {machine()}.", ""]
+    if settings:
+        out += [settings, ""]
     if runs:
         out += ["| benchmark | status | seconds | note |", "|---|---|---|---|"]
         for r in runs:
@@ -298,6 +307,17 @@ def summary(runs: list[dict], results: dict, plotted: bool) -> str:
     return "\n".join(out).rstrip() + "\n"
 
 
+def _settings(record: dict) -> str:
+    """How the figures were measured, as one sentence."""
+    if not record.get("runs"):
+        return ""
+    budget = record.get("budget")
+    parts = [f"budget {budget:g} s per solve" if budget else "each script's own budget"]
+    if record.get("quick"):
+        parts.append("the scripts' --quick sizes")
+    return "Settings: " + ", ".join(parts) + "; one script after the other."
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--budget", type=float, default=None,
@@ -315,14 +335,23 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     RESULTS.mkdir(parents=True, exist_ok=True)
     extra = dict(a.split("=", 1) for a in args.script_args if "=" in a)
-    runs = [] if args.summary_only else [
-        run_script(n, args.budget, args.wall, shlex.split(extra.get(n, "")),
-                   args.quick)
-        for n in (args.only or SCRIPTS)]
+    log = RESULTS / "run.json"
+    if args.summary_only:
+        record = json.loads(log.read_text()) if log.exists() else {}
+    else:
+        started = utc_now()
+        runs = [run_script(n, args.budget, args.wall, shlex.split(extra.get(n, "")),
+                           args.quick)
+                for n in (args.only or SCRIPTS)]
+        record = {"when": started, "machine": machine(), "budget": args.budget,
+                  "quick": args.quick, "runs": runs}
+        log.write_text(json.dumps(record, indent=1))
+    runs = record.get("runs", [])
     results = load_results()
+    results.pop("run", None)
     plotted = plot_scaling(scaling_points(results.get("engines", {})),
                            RESULTS / "scaling.png")
-    text = summary(runs, results, plotted)
+    text = summary(runs, results, plotted, _settings(record), record.get("when"))
     (RESULTS / "summary.md").write_text(text)
     print(f"wrote {RESULTS / 'summary.md'}" + (" and scaling.png" if plotted else ""))
     return 0 if all(r["status"] in ("ok", "absent") for r in runs) else 1
