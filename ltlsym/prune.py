@@ -38,6 +38,7 @@ LABEL_MODES = ("all", "nearest")
 EMPTINESS = ("auto", "builtin", "engine")
 DISJUNCTS = ("choose", "all")
 EXHAUSTIVE_ORDER_BUDGET = 200_000  # permutations * targets * regions tried exactly
+MAX_OPTIONS_ORDERED = 8  # beyond, disjunct options are ranked in the given order
 
 
 # --- propositions of phi (Section IV-B) ------------------------------------
@@ -613,9 +614,9 @@ def initial_domains(problem: Problem, *, order: str = "min", labels: str = "all"
         raise ValueError(f"disjuncts must be one of {DISJUNCTS}, not {disjuncts!r}")
     f = nnf(problem.formula) if f is None else f
 
-    def domains(positive):
+    def domains(positive, how=order):
         props = robot_props(problem, f, labels, positive)
-        return {r: initial_domain(problem.wts[r], props[r], order)
+        return {r: initial_domain(problem.wts[r], props[r], how)
                 for r in problem.robots}
 
     paper = domains(None)
@@ -624,8 +625,12 @@ def initial_domains(problem: Problem, *, order: str = "min", labels: str = "all"
     options = requirement_options(f)
     if len(options) <= 1:
         return [paper]
-    tried = [domains(o) for o in options]
-    best = min(tried, key=lambda d: (_nominal(d), sum(map(len, d.values()))))
+    # many options are ranked by their (cheap) given-order domains
+    how = order if len(options) <= MAX_OPTIONS_ORDERED else "given"
+    tried = [domains(o, how) for o in options]
+    k = min(range(len(options)),
+            key=lambda j: (_nominal(tried[j]), sum(map(len, tried[j].values())), j))
+    best = tried[k] if how == order else domains(options[k])
     merged = {r: list(dict.fromkeys(best[r] + paper[r])) for r in problem.robots}
     return [best, merged] if merged != best else [best]
 
@@ -721,7 +726,8 @@ def reduce(problem: Problem, nba, oracle: Oracle, *, choice: str = "lowest_degre
 
 PRUNE_OPTIONS = ("choice", "order", "seed", "labels", "disjuncts", "emptiness",
                  "full_check")
-FULL_CHECK_STATES = 50_000
+FULL_CHECK_STATES = 50_000  # the builtin full-product check gives up beyond
+BUILTIN_STATES = 20_000  # "auto": larger nominal products go to the engine
 
 
 def solve_pruned(problem: Problem, nba, engine, *, alpha, limits,
@@ -735,7 +741,8 @@ def solve_pruned(problem: Problem, nba, engine, *, alpha, limits,
     a plan of the full ``problem``. ``emptiness`` picks the per-iteration check:
     ``"engine"`` (the engine's full solve), ``"builtin"``
     (:func:`product_nonempty`) or ``"auto"`` (the engine's ``nonempty`` hook
-    when it has one, else the builtin check). With ``full_check`` the full
+    when it has one, else the builtin check up to ``BUILTIN_STATES`` nominal
+    product states and the engine's solve beyond). With ``full_check`` the full
     product's emptiness is asked once when the first growth step has not
     helped (the hook, or the builtin check up to ``FULL_CHECK_STATES``
     states), so that a problem without plan is not grown region by region.
@@ -758,6 +765,9 @@ def solve_pruned(problem: Problem, nba, engine, *, alpha, limits,
             return hook(reduced, nba, limits=limits, **options)
     else:
         def oracle(reduced):
+            large = reduced.nominal_regions * len(nba) > BUILTIN_STATES
+            if emptiness == "auto" and large:
+                return by_engine(reduced)  # the engine's solve is faster there
             return product_nonempty(reduced, nba, limits)
 
     def full_oracle():
@@ -774,7 +784,7 @@ def solve_pruned(problem: Problem, nba, engine, *, alpha, limits,
     reduced = problem.restrict(red.domains)
     t0 = time.perf_counter()
     outcome = _final(last, reduced, by_engine)
-    if outcome.plan is None and red.nonempty and oracle is not by_engine:
+    if outcome.plan is None and red.nonempty and emptiness != "engine":
         # the per-iteration check and the engine disagree: trust the engine
         red = reduce(problem, nba, by_engine, start=red, **kw)
         reduced = problem.restrict(red.domains)

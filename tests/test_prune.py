@@ -311,9 +311,9 @@ def test_unknown_options_are_refused(paper):
             P.solve_pruned(problem, nba, engine(), alpha=1, limits=Limits(), **bad)
 
 
-@settings(max_examples=30, deadline=None,
+@settings(max_examples=80, deadline=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-@given(problems(max_product=300), st.sampled_from(P.CHOICES),
+@given(problems(max_product=500), st.sampled_from(P.CHOICES),
        st.sampled_from(P.ORDERS), st.sampled_from(P.DISJUNCTS))
 def test_pruned_planner_agrees_with_the_full_one(problem, choice, order, disjuncts):
     """Prop. 4.4: a plan iff the full model has one; the plan is one of the full
@@ -359,3 +359,20 @@ def test_full_check_cuts_an_empty_loop_short():
     assert outs[0].stats["prune_iterations"] == 1
     assert outs[1].stats["prune_full_check"] is None
     assert outs[1].stats["prune_iterations"] > 1
+
+
+@settings(max_examples=15, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(problems(max_product=300))
+def test_emptiness_modes_give_the_same_reduction(problem):
+    """The builtin emptiness check and the engine's solve as the loop's oracle
+    take the same steps; the final lasso is the same engine's on the same model."""
+    nba = translate(problem.formula)
+    outs = [P.solve_pruned(problem, nba, engine(), alpha=problem.alpha,
+                           limits=Limits(), emptiness=mode, full_check=False)
+            for mode in ("builtin", "engine")]
+    a, b = (o.stats for o in outs)
+    assert a["reduced_regions"] == b["reduced_regions"]
+    assert a["prune_iterations"] == b["prune_iterations"]
+    costs = [None if o.plan is None else o.plan.cost(problem.alpha) for o in outs]
+    assert costs[0] == costs[1]
