@@ -11,9 +11,14 @@ a robot whose neighbourhoods are exhausted keeps its full wTS, so the loop ends
 with a plan exactly when the full product has one (Prop. 4.4). The optimum over
 the reduced model is ``>=`` the full optimum (Remark 4.5, read the right way).
 
+Beyond the paper: a disjunction needs only one side, so the team first tries
+the propositions of one disjunct per disjunction (one meeting region of
+``phi_com``), then adds the paper's ``Pi_i``; targets are ordered to minimise
+``|Q~_i|`` (footnote 2); an empty full product stops the loop early.
 Emptiness is checked per iteration without computing optimal lassos (the
 engine's ``nonempty`` hook when it has one, else :func:`product_nonempty`); the
 engine's minimal-cost lasso is computed once, on the final reduced problem.
+See docs/pruning.md.
 """
 
 from __future__ import annotations
@@ -385,9 +390,6 @@ def seed_set(domain: Sequence[Region], negative: frozenset) -> list[Region]:
     """``S_i`` (lines 1-5): kept regions labelled by a negated proposition, else all."""
     hit = [q for q in domain if q in negative]
     return hit if hit else list(domain)
-
-
-Choice = Callable[[WTS, list[Region], set, "random.Random"], Region]
 
 
 def _degree(wts: WTS, q: Region) -> int:
