@@ -17,6 +17,7 @@ source is accepting. Reductions, all language-preserving:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 from ._cubes import LETTER_LIMIT, covers_all, letters, minimize
 
@@ -48,7 +49,12 @@ def group_edges(raw) -> list[Edge]:
     by: dict[tuple[int, int], list] = {}
     for dst, marks, cubes in raw:
         by.setdefault((dst, marks), []).extend(cubes)
-    return [(d, m, tuple(minimize(cs))) for (d, m), cs in sorted(by.items())]
+    return [(d, m, _minimized(frozenset(cs))) for (d, m), cs in sorted(by.items())]
+
+
+@lru_cache(maxsize=1 << 16)
+def _minimized(cubes: frozenset) -> tuple:
+    return tuple(minimize(cubes))
 
 
 def restrict(ta: TA, keep: list[int]) -> TA:

@@ -54,10 +54,15 @@ def translate(formula: Formula, simplify: bool = True) -> NBA:
         if tgba.n <= ORDER_LIMIT:
             orders = [list(o) for o in itertools.permutations(range(tgba.nacc))]
             orders = orders if len(orders) <= 6 else orders[:1] + orders[-1:]
+        seen = set()
         for order in orders:
             for start in (True, False):
-                cand = reduce_ba(degeneralize(tgba, order, start_accepting=start))
-                ba = min(ba, cand, key=size_key)
+                raw = degeneralize(tgba, order, start_accepting=start)
+                key = (tuple(raw.init), tuple(map(tuple, raw.edges)),
+                       frozenset(raw.accepting))
+                if key not in seen:
+                    seen.add(key)
+                    ba = min(ba, reduce_ba(raw), key=size_key)
     return to_nba(ba, aps)
 
 
