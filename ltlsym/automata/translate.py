@@ -46,24 +46,36 @@ def translate(formula: Formula, simplify: bool = True) -> NBA:
         folded = fold_constants(f, bit)
         if folded is not f:
             f = normalize(nnf(_simplify(folded)))
-    tgba = reduce_sim(clean_marks(prune(build_gba(f, bit))))
-    tgba = clean_marks(tgba)
+    tgba = clean_marks(reduce_sim(clean_marks(prune(build_gba(f, bit)))))
+    return to_nba(best_ba(tgba), aps)
+
+
+def _orders(tgba: TA) -> list[list[int]]:
+    """Orders of the acceptance sets worth trying in the degeneralization."""
+    ident = list(range(tgba.nacc))
+    if tgba.n > ORDER_LIMIT or tgba.nacc < 2:
+        return [ident]
+    if tgba.nacc <= 3:
+        return [list(o) for o in itertools.permutations(ident)]
+    return [ident, ident[::-1]]
+
+
+def best_ba(tgba: TA) -> TA:
+    """Degeneralize and reduce; for small automata try each set order and both
+    initial levels, and keep the smallest Büchi automaton."""
     ba = reduce_ba(degeneralize(tgba))
-    if ba.n <= VARIANT_LIMIT:
-        orders = [list(range(tgba.nacc))]
-        if tgba.n <= ORDER_LIMIT:
-            orders = [list(o) for o in itertools.permutations(range(tgba.nacc))]
-            orders = orders if len(orders) <= 6 else orders[:1] + orders[-1:]
-        seen = set()
-        for order in orders:
-            for start in (True, False):
-                raw = degeneralize(tgba, order, start_accepting=start)
-                key = (tuple(raw.init), tuple(map(tuple, raw.edges)),
-                       frozenset(raw.accepting))
-                if key not in seen:
-                    seen.add(key)
-                    ba = min(ba, reduce_ba(raw), key=size_key)
-    return to_nba(ba, aps)
+    if ba.n > VARIANT_LIMIT:
+        return ba
+    seen = set()
+    for order in _orders(tgba):
+        for start in (True, False):
+            raw = degeneralize(tgba, order, start_accepting=start)
+            key = (tuple(raw.init), tuple(map(tuple, raw.edges)),
+                   frozenset(raw.accepting))
+            if key not in seen:
+                seen.add(key)
+                ba = min(ba, reduce_ba(raw), key=size_key)
+    return ba
 
 
 def is_suspendable(f: Formula) -> bool:
