@@ -145,8 +145,11 @@ def run_subprocess(engine: str, robots: int, n: int, budget: float,
                 "wall_s": time.perf_counter() - t0, "budget_s": budget}
     if proc.returncode != 0:
         tail = (proc.stderr or "").strip().splitlines()[-3:]
-        return {"engine": engine, "robots": robots, "grid": n, "status": "error",
-                "message": " | ".join(tail)}
+        killed = proc.returncode in (-9, 137)
+        return {"engine": engine, "robots": robots, "grid": n,
+                "status": "killed" if killed else "error",
+                "message": " | ".join(tail) or f"exit code {proc.returncode}"
+                + (" (SIGKILL: out of memory?)" if killed else "")}
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 

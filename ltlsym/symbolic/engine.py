@@ -112,9 +112,37 @@ def witness(enc: Encoding, prefix, cycle, init, alpha, limits) -> Plan:
                 _path_cost(problem, prefix_joints), _path_cost(problem, suffix_joints))
 
 
-def count_states(bdd, u, nbits: int) -> int:
-    """Product states in ``u`` (a BDD over the current bits)."""
-    return 0 if u == bdd.false else int(bdd.count(u, nvars=nbits))
+def count_states(bdd, u, nbits: int, max_nodes: int = 200_000) -> int:
+    """Product states in ``u`` (a BDD over the current bits), exactly.
+
+    ``bdd.count`` is a float in CUDD (``1.7e33`` for 16 robots); an exact
+    count walks the DAG once with Python integers (BDDs above ``max_nodes``
+    fall back to the float count).
+    """
+    if u == bdd.false:
+        return 0
+    if len(u) > max_nodes:
+        return int(bdd.count(u, nvars=nbits))
+    total = len(bdd.vars)
+    return _count(bdd, u, 0, total, {}) >> (total - nbits)
+
+
+def _count(bdd, f, level: int, total: int, memo: dict) -> int:
+    """Assignments of the variables at levels ``level..total-1`` satisfying ``f``
+    (no closure: a reference cycle holding BDD nodes would outlive the manager)."""
+    if f == bdd.true:
+        return 1 << (total - level)
+    if f == bdd.false:
+        return 0
+    key = (f, level)
+    out = memo.get(key)
+    if out is None:
+        lo, hi = (~f.low, ~f.high) if f.negated else (f.low, f.high)
+        below = f.level + 1
+        out = (_count(bdd, lo, below, total, memo)
+               + _count(bdd, hi, below, total, memo)) << (f.level - level)
+        memo[key] = out
+    return out
 
 
 def _path_cost(problem, joints) -> float:
