@@ -743,11 +743,12 @@ def solve_pruned(problem: Problem, nba, engine, *, alpha, limits,
     a plan of the full ``problem``. ``emptiness`` picks the per-iteration check:
     ``"engine"`` (the engine's full solve), ``"builtin"``
     (:func:`product_nonempty`) or ``"auto"`` (the engine's ``nonempty`` hook
-    when it has one, else the builtin check up to ``BUILTIN_STATES`` nominal
-    product states and the engine's solve beyond). With ``full_check`` the full
-    product's emptiness is asked once when the first growth step has not
-    helped (the hook, or the builtin check up to ``FULL_CHECK_STATES``
-    states), so that a problem without plan is not grown region by region.
+    when it has one; else the engine's solve for the first model and beyond
+    ``BUILTIN_STATES`` nominal product states, the builtin check otherwise).
+    With ``full_check`` the full product's emptiness is asked once when the
+    first growth step has not helped (the hook, or the builtin check up to
+    ``FULL_CHECK_STATES`` states), so that a problem without plan is not grown
+    region by region.
     """
     if emptiness not in EMPTINESS:
         raise ValueError(f"emptiness must be one of {EMPTINESS}, not {emptiness!r}")
@@ -767,9 +768,10 @@ def solve_pruned(problem: Problem, nba, engine, *, alpha, limits,
             return hook(reduced, nba, limits=limits, **options)
     else:
         def oracle(reduced):
-            large = reduced.nominal_regions * len(nba) > BUILTIN_STATES
-            if emptiness == "auto" and large:
-                return by_engine(reduced)  # the engine's solve is faster there
+            if emptiness == "auto" and (not last or _large(reduced, nba)):
+                # the first model is usually the last (its lasso is needed
+                # anyway), and on large ones the engine is faster
+                return by_engine(reduced)
             return product_nonempty(reduced, nba, limits)
 
     def full_oracle():
@@ -796,6 +798,10 @@ def solve_pruned(problem: Problem, nba, engine, *, alpha, limits,
     stats["seconds_prune"] = prune_s
     stats["seconds_final_solve"] = time.perf_counter() - t0
     return Outcome(outcome.plan, stats)
+
+
+def _large(problem: Problem, nba) -> bool:
+    return problem.nominal_regions * len(nba) > BUILTIN_STATES
 
 
 def _final(last: dict, reduced: Problem, by_engine) -> Outcome:
