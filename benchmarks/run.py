@@ -277,9 +277,21 @@ def utc_now() -> str:
 
 
 def summary(runs: list[dict], results: dict, plotted: bool,
-            settings: str = "", when: str | None = None) -> str:
-    """The markdown summary: how each script ran, then each result's tables."""
-    out = ["# ltlsym benchmarks", "", f"Run {when or utc_now()} on {machine()}.", ""]
+            settings: str = "", when: str | None = None, fresh: bool = True) -> str:
+    """The markdown summary: how each script ran, then each result's tables.
+
+    ``fresh``: the results were all measured by this run; otherwise (``--summary-
+    only``) they are the JSON files as found, each from its script's last run.
+    """
+    out = ["# ltlsym benchmarks", ""]
+    if fresh:
+        out += [f"Run {when or utc_now()} on {machine()}.", ""]
+    else:
+        out += [f"Summarised {utc_now()} on {machine()} from the JSON files in "
+                "benchmarks/results, each as its script last wrote it."]
+        if when:
+            out[-1] += f" The last run of every script by run.py was at {when}:"
+        out.append("")
     if settings:
         out += [settings, ""]
     if runs:
@@ -351,7 +363,8 @@ def main(argv: list[str] | None = None) -> int:
     results.pop("run", None)
     plotted = plot_scaling(scaling_points(results.get("engines", {})),
                            RESULTS / "scaling.png")
-    text = summary(runs, results, plotted, _settings(record), record.get("when"))
+    text = summary(runs, results, plotted, _settings(record), record.get("when"),
+                   fresh=not args.summary_only)
     (RESULTS / "summary.md").write_text(text)
     print(f"wrote {RESULTS / 'summary.md'}" + (" and scaling.png" if plotted else ""))
     return 0 if all(r["status"] in ("ok", "absent") for r in runs) else 1
