@@ -42,6 +42,10 @@ VARIANTS = {  # name -> solve options
     "pruned, paper's Pi, min order": {"prune": True, "disjuncts": "all",
                                       "order": "min"},
 }
+MAX_MEMORY = 6 * 2**30  # bytes per solve
+SKIPPED = {"status": "skipped", "seconds": None, "cost": None,
+           "reduced_regions": None, "prune_iterations": None,
+           "product_states": None, "reduced_product_states": None}
 DEFAULT_SIZES = ("1x5", "2x5", "3x5", "2x10", "3x10", "4x10")
 QUICK_SIZES = ("2x5", "3x5", "2x10")
 
@@ -51,7 +55,17 @@ def run(problem, engine: str, options: dict, budget: float, nba=None) -> dict:
     import ltlsym
 
     t0 = time.perf_counter()
-    res = ltlsym.solve(problem, engine=engine, timeout=budget, nba=nba, **options)
+    try:
+        res = ltlsym.solve(problem, engine=engine, timeout=budget, nba=nba,
+                           max_memory=MAX_MEMORY, **options)
+    except MemoryError:
+        return {"engine": engine, "pruned": options.get("prune", True),
+                "status": "out of memory", "seconds": time.perf_counter() - t0,
+                **dict.fromkeys(("satisfiable", "cost", "prefix_cost", "suffix_cost",
+                                 "reduced_regions", "prune_iterations",
+                                 "product_states", "reduced_product_states",
+                                 "reachable_states")),
+                "regions": {r: len(problem.wts[r]) for r in problem.robots}}
     st = res.stats
     pruned = res.pruned
     return {
@@ -123,18 +137,26 @@ def comparison(rows: list[dict]) -> str:
 def scaling_rows(sizes, budget: float) -> list[dict]:
     from engines import family_nba, family_problem
 
-    rows = []
+    rows, failed = [], set()
     for size in sizes:
         robots, n = (int(x) for x in size.split("x"))
         problem, nba = family_problem(robots, n), family_nba(robots, n)
         for eng in ENGINES:
-            full = run(problem, eng, {"prune": False}, budget, nba)
-            pruned = run(problem, eng, {"prune": True}, budget, nba)
+            if (eng, "full") in failed:
+                full = {**SKIPPED, "product_states": problem.nominal_regions * len(nba)}
+            else:
+                full = run(problem, eng, {"prune": False}, budget, nba)
+            pruned = (SKIPPED if (eng, "pruned") in failed
+                      else run(problem, eng, {"prune": True}, budget, nba))
+            for kind, r in (("full", full), ("pruned", pruned)):
+                if r["status"] != "ok":
+                    failed.add((eng, kind))  # larger sizes would fail too
             both = full["cost"] is not None and pruned["cost"] is not None
             row = {"size": size, "robots": robots, "grid": n, "engine": eng,
                    "full": full, "pruned": pruned,
                    "speedup": (full["seconds"] / pruned["seconds"]
-                               if full["status"] == "ok" else None),
+                               if full["status"] == pruned["status"] == "ok"
+                               else None),
                    "gap": pruned["cost"] - full["cost"] if both else None}
             rows.append(row)
             print(scaling_table([row]).splitlines()[-1], flush=True)
@@ -150,11 +172,14 @@ def scaling_table(rows: list[dict]) -> str:
         f, p = r["full"], r["pruned"]
         qmax = max(p["reduced_regions"].values()) if p["reduced_regions"] else None
         full_s = _fmt(f["seconds"])
-        if f["status"] != "ok":
-            full_s = "> " + full_s
+        if f["status"] not in ("ok", "skipped"):
+            full_s = f"{f['status']} ({full_s} s)"
+        elif f["status"] == "skipped":
+            full_s = "skipped"
+        pruned_s = _fmt(p["seconds"]) if p["status"] == "ok" else p["status"]
         cells = (r["size"], r["engine"], _fmt(f["product_states"]),
                  _fmt(p["reduced_product_states"]), _fmt(qmax),
-                 _fmt(p["prune_iterations"]), full_s, _fmt(p["seconds"]),
+                 _fmt(p["prune_iterations"]), full_s, pruned_s,
                  _fmt(r["speedup"]), _fmt(f["cost"]), _fmt(p["cost"]), _fmt(r["gap"]))
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
