@@ -12,20 +12,21 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+import dd.autoref
+
+try:  # the CUDD backend ships compiled in dd's wheels; loaded once, here
+    import dd.cudd
+except ImportError:  # pragma: no cover - depends on the dd build
+    cudd = None
+else:
+    cudd = dd.cudd
+
 BACKENDS = ("cudd", "autoref")
 
 
 def available_backends() -> tuple[str, ...]:
     """The backends importable here, best first."""
-    out = []
-    try:
-        import dd.cudd  # noqa: F401
-
-        out.append("cudd")
-    except ImportError:
-        pass
-    out.append("autoref")
-    return tuple(out)
+    return ("cudd", "autoref") if cudd is not None else ("autoref",)
 
 
 @dataclass
@@ -71,15 +72,13 @@ def make_backend(backend: str | None = None, reorder: bool = False) -> Backend:
     """
     name = backend or available_backends()[0]
     if name == "cudd":
-        import dd.cudd as mod
-
-        bdd = mod.BDD()
+        if cudd is None:
+            raise ValueError("BDD backend 'cudd' is not available in this dd build")
+        bdd = cudd.BDD()
         bdd.configure(reordering=bool(reorder))
-        return Backend("cudd", bdd, mod.and_exists, bool(reorder))
+        return Backend("cudd", bdd, cudd.and_exists, bool(reorder))
     if name == "autoref":
-        import dd.autoref as mod
-
-        bdd = mod.BDD()
+        bdd = dd.autoref.BDD()
         bdd.configure(reordering=bool(reorder))
 
         def and_exists(u, v, qvars, _bdd=bdd):
