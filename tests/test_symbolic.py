@@ -323,3 +323,23 @@ def test_clustering_does_not_change_the_optimum(cluster_nodes):
                        cluster_nodes=cluster_nodes)
     check_plan(problem, nba, out.plan, 1, expected)
     assert out.stats["clusters"] == (3 if cluster_nodes == 0 else 1)
+
+
+def test_negative_alpha_is_refused():
+    w = line_wts(2)
+    problem = Problem(("a",), {"a": w}, G(F(ap("a@2"))))
+    with pytest.raises(ValueError):
+        engine.solve(problem, gf_nba("a@2"), alpha=-1, limits=Limits())
+
+
+@pytest.mark.parametrize("flags, code", [
+    ([], 0), (["--backend", "autoref", "--reorder"], 0),
+    (["--timeout", "0"], 3), (["--max-memory", "1K"], 3)])
+def test_cli_engine_flags(tmp_path, flags, code):
+    from ltlsym.cli import main
+
+    spec = tmp_path / "line.yaml"
+    spec.write_text("workspace:\n  regions: [a, b, c]\n  edges: [[a, b], [b, c]]\n"
+                    "robots:\n  r: {start: a}\ntask: G F r@c\n")
+    args = ["plan", str(spec), "--no-prune", "--engine", "symbolic", *flags]
+    assert main(args) == code

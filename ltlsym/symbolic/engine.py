@@ -42,7 +42,15 @@ def initial_states(enc: Encoding):
 
 def solve(problem, nba, *, alpha, limits=NO_LIMITS, backend=None, reorder=False,
           **options) -> Outcome:
-    """The optimal lasso of the product of ``problem``'s wTSs with ``nba``."""
+    """The optimal lasso of the product of ``problem``'s wTSs with ``nba``.
+
+    Options: ``backend`` ("cudd" | "autoref"), ``reorder`` (dynamic reordering,
+    off by default), ``cluster_nodes`` / ``cluster_classes`` (threshold
+    clustering), ``nba_first`` (NBA bits on top of the order), ``split_seeds``,
+    ``bounds``, ``accepting_first`` (cycle-search strategy); others are ignored.
+    """
+    if alpha < 0:
+        raise ValueError(f"alpha must be >= 0, got {alpha!r}")
     clock = _Clock()
     be = make_backend(backend, reorder)
     bdd = be.bdd
