@@ -10,8 +10,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from ltlsym.automata import reduce as reduce_mod
-from ltlsym.automata.translate import translate
+from ltlsym.automata._cubes import letters
+from ltlsym.automata._wdba import isop, minimize_wdba
+from ltlsym.automata.translate import to_nba, translate, translate_ba
 from ltlsym.ltl import syntax as S
+from ltlsym.ltl.nnf import negate
 from ltlsym.ltl.parser import parse
 from ltlsym.ltl.semantics import holds
 from tests.strategies import formulas, lasso_words
@@ -147,16 +150,8 @@ def _corpus_rows():
         return list(csv.DictReader(fh, delimiter="\t"))
 
 
-# Known exceptions to "never more than 2x Spot", with our current size as a cap.
-OVER_2X_SPOT = {
-    "G (p0 -> ((!(!p1 && p2 && X (!p1 U (!p1 && p3))) U (p1 || p4))"
-    " || G !(p2 && X F p3)))": 7,  # Spot 3
-}
-
-
 def test_corpus_sizes():
-    """Ours <= ltl2ba on >= 95% of the corpus, total <= ltl2ba's, <= 2x Spot each
-    (but for the listed exceptions, held to their current size)."""
+    """Ours <= ltl2ba on >= 95% of the corpus, total <= ltl2ba's, <= 2x Spot each."""
     rows = _corpus_rows()
     assert len(rows) == 150
     ours = [translate(parse(r["formula"])).num_states for r in rows]
@@ -167,5 +162,68 @@ def test_corpus_sizes():
     assert sum(ours) <= sum(ltl2ba)
     too_big = [(r["formula"], o, s)
                for r, o, s in zip(rows, ours, spot, strict=True)
-               if o > OVER_2X_SPOT.get(r["formula"], 2 * s)]
+               if o > 2 * s]
     assert not too_big
+
+
+OBLIGATION = ("G (p0 -> ((!(!p1 && p2 && X (!p1 U (!p1 && p3))) U (p1 || p4))"
+              " || G !(p2 && X F p3)))")
+
+
+def test_obligation_gets_minimal_wdba():
+    """A safety language hidden in U and G: the minimal weak deterministic
+    automaton has 3 states (Spot's ltl2tgba -B: 3), all accepting."""
+    nba = translate(parse(OBLIGATION))
+    assert nba.num_states == 3
+    assert len(nba.initial) == 1 and nba.accepting == frozenset(nba.states)
+    for q in nba.states:  # deterministic: guards of a state pairwise disjoint
+        for letter in _letters(nba.aps):
+            assert len(nba.post(q, letter)) <= 1
+
+
+def _letters(aps):
+    return [frozenset(p for i, p in enumerate(aps) if k >> i & 1)
+            for k in range(1 << len(aps))]
+
+
+def _wdba(f):
+    aps = S.atoms(f)
+    ba = translate_ba(f, aps, True)
+    return aps, minimize_wdba(ba, lambda: translate_ba(negate(f), aps, True))
+
+
+@pytest.mark.parametrize("text", ["G F a", "F G a", "G (a -> F b)", "F G a | G F b",
+                                  "F (a & X G b)"])
+def test_wdba_refused_outside_obligations(text):
+    """Languages that no weak deterministic automaton accepts are left alone."""
+    assert _wdba(parse(text))[1] is None
+
+
+@pytest.mark.parametrize("text", ["G (a -> X b)", "F a & G b", "a U b",
+                                  "F (a & X b) | G c", "G (a -> X X b)"])
+def test_wdba_found_for_obligations(text):
+    assert _wdba(parse(text))[1] is not None
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(formulas(("a", "b", "c"), max_depth=5),
+       st.lists(lasso_words(("a", "b", "c")), min_size=5, max_size=5))
+def test_wdba_language(f, words):
+    """Whenever the weak deterministic automaton is built, it accepts a lasso
+    iff the formula holds on it."""
+    aps, wdba = _wdba(f)
+    if wdba is None:
+        return
+    nba = to_nba(wdba, aps)
+    for prefix, cycle in words:
+        assert _accepts(nba, prefix, cycle) == holds(f, prefix, cycle), (str(f),)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(0, 4), st.data())
+def test_isop_covers_exactly(nv, data):
+    """The irredundant cover of a truth table holds on exactly its letters."""
+    tt = data.draw(st.integers(0, (1 << (1 << nv)) - 1))
+    cubes, f = isop(tt, tt, nv)
+    assert f == tt
+    assert letters(tuple(cubes), nv) == tt if nv else bool(cubes) == bool(tt)

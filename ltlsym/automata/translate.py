@@ -5,8 +5,10 @@ automaton (:mod:`._vwaa`); transition-based generalized Büchi automaton built o
 the fly with the paper's simplifications (:mod:`._gba`); SCC-based cleaning of
 acceptance marks and direct-simulation reduction of the TGBA; SCC-aware
 degeneralization; and the same reductions on the state-based automaton
-(:mod:`.reduce`). The result reads letter 0 on its first edge from an initial
-state and accepts when it visits accepting states infinitely often.
+(:mod:`.reduce`); when the language is an obligation and that is smaller, the
+minimal weak deterministic automaton (:mod:`._wdba`). The result reads letter 0
+on its first edge from an initial state and accepts when it visits accepting
+states infinitely often.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from ..ltl.syntax import Formula, atoms
 from ._cubes import minimize
 from ._gba import build_gba, degeneralize
 from ._vwaa import is_propositional
+from ._wdba import minimize_wdba
 from .nba import NBA, Cube, Edge, Guard
 from .reduce import (
     TA,
@@ -37,6 +40,20 @@ from .reduce import (
 def translate(formula: Formula, simplify: bool = True) -> NBA:
     """The Büchi automaton (nba) of ``formula`` over the propositions it names."""
     aps = atoms(formula)
+    ba = translate_ba(formula, aps, simplify)
+    if ba.n > 1 and ba.n <= WDBA_LIMIT:
+        wdba = minimize_wdba(ba, lambda: translate_ba(negate(formula), aps, simplify))
+        if wdba is not None and size_key(wdba) < size_key(ba):
+            ba = wdba
+    return to_nba(ba, aps)
+
+
+WDBA_LIMIT = 40  # try the minimal weak deterministic automaton up to this size
+
+
+def translate_ba(formula: Formula, aps: tuple[str, ...], simplify: bool) -> TA:
+    """The reduced state-based Büchi automaton of ``formula`` (before any
+    determinization), with proposition ``aps[i]`` as bit ``i``."""
     f = formula
     if simplify:
         f = _simplify(f)
@@ -47,7 +64,7 @@ def translate(formula: Formula, simplify: bool = True) -> NBA:
         if folded is not f:
             f = normalize(nnf(_simplify(folded)))
     tgba = clean_marks(reduce_sim(clean_marks(prune(build_gba(f, bit)))))
-    return to_nba(best_ba(tgba), aps)
+    return best_ba(tgba)
 
 
 def _orders(tgba: TA) -> list[list[int]]:
