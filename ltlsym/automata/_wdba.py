@@ -20,6 +20,7 @@ from .reduce import TA, group_edges, prune, sccs
 
 WDBA_LETTERS = 7  # at most this many propositions
 WDBA_STATES = 64  # give up when the subset construction grows beyond this
+# (or beyond 4 n + 8 sets for an nba of n states)
 
 
 def _bits(x: int):
@@ -36,51 +37,51 @@ def letter_edges(ta: TA) -> list[list[tuple[int, int]]]:
 
 
 def subsets(ta: TA, limit: int):
-    """The subset construction: ``(sets, delta)`` with ``delta[i][l]`` the index
-    of the successor of set ``i`` on letter ``l``; ``None`` past ``limit``."""
-    nl = 1 << ta.nvars
-    post = []
-    for out in letter_edges(ta):
-        row = [0] * nl
-        for d, lt in out:
-            for ltr in _bits(lt):
-                row[ltr] |= 1 << d
-        post.append(row)
+    """The subset construction: ``(sets, out)`` with ``out[i]`` the edges
+    ``(j, letter set)`` of set ``i`` (letter sets partition all letters);
+    ``None`` past ``limit`` sets."""
+    lt = letter_edges(ta)
+    full = (1 << (1 << ta.nvars)) - 1
     start = sum(1 << q for q in set(ta.init))
-    sets, index, delta = [start], {start: 0}, []
+    sets, index, out = [start], {start: 0}, []
     i = 0
     while i < len(sets):
+        blocks = {0: full}  # successor set -> letters leading there
+        for q in _bits(sets[i]):
+            for d, m in lt[q]:
+                split: dict[int, int] = {}
+                for succ, ls in blocks.items():
+                    for key, part in ((succ | 1 << d, ls & m), (succ, ls & ~m)):
+                        if part:
+                            split[key] = split.get(key, 0) | part
+                blocks = split
         row = []
-        members = list(_bits(sets[i]))
-        for ltr in range(nl):
-            s = 0
-            for q in members:
-                s |= post[q][ltr]
-            j = index.get(s)
+        for succ, ls in blocks.items():
+            j = index.get(succ)
             if j is None:
                 if len(sets) >= limit:
                     return None
-                j = index[s] = len(sets)
-                sets.append(s)
-            row.append(j)
-        delta.append(row)
+                j = index[succ] = len(sets)
+                sets.append(succ)
+            row.append((j, ls))
+        out.append(row)
         i += 1
-    return sets, delta
+    return sets, out
 
 
-def _grouped(row: list[int]) -> dict[int, int]:
-    """A deterministic row ``letter -> dst`` as ``dst -> letter set``."""
-    out: dict[int, int] = {}
-    for ltr, d in enumerate(row):
-        out[d] = out.get(d, 0) | 1 << ltr
-    return out
+def by_class(row, cls: list[int]) -> dict[int, int]:
+    """Edges ``(dst, letter set)`` merged per class of their destination."""
+    merged: dict[int, int] = {}
+    for j, m in row:
+        merged[cls[j]] = merged.get(cls[j], 0) | m
+    return merged
 
 
 def _nontrivial(comp: list[int], succ) -> set[int]:
     return {comp[v] for v in range(len(comp)) for w in succ(v) if comp[w] == comp[v]}
 
 
-def accepting_subset_sccs(ta: TA, sets, delta, comp) -> set[int]:
+def accepting_subset_sccs(ta: TA, sets, sout, comp) -> set[int]:
     """SCCs of the subset construction holding a cycle of the product with the
     nba that passes an accepting state."""
     lt = letter_edges(ta)
@@ -89,7 +90,7 @@ def accepting_subset_sccs(ta: TA, sets, delta, comp) -> set[int]:
     succ = []
     for q, i in nodes:
         out = set()
-        for j, lts in _grouped(delta[i]).items():
+        for j, lts in sout[i]:
             if comp[j] == comp[i]:
                 out.update(index[(d, j)] for d, m in lt[q] if m & lts)
         succ.append(sorted(out))
@@ -117,13 +118,15 @@ def colouring(ncomp: int, comp_succ, nontrivial: set[int], accepting: set[int]
     return colour
 
 
-def moore(final: list[bool], delta: list[list[int]]) -> list[int]:
-    """The class of every state of the complete DFA under language equivalence."""
+def moore(final: list[bool], out) -> list[int]:
+    """The class of every state of the complete DFA (edges ``(dst, letter
+    set)``) under language equivalence."""
     cls = [int(f) for f in final]
     while True:
         keys: dict[tuple, int] = {}
-        new = [keys.setdefault((cls[i], tuple(cls[j] for j in row)), len(keys))
-               for i, row in enumerate(delta)]
+        new = [keys.setdefault((cls[i], tuple(sorted(by_class(row, cls).items()))),
+                               len(keys))
+               for i, row in enumerate(out)]
         if len(keys) == len(set(cls)):
             return new
         cls = new
@@ -197,38 +200,40 @@ def disjoint(d_out, d_final: list[bool], neg: TA) -> bool:
     return not (nt & fin & acc)
 
 
-def minimize_wdba(ta: TA, negation: Callable[[], TA]) -> TA | None:
+def minimize_wdba(ta: TA, negation: Callable[[], TA],
+                  worth: Callable[[TA], bool] = lambda _: True) -> TA | None:
     """The minimal weak deterministic Büchi automaton of the state-based nba
     ``ta`` when its language is an obligation (checked), else ``None``.
-    ``negation()`` gives an nba of the complement language for the check."""
+    ``negation()`` gives an nba of the complement language for the check,
+    which is skipped (``None``) when the candidate is not ``worth`` it."""
     if ta.n == 0 or ta.nvars > WDBA_LETTERS or ta.accepting is None:
         return None
-    built = subsets(ta, WDBA_STATES)
+    built = subsets(ta, min(WDBA_STATES, 4 * ta.n + 8))
     if built is None:
         return None
-    sets, delta = built
-    comp = sccs(len(sets), lambda i: delta[i])
+    sets, sout = built
+    succ = [[j for j, _ in row] for row in sout]
+    comp = sccs(len(sets), lambda i: succ[i])
     ncomp = max(comp) + 1
-    nontrivial = _nontrivial(comp, lambda i: delta[i])
+    nontrivial = _nontrivial(comp, lambda i: succ[i])
     comp_succ: list[set[int]] = [set() for _ in range(ncomp)]
-    for i, row in enumerate(delta):
+    for i, row in enumerate(succ):
         comp_succ[comp[i]].update(comp[j] for j in row if comp[j] != comp[i])
-    acc = accepting_subset_sccs(ta, sets, delta, comp)
+    acc = accepting_subset_sccs(ta, sets, sout, comp)
     colour = colouring(ncomp, comp_succ, nontrivial, acc)
-    cls = moore([colour[comp[i]] % 2 == 0 for i in range(len(sets))], delta)
+    cls = moore([colour[comp[i]] % 2 == 0 for i in range(len(sets))], sout)
     k = max(cls) + 1
     reps = [cls.index(c) for c in range(k)]
-    d_delta = [[cls[j] for j in delta[r]] for r in reps]
     d_final = [colour[comp[r]] % 2 == 0 for r in reps]
-    d_out = [list(_grouped(row).items()) for row in d_delta]
-    if not included_in_dba(ta, d_out, d_final):
-        return None
-    if not disjoint(d_out, d_final, negation()):
-        return None
+    d_out = [list(by_class(sout[r], cls).items()) for r in reps]
     nv = ta.nvars
     edges = [group_edges((d, int(d_final[c]), isop(lt, lt, nv)[0])
                          for d, lt in d_out[c]) for c in range(k)]
-    names = ["{" + ", ".join(ta.names[q] for q in _bits(sets[r])) + "}"
-             if ta.names else str(r) for r in reps]
-    out = TA(1, [0], edges, names, {c for c in range(k) if d_final[c]}, nv)
-    return prune(out)
+    names = [" | ".join(ta.names[q] for q in _bits(sets[r])) if ta.names else str(r)
+             for r in reps]
+    out = prune(TA(1, [0], edges, names, {c for c in range(k) if d_final[c]}, nv))
+    if not worth(out) or not included_in_dba(ta, d_out, d_final):
+        return None
+    if not disjoint(d_out, d_final, negation()):
+        return None
+    return out

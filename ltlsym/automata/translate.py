@@ -38,12 +38,15 @@ from .reduce import (
 
 
 def translate(formula: Formula, simplify: bool = True) -> NBA:
-    """The Büchi automaton (nba) of ``formula`` over the propositions it names."""
+    """The Büchi automaton (nba) of ``formula`` over the propositions it names:
+    the reduced translation, or the minimal weak deterministic automaton when
+    the language is an obligation and that one is smaller."""
     aps = atoms(formula)
     ba = translate_ba(formula, aps, simplify)
-    if ba.n > 1 and ba.n <= WDBA_LIMIT:
-        wdba = minimize_wdba(ba, lambda: translate_ba(negate(formula), aps, simplify))
-        if wdba is not None and size_key(wdba) < size_key(ba):
+    if 1 < ba.n <= WDBA_LIMIT:
+        wdba = minimize_wdba(ba, lambda: translate_ba(negate(formula), aps, False),
+                             lambda cand: size_key(cand) < size_key(ba))
+        if wdba is not None:
             ba = wdba
     return to_nba(ba, aps)
 
