@@ -226,4 +226,4 @@ def test_isop_covers_exactly(nv, data):
     tt = data.draw(st.integers(0, (1 << (1 << nv)) - 1))
     cubes, f = isop(tt, tt, nv)
     assert f == tt
-    assert letters(tuple(cubes), nv) == tt if nv else bool(cubes) == bool(tt)
+    assert letters(tuple(cubes), nv) == tt
