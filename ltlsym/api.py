@@ -48,7 +48,7 @@ def load_spec(path):
 
 
 def engine_module(name: str):
-    """The engine module for ``name``: it has ``solve(problem, nba, *, alpha, limits)``."""
+    """The engine module: it has ``solve(problem, nba, *, alpha, limits)``."""
     if name not in ENGINES:
         raise ValueError(f"unknown engine {name!r} (choose from {', '.join(ENGINES)})")
     return importlib.import_module(ENGINES[name])
@@ -81,9 +81,10 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
             full = eng.solve(problem, nba, alpha=alpha, limits=limits,
                              **_engine_only(engine_options))
             outcome.stats["full_seconds"] = time.perf_counter() - t_full
-            outcome.stats["full_cost"] = None if full.plan is None else full.plan.cost(alpha)
-            if full.plan is not None and outcome.plan is not None:
-                outcome.stats["optimality_gap"] = outcome.plan.cost(alpha) - full.plan.cost(alpha)
+            full_cost = None if full.plan is None else full.plan.cost(alpha)
+            outcome.stats["full_cost"] = full_cost
+            if full_cost is not None and outcome.plan is not None:
+                outcome.stats["optimality_gap"] = outcome.plan.cost(alpha) - full_cost
     except ResourceLimit as exc:
         stats = _base_stats(problem, nba, started, translate_s)
         return Result(problem.name, None, engine, prune, alpha, None, stats,

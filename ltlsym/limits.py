@@ -41,7 +41,8 @@ class Limits:
     def check(self) -> None:
         """Raise :class:`ResourceLimit` when a limit is reached."""
         if self.timeout is not None and time.monotonic() > self.started + self.timeout:
-            raise ResourceLimit(f"resource limit reached: time limit of {self.timeout:g} s")
+            raise ResourceLimit(
+                f"resource limit reached: time limit of {self.timeout:g} s")
         if self.max_memory is not None and rss_bytes() > self.max_memory:
             raise ResourceLimit(
                 f"resource limit reached: memory limit of {self.max_memory} bytes")

@@ -8,8 +8,9 @@ symbolic engine turns each cube into a conjunction of BDD literals.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, field
-from typing import AbstractSet, Iterable
 
 from ..ltl.syntax import format_name
 
@@ -103,7 +104,8 @@ class NBA:
             succ[e.src].append(e)
         object.__setattr__(self, "_succ", tuple(tuple(s) for s in succ))
         if not self.names:
-            object.__setattr__(self, "names", tuple(str(q) for q in range(self.num_states)))
+            names = tuple(str(q) for q in range(self.num_states))
+            object.__setattr__(self, "names", names)
 
     @property
     def states(self) -> range:
@@ -119,7 +121,8 @@ class NBA:
     def post_set(self, qs: Iterable[int], letter: AbstractSet[str]) -> frozenset[int]:
         return frozenset(d for q in qs for d in self.post(q, letter))
 
-    def accepts(self, prefix: list[AbstractSet[str]], cycle: list[AbstractSet[str]]) -> bool:
+    def accepts(self, prefix: list[AbstractSet[str]],
+                cycle: list[AbstractSet[str]]) -> bool:
         """Does the automaton accept ``prefix cycle^omega``? (Reference check.)"""
         from .words import accepts_lasso
 
