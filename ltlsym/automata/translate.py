@@ -21,6 +21,7 @@ from ..ltl.simplify import simplify as _simplify
 from ..ltl.syntax import Formula, atoms
 from ._cubes import minimize
 from ._gba import build_gba, degeneralize
+from ._gf import counter_product, split_gf
 from ._vwaa import is_propositional
 from ._wdba import minimize_wdba
 from .nba import NBA, Cube, Edge, Guard
@@ -66,8 +67,32 @@ def translate_ba(formula: Formula, aps: tuple[str, ...], simplify: bool) -> TA:
         folded = fold_constants(f, bit)
         if folded is not f:
             f = normalize(nnf(_simplify(folded)))
+    conds, rest = split_gf(f, bit)
+    if len(conds) >= GF_DIRECT:
+        return gf_ba(conds, rest, bit)
+    return gba_ba(f, bit)
+
+
+GF_DIRECT = 5  # from this many ``G F p`` conjuncts on, build their counter directly
+REDUCE_WORK = 5000  # the direct counter is reduced further up to states x edges
+
+
+def gba_ba(f: Formula, bit: dict[str, int]) -> TA:
+    """The Büchi automaton of the normalized NNF ``f`` through the
+    generalized automaton (the Gastin & Oddoux pipeline)."""
     tgba = clean_marks(reduce_sim(clean_marks(prune(build_gba(f, bit)))))
     return best_ba(tgba)
+
+
+def gf_ba(conds, rest: Formula, bit: dict[str, int]) -> TA:
+    """The Büchi automaton of ``G F p1 & ... & G F pk & rest``: the counter
+    of the ``pj`` built directly, with the rest's automaton folded in; the
+    usual reductions only while the product is small (they are quadratic)."""
+    rest_ba = None if rest is S.true else gba_ba(rest, bit)
+    ba = prune(counter_product(conds, rest_ba, len(bit)))
+    if 0 < ba.n * sum(len(e) for e in ba.edges) <= REDUCE_WORK:
+        ba = min(ba, reduce_ba(ba), key=size_key)
+    return ba
 
 
 def _orders(tgba: TA) -> list[list[int]]:
