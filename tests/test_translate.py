@@ -3,21 +3,27 @@
 from __future__ import annotations
 
 import csv
+import importlib
 from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from ltlsym.automata import _gf as gf_mod
 from ltlsym.automata import reduce as reduce_mod
 from ltlsym.automata._cubes import letters
+from ltlsym.automata._gf import split_gf
 from ltlsym.automata._wdba import isop, minimize_wdba
-from ltlsym.automata.translate import to_nba, translate, translate_ba
+from ltlsym.automata.translate import normalize, to_nba, translate, translate_ba
 from ltlsym.ltl import syntax as S
-from ltlsym.ltl.nnf import negate
+from ltlsym.ltl.nnf import negate, nnf
 from ltlsym.ltl.parser import parse
 from ltlsym.ltl.semantics import holds
-from tests.strategies import formulas, lasso_words
+from ltlsym.ltl.simplify import simplify
+from tests.strategies import atoms_and_constants, formulas, lasso_words
+
+translate_mod = importlib.import_module("ltlsym.automata.translate")  # not the function
 
 try:
     from ltlsym.automata.words import accepts_lasso
@@ -227,3 +233,82 @@ def test_isop_covers_exactly(nv, data):
     cubes, f = isop(tt, tt, nv)
     assert f == tt
     assert letters(tuple(cubes), nv) == tt
+
+
+def _propositional(props):
+    """Random propositional formulas (``! & | -> <->``) over ``props``."""
+    leaves = atoms_and_constants(props)
+    ops = (S.And, S.Or, S.Implies, S.Equiv)
+    return st.recursive(
+        leaves, lambda sub: st.one_of(
+            st.builds(S.Not, sub),
+            st.builds(lambda op, a, b: op(a, b), st.sampled_from(ops), sub, sub)),
+        max_leaves=5)
+
+
+# (fast path from this many G F conjuncts, reduction budget, negated-DNF limit)
+_GF_CONFIGS = [(1, 5000, 16), (1, 0, 16), (1, 0, 0), (2, 5000, 0)]
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(_propositional(("a", "b", "c")), min_size=1, max_size=4),
+       st.one_of(st.just(S.true), formulas(("a", "b", "c"), max_depth=3)),
+       st.sampled_from(_GF_CONFIGS),
+       st.lists(lasso_words(("a", "b", "c")), min_size=6, max_size=6))
+def test_gf_counter_language(ps, rest, config, words):
+    """The direct ``G F`` counter (rest folded in as one more level, reduced or
+    not, staying on ``!p`` or on ``true``) accepts a lasso iff the formula holds."""
+    f = S.And(*(S.G(S.F(p)) for p in ps), rest)
+    saved = (translate_mod.GF_DIRECT, translate_mod.REDUCE_WORK, gf_mod.STAY_LIMIT)
+    translate_mod.GF_DIRECT, translate_mod.REDUCE_WORK, gf_mod.STAY_LIMIT = config
+    try:
+        _check(f, words)
+    finally:
+        translate_mod.GF_DIRECT, translate_mod.REDUCE_WORK, gf_mod.STAY_LIMIT = saved
+
+
+def test_gf_counter_is_used():
+    """The split finds every ``G F p`` conjunct, including ``G F (a | b)`` for
+    ``G F a | G F b``, and leaves the rest."""
+    f = normalize(nnf(simplify(parse(
+        "G F a & G F (b & !c) & (G F c | G F d) & a U b & F G (a | d)"))))
+    conds, rest = split_gf(f, {p: i for i, p in enumerate("abcd")})
+    assert len(conds) == 3
+    assert set(rest.args) == {parse("a U b"), parse("F G (a | d)")}
+
+
+def _team(n):
+    """The engines benchmark's scaling family: each robot ``G F`` its target,
+    the whole team meeting ``G F`` at one of two places."""
+    goals = " & ".join(f"G F r{i}@t{i}" for i in range(1, n + 1))
+    meet = [" & ".join(f"r{i}@m{k}" for i in range(1, n + 1)) for k in (1, 2)]
+    return parse(f"{goals} & (G F ({meet[0]}) | G F ({meet[1]}))")
+
+
+@pytest.mark.parametrize("n", [16, 32])
+def test_team_family_sizes(n):
+    """The counter over n targets and the meeting: n + 2 states."""
+    nba = translate(_team(n))
+    assert nba.num_states <= n + 2
+    assert len(nba.accepting) >= 1
+
+
+@pytest.mark.parametrize("n", [16, 32, 64])
+def test_gf_conjunction_large(n):
+    f = S.And(*(S.G(S.F(S.ap(f"p{i}"))) for i in range(1, n + 1)))
+    assert translate(f).num_states <= n + 1
+
+
+def test_team_family_language():
+    """Spot checks of the 4-robot family on hand-made lassos."""
+    nba = translate(_team(4))
+    goals = frozenset(f"r{i}@t{i}" for i in range(1, 5))
+    meet1 = frozenset(f"r{i}@m1" for i in range(1, 5))
+    meet2 = frozenset(f"r{i}@m2" for i in range(1, 5))
+    half = frozenset(list(meet1)[:3]) | frozenset(list(meet2)[3:])
+    f = _team(4)
+    cases = [([], [goals, meet1]), ([goals], [meet2, goals]), ([], [goals, half]),
+             ([meet1], [goals]), ([], [goals | meet2]),
+             ([], [goals - {"r2@t2"}, meet1])]
+    for prefix, cycle in cases:
+        assert _accepts(nba, prefix, cycle) == holds(f, prefix, cycle)
