@@ -80,7 +80,7 @@ def solve(problem, nba, *, alpha, limits=NO_LIMITS, backend=None, reorder=False,
         cycle, layers = best_cycle(
             enc, trans, prefix, fair, accepting, alpha, limits,
             split=options.get("split_seeds", True), bounds=options.get("bounds", True),
-            accepting_first=options.get("accepting_first", False))
+            accepting_first=options.get("accepting_first", "upper"))
         stats["cycle_layers"] = layers
         stats["fixpoint_iterations"] += layers
         clock.lap(stats, "cycle")

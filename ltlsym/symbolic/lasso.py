@@ -195,7 +195,7 @@ def seed_groups(bdd, layers_by_cost, lb: LowerBound | None, alpha, floor=0.0):
 
 
 def best_cycle(enc: Encoding, trans, prefix: Search, fair, accepting, alpha, limits,
-               split=True, bounds=True, accepting_first=False):
+               split=True, bounds=True, accepting_first="upper"):
     """The optimal lasso's cycle search (best-first over seed groups).
 
     Seeds ``(v, v, 0)`` are grouped by prefix cost ``d`` and lower bound
@@ -203,8 +203,11 @@ def best_cycle(enc: Encoding, trans, prefix: Search, fair, accepting, alpha, lim
     bound, each by its own frozen-copy Dijkstra cut at the best ``J`` so far
     (and pruning states ``(x, v, 0)`` with ``K + alpha * h_to(x) >= J``), until
     the next group's bound reaches ``J``. Small seed sets keep the pair BDDs
-    small. Returns the winning search (``hit`` set) or ``None``, and the number
-    of layers expanded in all.
+    small. ``accepting_first``: ``"upper"`` first searches the cycles starting
+    at accepting states (an upper bound on ``J``), ``"both"`` also the cheapest
+    accepting cycle (a lower bound on every cycle), ``None`` neither. Returns
+    the winning search (``hit`` set) or ``None``, and the number of layers
+    expanded in all.
     """
     bdd = enc.bdd
     target = cycle_target(enc)
@@ -228,10 +231,11 @@ def best_cycle(enc: Encoding, trans, prefix: Search, fair, accepting, alpha, lim
         layers += len(search.layers)
         if search.hit is not None:
             best, best_j = search, search.layers[search.hit].cost
-        cheapest = dijkstra(bdd, [(0, goal & eq)], step, limits, target)
-        layers += len(cheapest.layers)
-        if cheapest.hit is not None:
-            floor = cheapest.layers[cheapest.hit].cost
+        if accepting_first == "both":
+            cheapest = dijkstra(bdd, [(0, goal & eq)], step, limits, target)
+            layers += len(cheapest.layers)
+            if cheapest.hit is not None:
+                floor = cheapest.layers[cheapest.hit].cost
         by_cost = [(d, u & ~goal) for d, u in by_cost]
     if bounds and alpha > 0:
         h_to, h_from = cycle_bounds(bdd, trans, fair, accepting, limits)
