@@ -2,7 +2,10 @@
 
 Usage: ``python benchmarks/translate.py [CORPUS.tsv]`` (default:
 ``../shared/bench/ltl_corpus.tsv`` relative to the repository root). Prints one
-row per formula and a summary; writes ``benchmarks/results/translate.json``.
+row per formula and a summary, then the scaling families (``G F p1 & ... &
+G F pn`` and the engines benchmark's robot team: each robot ``G F`` its
+target, the team meeting ``G F`` at one of two places); writes
+``benchmarks/results/translate.json``.
 """
 
 from __future__ import annotations
@@ -16,6 +19,9 @@ from pathlib import Path
 
 from ltlsym.automata.translate import translate
 from ltlsym.ltl.parser import parse
+
+GF_SIZES = (8, 16, 32, 64)
+TEAM_SIZES = (4, 8, 16, 32)
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT = ROOT.parent / "shared" / "bench" / "ltl_corpus.tsv"
@@ -35,6 +41,35 @@ def measure(text: str) -> tuple[int, float]:
     t0 = time.perf_counter()
     nba = translate(f)
     return nba.num_states, time.perf_counter() - t0
+
+
+def gf_conjunction(n: int) -> str:
+    return " & ".join(f"G F p{i}" for i in range(1, n + 1))
+
+
+def team(n: int) -> str:
+    """Robot ``i`` visits ``t_i`` infinitely often; all meet at ``m1`` or ``m2``."""
+    goals = " & ".join(f"G F r{i}@t{i}" for i in range(1, n + 1))
+    meet = [" & ".join(f"r{i}@m{k}" for i in range(1, n + 1)) for k in (1, 2)]
+    return f"{goals} & (G F ({meet[0]}) | G F ({meet[1]}))"
+
+
+def scaling() -> list[dict]:
+    """States, edges and translation time of the two scaling families."""
+    out = []
+    print(f"\n{'family':>14} {'n':>3} {'states':>6} {'edges':>6} {'ms':>8}")
+    for family, sizes, make in (("gf_conjunction", GF_SIZES, gf_conjunction),
+                                ("team", TEAM_SIZES, team)):
+        for n in sizes:
+            f = parse(make(n))
+            t0 = time.perf_counter()
+            nba = translate(f)
+            secs = time.perf_counter() - t0
+            out.append({"family": family, "n": n, "states": nba.num_states,
+                        "edges": len(nba.edges), "seconds": secs})
+            print(f"{family:>14} {n:>3} {nba.num_states:>6} {len(nba.edges):>6} "
+                  f"{secs * 1000:>8.1f}")
+    return out
 
 
 def main(argv: list[str]) -> int:
@@ -70,9 +105,11 @@ def main(argv: list[str]) -> int:
     print()
     for k, v in summary.items():
         print(f"{k:>22}: {v:.3f}" if isinstance(v, float) else f"{k:>22}: {v}")
+    families = scaling()
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps({"corpus": str(path), "summary": summary,
-                               "results": results}, indent=1) + "\n")
+                               "scaling": families, "results": results},
+                              indent=1) + "\n")
     print(f"\nwrote {OUT.relative_to(ROOT)}")
     return 0
 

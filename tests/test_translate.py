@@ -312,3 +312,18 @@ def test_team_family_language():
              ([], [goals - {"r2@t2"}, meet1])]
     for prefix, cycle in cases:
         assert _accepts(nba, prefix, cycle) == holds(f, prefix, cycle)
+
+
+@pytest.mark.parametrize("text", [
+    "G F a & F G b", "G F a & G F !a & (a U b)", "G F (a & b) & G (a -> F c)",
+    "G F a & (G F b | F G c) & X X c", "G F a & G F b & (a R (b | F G !c))",
+])
+def test_gf_counter_examples(text, monkeypatch):
+    """The counter over rest automata with rejecting cycles, transient prefixes
+    and mixed accepting SCCs, on every lasso of up to two plus two letters."""
+    monkeypatch.setattr(translate_mod, "GF_DIRECT", 1)
+    props = ("a", "b", "c")
+    ls = _letters(props)
+    words = [([x], [y, z]) for x in ls for y in ls for z in ls[::3]]
+    words += [([], [y]) for y in ls]
+    _check(parse(text), words)

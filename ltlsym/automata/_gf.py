@@ -21,7 +21,7 @@ from ..ltl.nnf import negate
 from ..ltl.syntax import Formula
 from ._cubes import TOP, Cube, conj
 from ._vwaa import is_gf
-from .reduce import TA, group_edges
+from .reduce import TA, accepting_sccs, group_edges, scc_info
 
 DNF_LIMIT = 64  # largest DNF of a condition (else the condition stays in rest)
 STAY_LIMIT = 16  # largest DNF of a negated condition (else stay on ``true``)
@@ -77,11 +77,23 @@ def _meet(a, b) -> list[Cube]:
 
 def counter_product(conds, rest: TA | None, nvars: int) -> TA:
     """The state-based Büchi automaton of ``G F p1 & ... & G F pk & rest``
-    (``rest`` a state-based Büchi automaton, ``None`` for ``true``)."""
+    (``rest`` a pruned state-based Büchi automaton, ``None`` for ``true``).
+
+    SCC-aware, like :func:`._gba.degeneralize`: the counter runs only inside
+    the rest's accepting SCCs (a run stays in one SCC from some point on), with
+    the rest's condition only where that SCC has rejecting states; a state of
+    another SCC gets one level, which is not accepting, and an edge into a new
+    SCC starts at its accepting level (which restarts the count)."""
     if rest is None:
         rest = TA(1, [0], [[(0, 1, (TOP,))]], ["true"], {0}, nvars)
-    use_rest = any(q not in rest.accepting for q in range(rest.n))
-    nlev = len(conds) + int(use_rest)  # levels 0..nlev, nlev accepting
+    info = scc_info(rest)
+    comp = info[0]
+    good = accepting_sccs(rest, info)
+    mixed = [False] * len(good)
+    for q in range(rest.n):
+        if q not in rest.accepting:
+            mixed[comp[q]] = True
+    top = [len(conds) + int(m) if g else 0 for g, m in zip(good, mixed, strict=True)]
     index: dict[tuple[int, int], int] = {}
     keys: list[tuple[int, int]] = []
 
@@ -92,28 +104,40 @@ def counter_product(conds, rest: TA | None, nvars: int) -> TA:
             keys.append(key)
         return index[key]
 
-    init = [state(q, nlev) for q in rest.init]
+    init = [state(q, top[comp[q]]) for q in rest.init]
+    accepting = set()
     edges = []
     i = 0
     while i < len(keys):
         q, lvl = keys[i]
+        c = comp[q]
+        acc = good[c] and lvl == top[c]
+        if acc:
+            accepting.add(i)
         i += 1
-        j = 0 if lvl == nlev else lvl  # the accepting level restarts the count
-        acc = lvl == nlev
-        raw = []
-        for d, _, cs in rest.edges[q]:
-            if j == len(conds):  # the rest's condition: is q accepting?
-                raw.append((state(d, j + int(q in rest.accepting)), int(acc), cs))
-                continue
-            hit, stay = conds[j]
-            up = _meet(cs, hit)
-            if up:
-                raw.append((state(d, j + 1), int(acc), up))
-            low = _meet(cs, stay if stay is not None else [TOP])
-            if low:
-                raw.append((state(d, j), int(acc), low))
-        edges.append(group_edges(raw))
-    accepting = {s for s, (_, lvl) in enumerate(keys) if lvl == nlev}
+        edges.append(group_edges(_level_edges(q, lvl, conds, rest, comp, top, state,
+                                              int(acc))))
     names = [rest.names[q] + f" #{lvl}" if rest.names else f"#{lvl}"
              for q, lvl in keys]
     return TA(1, init, edges, names, accepting, nvars)
+
+
+def _level_edges(q, lvl, conds, rest: TA, comp, top, state, mark: int):
+    """The product edges ``(dst, mark, cubes)`` of ``(q, lvl)``."""
+    c = comp[q]
+    j = 0 if lvl == top[c] else lvl  # the accepting level restarts the count
+    raw = []
+    for d, _, cs in rest.edges[q]:
+        if comp[d] != c or top[c] == 0:  # a new SCC, or no counter here
+            raw.append((state(d, top[comp[d]]), mark, cs))
+        elif j == len(conds):  # the rest's condition: is q accepting?
+            raw.append((state(d, j + int(q in rest.accepting)), mark, cs))
+        else:
+            hit, stay = conds[j]
+            up = _meet(cs, hit)
+            if up:
+                raw.append((state(d, j + 1), mark, up))
+            low = _meet(cs, stay if stay is not None else [TOP])
+            if low:
+                raw.append((state(d, j), mark, low))
+    return raw

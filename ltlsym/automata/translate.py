@@ -6,7 +6,10 @@ the fly with the paper's simplifications (:mod:`._gba`); SCC-based cleaning of
 acceptance marks and direct-simulation reduction of the TGBA; SCC-aware
 degeneralization; and the same reductions on the state-based automaton
 (:mod:`.reduce`); when the language is an obligation and that is smaller, the
-minimal weak deterministic automaton (:mod:`._wdba`). The result reads letter 0
+minimal weak deterministic automaton (:mod:`._wdba`). Many ``G F p``
+conjuncts skip the generalized automaton (whose edges would be all their
+subsets): their counter is built directly, with the rest's automaton folded in
+(:mod:`._gf`). The result reads letter 0
 on its first edge from an initial state and accepts when it visits accepting
 states infinitely often.
 """
