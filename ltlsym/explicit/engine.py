@@ -57,6 +57,18 @@ def solve(problem: Problem, nba, *, alpha=1, limits: Limits = NO_LIMITS,
     return Outcome(plan_of(problem, prod, lasso.prefix, lasso.cycle), stats)
 
 
+def nonempty(problem: Problem, nba, *, limits: Limits = NO_LIMITS,
+             **options) -> tuple[bool, int]:
+    """Has the product an accepting lasso? ``(answer, reachable states)``.
+
+    Emptiness only (for the growth loop of :mod:`ltlsym.prune`): the reachable
+    product and its fair SCCs, without prefix costs or the lasso search.
+    """
+    prod = build_product(problem, nba, limits)
+    limits.check()
+    return fair_sccs(prod, graph(prod)).fair_count > 0, prod.num_states
+
+
 def plan_of(problem: Problem, prod: Product, prefix: list[int],
             cycle: list[int]) -> Plan:
     """The plan of a product lasso; costs re-added from the wTSs (exact numbers)."""
