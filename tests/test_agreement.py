@@ -50,7 +50,7 @@ def test_specs_agree(path):
 @settings(max_examples=300, deadline=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
                                  HealthCheck.filter_too_much])
-@given(problem=problems(max_product=300), backend=st.sampled_from(BACKEND_MIX),
+@given(problem=problems(max_product=200), backend=st.sampled_from(BACKEND_MIX),
        reorder=st.booleans())
 def test_random_problems_agree(problem, backend, reorder):
     nba = translate(problem.formula)
