@@ -10,8 +10,9 @@ meet infinitely often at one of two central regions:
 Both engines solve the exact optimum of the full model (no pruning) over the
 same automaton: a hand-built state-based Büchi automaton for this formula (a
 counter over the ``N + 1`` recurrence conditions, ``N + 2`` states), since
-``G F a | G F b == G F (a | b)``. It is passed to both engines, so they search
-the same product. Each configuration runs in its own subprocess with a time
+``G F a | G F b == G F (a | b)``, or with ``--translate`` the one
+``ltlsym.translate`` builds. It is passed to both engines, so they search the
+same product. Each configuration runs in its own subprocess with a time
 budget, so a blow-up cannot hang the benchmark. Prints a table; writes
 ``benchmarks/results/engines.json``.
 
@@ -109,7 +110,13 @@ def run_one(engine: str, robots: int, n: int, options: dict) -> dict:
         problem = load_spec(ROOT / "specs" / "paper.yaml")
         nba = translate(problem.formula)
     else:
-        problem, nba = family_problem(robots, n), family_nba(robots, n)
+        problem = family_problem(robots, n)
+        if options.pop("translate", False):
+            from ltlsym.api import translate
+
+            nba = translate(problem.formula)
+        else:
+            nba = family_nba(robots, n)
     mod = __import__(f"ltlsym.{engine}.engine", fromlist=["solve"])
     cpu0, wall0 = time.process_time(), time.perf_counter()
     out = mod.solve(problem, nba, alpha=1, limits=Limits(), **options)
@@ -206,6 +213,8 @@ def main(argv=None) -> int:
     ap.add_argument("--paper", action="store_true", help="only specs/paper.yaml")
     ap.add_argument("--backend", default=None, help="symbolic BDD backend")
     ap.add_argument("--reorder", action="store_true", help="dynamic reordering on")
+    ap.add_argument("--translate", action="store_true",
+                    help="use ltlsym.translate's automaton, not the hand-built one")
     ap.add_argument("--no-skip", action="store_true",
                     help="run an engine on larger sizes after it timed out")
     ap.add_argument("--out", default=str(RESULTS))
@@ -225,9 +234,9 @@ def main(argv=None) -> int:
                 rows.append({"engine": eng, "robots": robots, "grid": n,
                              "status": "skipped"})
                 continue
-            options = {}
+            options = {"translate": True} if args.translate else {}
             if eng == "symbolic":
-                options = {"backend": args.backend, "reorder": args.reorder}
+                options.update(backend=args.backend, reorder=args.reorder)
             row = run_subprocess(eng, robots, n, args.budget, options)
             rows.append(row)
             if row["status"] != "ok" and robots > 0:
@@ -240,7 +249,8 @@ def main(argv=None) -> int:
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps({
         "family": "N robots, obstacle-free n x n grid, G F own target & "
-                  "(G F meet_1 | G F meet_2); hand-built NBA; alpha = 1; full model",
+                  "(G F meet_1 | G F meet_2); alpha = 1; full model",
+        "nba": "ltlsym.translate" if args.translate else "hand-built counter",
         "budget_s": args.budget, "runs": rows}, indent=1))
     return 0
 
