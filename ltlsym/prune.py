@@ -15,9 +15,9 @@ Beyond the paper: a disjunction needs only one side, so the team first tries
 the propositions of one disjunct per disjunction (one meeting region of
 ``phi_com``), then adds the paper's ``Pi_i``; targets are ordered to minimise
 ``|Q~_i|`` (footnote 2); an empty full product stops the loop early.
-Emptiness is checked per iteration without computing optimal lassos (the
-engine's ``nonempty`` hook when it has one, else :func:`product_nonempty`); the
-engine's minimal-cost lasso is computed once, on the final reduced problem.
+Emptiness is checked per iteration by the engine's own ``nonempty`` (its
+product, without optimal lassos); the engine's minimal-cost lasso is computed
+once, with its ``solve``, on the final reduced problem.
 See docs/pruning.md.
 """
 
@@ -40,7 +40,6 @@ from .plan import Outcome
 CHOICES = ("lowest_degree", "highest_degree", "least_weight", "random")
 ORDERS = ("given", "min")
 LABEL_MODES = ("all", "nearest")
-EMPTINESS = ("auto", "builtin", "engine")
 DISJUNCTS = ("choose", "all")
 EXHAUSTIVE_ORDER_BUDGET = 200_000  # permutations * targets * regions tried exactly
 MAX_OPTIONS_ORDERED = 8  # beyond, disjunct options are ranked in the given order
@@ -478,126 +477,6 @@ class Growth:
             self.added += 1
 
 
-# --- emptiness of the product, without optimal lassos -----------------------
-
-
-def product_nonempty(problem: Problem, nba, limits=None,
-                     max_states: int | None = None) -> tuple[bool | None, int]:
-    """Has the product of ``problem``'s wTSs with ``nba`` an accepting lasso?
-
-    Explicit on-the-fly product (DESIGN section 1: the initial label is read),
-    then Tarjan's SCCs: non-empty iff a reachable non-trivial SCC holds an
-    accepting state. Returns ``(non-empty, product states explored)``; the
-    answer is ``None`` when more than ``max_states`` states would be explored.
-    """
-    robots = problem.robots
-    post = [{q: [d for d, _ in problem.wts[r].post(q)] for q in problem.wts[r].regions}
-            for r in robots]
-    own = [_region_letters(problem, r, nba.aps) for r in robots]
-    interned: dict = {}
-    letters: dict = {}
-
-    def letter(joint):
-        out = letters.get(joint)
-        if out is None:
-            out = _union(o[q] for o, q in zip(own, joint, strict=True))
-            out = letters[joint] = interned.setdefault(out, out)
-        return out
-
-    joints: dict = {}
-
-    def joint_post(joint):
-        out = joints.get(joint)
-        if out is None:
-            steps = itertools.product(*(p[s] for p, s in zip(post, joint, strict=True)))
-            out = joints[joint] = [(nxt, letter(nxt)) for nxt in steps]
-        return out
-
-    moves: dict = {}
-
-    def nba_post(q, let):
-        out = moves.get((q, let))
-        if out is None:
-            out = moves[(q, let)] = nba.post(q, let)
-        return out
-
-    def succ(state):
-        joint, q = state
-        return [(nxt, q2) for nxt, let in joint_post(joint) for q2 in nba_post(q, let)]
-
-    s0 = problem.initial
-    init = [(s0, q) for q0 in sorted(nba.initial) for q in nba_post(q0, letter(s0))]
-    return _accepting_scc(init, succ, lambda s: s[1] in nba.accepting, limits,
-                          max_states)
-
-
-def _region_letters(problem: Problem, robot: str, nba_aps=()) -> dict:
-    wts = problem.wts[robot]
-    names = dict.fromkeys((*problem.aps, *nba_aps))
-    mine = [(n, split_ap(n)[1]) for n in names
-            if "@" in n and split_ap(n)[0] == robot]
-    return {q: frozenset(n for n, place in mine if place in wts.places(q))
-            for q in wts.regions}
-
-
-def _accepting_scc(init, succ, accepting, limits,
-                   max_states: int | None = None) -> tuple[bool | None, int]:
-    """Iterative Tarjan from ``init``; stops at the first accepting cycle (or,
-    answering ``None``, beyond ``max_states`` states)."""
-    index: dict = {}
-    low: dict = {}
-    on_stack: set = set()
-    stack: list = []
-    counter = 0
-    for root in init:
-        if root in index:
-            continue
-        work = [(root, iter(succ(root)), False)]
-        index[root] = low[root] = counter
-        counter += 1
-        stack.append(root)
-        on_stack.add(root)
-        while work:
-            v, it, looped = work[-1]
-            advanced = False
-            for w in it:
-                if w == v:
-                    looped = True
-                    work[-1] = (v, it, True)
-                if w not in index:
-                    index[w] = low[w] = counter
-                    counter += 1
-                    if counter % 4096 == 0:
-                        if limits is not None:
-                            limits.check()
-                        if max_states is not None and counter > max_states:
-                            return None, counter
-                    stack.append(w)
-                    on_stack.add(w)
-                    work.append((w, iter(succ(w)), False))
-                    advanced = True
-                    break
-                if w in on_stack:
-                    low[v] = min(low[v], index[w])
-            if advanced:
-                continue
-            work.pop()
-            if work:
-                u = work[-1][0]
-                low[u] = min(low[u], low[v])
-            if low[v] == index[v]:
-                scc = []
-                while True:
-                    w = stack.pop()
-                    on_stack.discard(w)
-                    scc.append(w)
-                    if w == v:
-                        break
-                if (len(scc) > 1 or looped) and any(accepting(s) for s in scc):
-                    return True, len(index)
-    return False, len(index)
-
-
 # --- the pruned planner ------------------------------------------------------
 
 
@@ -664,14 +543,13 @@ Oracle = Callable[[Problem], tuple[bool, "int | None"]]
 def reduce(problem: Problem, nba, oracle: Oracle, *, choice: str = "lowest_degree",
            order: str = "min", seed: int = 0, labels: str = "all",
            disjuncts: str = "choose", limits=None,
-           start: Reduction | None = None,
            full_oracle: Callable[[], bool | None] | None = None) -> Reduction:
     """Algorithm 1: grow the reduced wTSs until ``oracle`` finds the product non-empty.
 
     ``oracle(reduced_problem) -> (non_empty, reachable_states or None)``. The
     candidates of :func:`initial_domains` are tried in turn, then the last one
     grows. Ends non-empty, or empty with every robot's wTS full (then the full
-    product is empty too: Prop. 4.4). ``start`` resumes an earlier reduction.
+    product is empty too: Prop. 4.4).
 
     ``full_oracle() -> True | False | None`` (unknown), asked once when the
     first growth step has not helped, cuts the loop short on an empty full
@@ -680,25 +558,20 @@ def reduce(problem: Problem, nba, oracle: Oracle, *, choice: str = "lowest_degre
     """
     if choice not in CHOICES:
         raise ValueError(f"choice must be one of {CHOICES}, not {choice!r}")
-    if start is not None:
-        candidates, stage = [start.domains], start.stage
-    else:
-        candidates = initial_domains(problem, order=order, labels=labels,
-                                     disjuncts=disjuncts)
-        stage = 0
-    sizes = ({r: len(d) for r, d in candidates[0].items()} if start is None
-             else dict(start.initial_sizes))
+    candidates = initial_domains(problem, order=order, labels=labels,
+                                 disjuncts=disjuncts)
+    stage = 0
+    sizes = {r: len(d) for r, d in candidates[0].items()}
     for domains in candidates[:-1]:
         stage += 1
         nonempty, reachable = oracle(problem.restrict(domains))
         if nonempty:
             return Reduction(domains, sizes, 0, True, reachable, stage)
-    if start is None:
-        stage += 1
+    stage += 1
     negative = robot_props(problem, labels=labels)
     growth = {r: Growth(problem.wts[r], list(d), seed_set(d, negative[r].negative))
               for r, d in candidates[-1].items()}
-    iterations = 0 if start is None else start.iterations
+    iterations = 0
     rng = random.Random(seed)
     full_check = None
     while True:
@@ -726,73 +599,48 @@ def reduce(problem: Problem, nba, oracle: Oracle, *, choice: str = "lowest_degre
                      iterations, nonempty, reachable, stage, full_check)
 
 
-PRUNE_OPTIONS = ("choice", "order", "seed", "labels", "disjuncts", "emptiness",
-                 "full_check")
-FULL_CHECK_STATES = 50_000  # the builtin full-product check gives up beyond
-BUILTIN_STATES = 20_000  # "auto": larger nominal products go to the engine
+PRUNE_OPTIONS = ("choice", "order", "seed", "labels", "disjuncts", "full_check")
+
+
+class EngineDisagreement(AssertionError):
+    """An engine's ``nonempty`` and its ``solve`` disagree on one problem: a bug."""
 
 
 def solve_pruned(problem: Problem, nba, engine, *, alpha, limits,
                  choice: str = "lowest_degree", order: str = "min", seed: int = 0,
                  labels: str = "all", disjuncts: str = "choose",
-                 emptiness: str = "auto", full_check: bool = True,
-                 **options) -> Outcome:
-    """Algorithm 1, then ``engine``'s optimal lasso on the final reduced problem.
+                 full_check: bool = True, **options) -> Outcome:
+    """Algorithm 1 with ``engine.nonempty``, then ``engine.solve`` once on the
+    final reduced problem.
 
     The plan (if any) is optimal over the pruned model and, by trace inclusion,
-    a plan of the full ``problem``. ``emptiness`` picks the per-iteration check:
-    ``"engine"`` (the engine's full solve), ``"builtin"``
-    (:func:`product_nonempty`) or ``"auto"`` (the engine's ``nonempty`` hook
-    when it has one; else the engine's solve for the first model and beyond
-    ``BUILTIN_STATES`` nominal product states, the builtin check otherwise).
-    With ``full_check`` the full product's emptiness is asked once when the
-    first growth step has not helped (the hook, or the builtin check up to
-    ``FULL_CHECK_STATES`` states), so that a problem without plan is not grown
-    region by region.
+    a plan of the full ``problem``. With ``full_check`` the full product's
+    emptiness is asked once (one ``engine.nonempty`` call) when the first growth
+    step has not helped, so that a problem without plan is not grown region by
+    region. Raises :class:`EngineDisagreement` when ``solve`` finds no plan on
+    a model ``nonempty`` called non-empty (or the reverse).
     """
-    if emptiness not in EMPTINESS:
-        raise ValueError(f"emptiness must be one of {EMPTINESS}, not {emptiness!r}")
     started = time.perf_counter()
-    last: dict = {}
 
-    def by_engine(reduced):
-        out = engine.solve(reduced, nba, alpha=alpha, limits=limits, **options)
-        last["outcome"], last["problem"] = out, reduced
-        return out.plan is not None, out.stats.get("reachable_states")
-
-    hook = getattr(engine, "nonempty", None)
-    if emptiness == "engine":
-        oracle = by_engine
-    elif emptiness == "auto" and hook is not None:
-        def oracle(reduced):
-            return hook(reduced, nba, limits=limits, **options)
-    else:
-        def oracle(reduced):
-            if emptiness == "auto" and (not last or _large(reduced, nba)):
-                # the first model is usually the last (its lasso is needed
-                # anyway), and on large ones the engine is faster
-                return by_engine(reduced)
-            return product_nonempty(reduced, nba, limits)
+    def oracle(reduced):
+        return engine.nonempty(reduced, nba, limits=limits, **options)
 
     def full_oracle():
-        if hook is not None:
-            return hook(problem, nba, limits=limits, **options)[0]
-        return product_nonempty(problem, nba, limits, FULL_CHECK_STATES)[0]
+        return oracle(problem)[0]
 
-    kw = dict(choice=choice, order=order, seed=seed, labels=labels,
-              disjuncts=disjuncts, limits=limits)
-    red = reduce(problem, nba, oracle, **kw,
-                 full_oracle=full_oracle if full_check and oracle is not by_engine
-                 else None)
+    red = reduce(problem, nba, oracle, choice=choice, order=order, seed=seed,
+                 labels=labels, disjuncts=disjuncts, limits=limits,
+                 full_oracle=full_oracle if full_check else None)
     prune_s = time.perf_counter() - started
-    reduced = problem.restrict(red.domains)
     t0 = time.perf_counter()
-    outcome = _final(last, reduced, by_engine)
-    if outcome.plan is None and red.nonempty and emptiness != "engine":
-        # the per-iteration check and the engine disagree: trust the engine
-        red = reduce(problem, nba, by_engine, start=red, **kw)
-        reduced = problem.restrict(red.domains)
-        outcome = _final(last, reduced, by_engine)
+    outcome = engine.solve(problem.restrict(red.domains), nba, alpha=alpha,
+                           limits=limits, **options)
+    if (outcome.plan is not None) != red.nonempty:
+        raise EngineDisagreement(
+            f"{getattr(engine, '__name__', engine)}: nonempty() says "
+            f"{'non-empty' if red.nonempty else 'empty'} but solve() "
+            f"{'found a plan' if outcome.plan is not None else 'found none'} "
+            f"on the reduced model {_sizes(red)}")
     stats = {k: v for k, v in outcome.stats.items() if k != "product_states"}
     stats.update(_prune_stats(problem, nba, red, choice, order))
     stats["seconds_prune"] = prune_s
@@ -800,25 +648,13 @@ def solve_pruned(problem: Problem, nba, engine, *, alpha, limits,
     return Outcome(outcome.plan, stats)
 
 
-def _large(problem: Problem, nba) -> bool:
-    return problem.nominal_regions * len(nba) > BUILTIN_STATES
-
-
-def _final(last: dict, reduced: Problem, by_engine) -> Outcome:
-    """The engine's optimal lasso on ``reduced`` (reusing the loop's last solve)."""
-    if last.get("problem") is not None and _same(last["problem"], reduced):
-        return last["outcome"]
-    by_engine(reduced)
-    return last["outcome"]
-
-
-def _same(a: Problem, b: Problem) -> bool:
-    return all(a.wts[r].regions == b.wts[r].regions for r in a.robots)
+def _sizes(red: Reduction) -> dict[str, int]:
+    return {r: len(d) for r, d in red.domains.items()}
 
 
 def _prune_stats(problem: Problem, nba, red: Reduction, choice: str,
                  order: str) -> dict:
-    sizes = {r: len(red.domains[r]) for r in problem.robots}
+    sizes = _sizes(red)
     nominal = math.prod(sizes.values()) * nba.num_states
     return {"reduced_regions": sizes,
             "initial_reduced_regions": dict(red.initial_sizes),

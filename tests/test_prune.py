@@ -263,13 +263,19 @@ def test_reduce_ends_full_when_the_oracle_never_agrees():
 # --- emptiness and the pruned planner -----------------------------------------
 
 
-def test_builtin_emptiness_on_small_cases():
+ENGINES = ("ltlsym.explicit.engine", "ltlsym.symbolic.engine")
+
+
+@pytest.mark.parametrize("name", ENGINES)
+def test_engine_nonempty_on_small_cases(name):
+    eng = importlib.import_module(name)
     w = line(4, stay=False)
     for text, expected in [("G F r@4", True), ("G F r@4 & G !r@3", False),
                            ("G F (r@1 & X r@1)", False), ("F G r@2", False),
                            ("G F r@1 & G F r@2", True)]:
         prob = Problem(("r",), {"r": w}, parse(text))
-        nonempty, reachable = P.product_nonempty(prob, translate(prob.formula))
+        nonempty, reachable = eng.nonempty(prob, translate(prob.formula),
+                                           limits=Limits())
         assert nonempty is expected, text
         assert reachable >= 1
 
@@ -306,7 +312,7 @@ def test_paper_case_study_is_no_larger_than_the_paper(paper):
 def test_unknown_options_are_refused(paper):
     problem, nba = paper
     for bad in ({"choice": "x"}, {"order": "x"}, {"labels": "x"},
-                {"disjuncts": "x"}, {"emptiness": "x"}):
+                {"disjuncts": "x"}):
         with pytest.raises(ValueError):
             P.solve_pruned(problem, nba, engine(), alpha=1, limits=Limits(), **bad)
 
@@ -334,16 +340,6 @@ def test_pruned_planner_agrees_with_the_full_one(problem, choice, order, disjunc
     assert cost >= full.plan.cost(alpha) - 1e-9 * max(1, abs(cost))
 
 
-@settings(max_examples=15, deadline=None,
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-@given(problems(max_product=300))
-def test_builtin_emptiness_agrees_with_the_engine(problem):
-    nba = translate(problem.formula)
-    nonempty, _ = P.product_nonempty(problem, nba)
-    full = engine().solve(problem, nba, alpha=problem.alpha, limits=Limits())
-    assert nonempty == (full.plan is not None)
-
-
 def test_full_check_cuts_an_empty_loop_short():
     # r2 can never reach 9 (walled off), so the team never meets there
     w1, w2 = grid_wts(3, 3, 1), grid_wts(3, 3, 1, obstacles=[6, 8])
@@ -363,16 +359,36 @@ def test_full_check_cuts_an_empty_loop_short():
 
 @settings(max_examples=15, deadline=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-@given(problems(max_product=300))
-def test_emptiness_modes_give_the_same_reduction(problem):
-    """The builtin emptiness check and the engine's solve as the loop's oracle
-    take the same steps; the final lasso is the same engine's on the same model."""
+@given(problems(max_product=300), st.booleans())
+def test_both_engines_give_the_same_reduction(problem, full_check):
+    """The two engines' ``nonempty`` agree, so Algorithm 1 takes the same steps
+    with either; their final lassos are optima over the same model: equal costs."""
     nba = translate(problem.formula)
-    outs = [P.solve_pruned(problem, nba, engine(), alpha=problem.alpha,
-                           limits=Limits(), emptiness=mode, full_check=False)
-            for mode in ("builtin", "engine")]
+    outs = [P.solve_pruned(problem, nba, importlib.import_module(name),
+                           alpha=problem.alpha, limits=Limits(),
+                           full_check=full_check)
+            for name in ENGINES]
     a, b = (o.stats for o in outs)
     assert a["reduced_regions"] == b["reduced_regions"]
     assert a["prune_iterations"] == b["prune_iterations"]
+    assert a["prune_full_check"] == b["prune_full_check"]
     costs = [None if o.plan is None else o.plan.cost(problem.alpha) for o in outs]
-    assert costs[0] == costs[1]
+    if None in costs:
+        assert costs == [None, None]
+    else:
+        assert math.isclose(costs[0], costs[1], rel_tol=1e-9, abs_tol=1e-9)
+
+
+def test_a_disagreeing_engine_is_an_internal_error(paper):
+    """``nonempty`` says non-empty, ``solve`` finds nothing: raised, not hidden."""
+    from types import SimpleNamespace
+
+    from ltlsym.plan import Outcome
+
+    problem, nba = paper
+    liar = SimpleNamespace(__name__="liar",
+                           nonempty=lambda *a, **k: (True, None),
+                           solve=lambda *a, **k: Outcome(None, {}))
+    with pytest.raises(P.EngineDisagreement, match="liar: nonempty"):
+        P.solve_pruned(problem, nba, liar, alpha=1, limits=Limits())
+    assert issubclass(P.EngineDisagreement, AssertionError)

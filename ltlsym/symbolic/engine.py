@@ -15,7 +15,7 @@ from ..limits import NO_LIMITS
 from ..plan import Outcome, Plan
 from .bdd import make_backend
 from .encoding import CUR, Encoding
-from .fixpoints import FixpointStats, fair_states
+from .fixpoints import FixpointStats, fair_states, reachable
 from .lasso import (
     Point,
     accepting_states,
@@ -91,6 +91,25 @@ def solve(problem, nba, *, alpha, limits=NO_LIMITS, backend=None, reorder=False,
     stats["images"] = trans.images
     stats.update(be.statistics())
     return Outcome(plan, stats)
+
+
+def nonempty(problem, nba, *, limits=NO_LIMITS, backend=None, reorder=False,
+             **options) -> tuple[bool, int | None]:
+    """Has the product an accepting lasso? ``(answer, reachable states)``.
+
+    Emptiness only (for the growth loop of :mod:`ltlsym.prune`): the encoding
+    and relation of :func:`solve`, forward ``reachable`` states, Emerson–Lei
+    ``fair_states`` inside them; no prefix costs, no cycle search.
+    """
+    be = make_backend(backend, reorder)
+    enc = Encoding.build(problem, nba, be.bdd, options.get("order"),
+                         options.get("nba_first", True))
+    trans = Transitions.build(enc, be.and_exists, **options)
+    init = initial_states(enc)
+    reach = reachable(trans, init, limits)
+    fair = fair_states(trans, accepting_states(enc) & reach, reach, limits)
+    count = count_states(be.bdd, reach, enc.num_state_bits)
+    return (init & fair) != be.bdd.false, count
 
 
 def witness(enc: Encoding, prefix, cycle, init, alpha, limits) -> Plan:

@@ -1,0 +1,50 @@
+"""The engines' emptiness check ``nonempty(problem, nba, *, limits, **options)``:
+the symbolic one (reachable states, Emerson–Lei fair states) against the
+explicit one (reachable product, fair SCCs) and against each engine's solve."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+
+from ltlsym.automata.translate import translate
+from ltlsym.explicit import engine as explicit
+from ltlsym.limits import Limits
+from ltlsym.model.spec import load_spec
+from ltlsym.symbolic import engine as symbolic
+from tests.problems import problems
+
+SPECS = sorted((Path(__file__).resolve().parent.parent / "specs").glob("*.yaml"))
+
+
+def agree(problem) -> bool:
+    """Both ``nonempty`` answers and reachable counts agree; returns the answer."""
+    nba = translate(problem.formula)
+    a, ra = explicit.nonempty(problem, nba, limits=Limits())
+    b, rb = symbolic.nonempty(problem, nba, limits=Limits())
+    assert a == b
+    assert ra == rb
+    return a
+
+
+@settings(max_examples=60, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(problems(max_product=400))
+def test_symbolic_nonempty_agrees_with_explicit_and_solve(problem):
+    answer = agree(problem)
+    nba = translate(problem.formula)
+    out = symbolic.solve(problem, nba, alpha=problem.alpha, limits=Limits())
+    assert answer == (out.plan is not None)
+    assert symbolic.nonempty(problem, nba, limits=Limits())[1] == \
+        out.stats["reachable_states"]
+
+
+@pytest.mark.parametrize("path", SPECS, ids=[p.stem for p in SPECS])
+def test_nonempty_agrees_on_every_spec(path):
+    problem = load_spec(path)
+    answer = agree(problem)
+    nba = translate(problem.formula)
+    out = explicit.solve(problem, nba, alpha=problem.alpha, limits=Limits())
+    assert answer == (out.plan is not None)
