@@ -117,7 +117,7 @@ def _explanation(problem, engine, pruned, seconds_left, options):
         return None, "no explanation: time limit reached"
     try:
         found = explain_unsat(problem, engine=engine, timeout=seconds_left,
-                              alpha=options.get("alpha"), check_whole=pruned)
+                              check_whole=pruned)
     except ResourceLimit:
         return None, "no explanation: time limit reached"
     except Exception as exc:  # the answer stands even if explaining it fails

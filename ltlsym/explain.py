@@ -44,37 +44,35 @@ def sub_problem(problem: Problem, keep) -> Problem:
     return dataclasses.replace(problem, task=task, groups=groups)
 
 
-def is_satisfiable(problem: Problem, engine: str, limits: Limits,
-                   alpha=None) -> bool:
-    """Whether the product of the full wTSs with ``phi``'s NBA has a lasso."""
+def is_satisfiable(problem: Problem, engine: str, limits: Limits) -> bool:
+    """Whether the product of the full wTSs with ``phi``'s NBA has an accepting
+    lasso (the engine's emptiness check: no optimal lasso is needed)."""
     from .api import engine_module, translate
 
     nba = translate(problem.formula)
     limits.check()
-    alpha = problem.alpha if alpha is None else alpha
-    outcome = engine_module(engine).solve(problem, nba, alpha=alpha, limits=limits)
-    return outcome.plan is not None
+    return engine_module(engine).nonempty(problem, nba, limits=limits)[0]
 
 
 def minimal_core(problem: Problem, engine: str, limits: Limits,
-                 alpha=None, check_whole: bool = True) -> tuple[Conjunct, ...] | None:
+                 check_whole: bool = True) -> tuple[Conjunct, ...] | None:
     """Deletion-based minimal unsatisfiable subset of :func:`conjuncts`.
 
     ``None`` when the whole conjunction is satisfiable (``check_whole``).
     Raises :class:`~ltlsym.errors.ResourceLimit` when ``limits`` run out.
     """
     keep = list(conjuncts(problem))
-    if check_whole and is_satisfiable(problem, engine, limits, alpha):
+    if check_whole and is_satisfiable(problem, engine, limits):
         return None
     for c in list(keep):
         trial = [k for k in keep if k is not c]
-        if not is_satisfiable(sub_problem(problem, trial), engine, limits, alpha):
+        if not is_satisfiable(sub_problem(problem, trial), engine, limits):
             keep = trial
     return tuple(keep)
 
 
 def explain_unsat(problem: Problem, engine: str | None = None, *,
-                  timeout: float | None = None, alpha=None,
+                  timeout: float | None = None,
                   check_whole: bool = True) -> tuple[str, ...] | None:
     """The texts of a minimal unsatisfiable set of ``phi``'s top-level
     conjuncts (empty when the team has no infinite run at all), or ``None``
@@ -82,7 +80,7 @@ def explain_unsat(problem: Problem, engine: str | None = None, *,
     from .api import DEFAULT_ENGINE
 
     core = minimal_core(problem, engine or DEFAULT_ENGINE, Limits(timeout),
-                        alpha, check_whole)
+                        check_whole)
     return None if core is None else tuple(c.text for c in core)
 
 
@@ -90,6 +88,6 @@ def explained(problem: Problem, result, *, timeout: float | None = None):
     """``result`` with its ``explanation`` set when it says "no plan"."""
     if result.satisfiable is not False:
         return result
-    why = explain_unsat(problem, result.engine, timeout=timeout, alpha=result.alpha,
+    why = explain_unsat(problem, result.engine, timeout=timeout,
                         check_whole=result.pruned)
     return dataclasses.replace(result, explanation=why)
