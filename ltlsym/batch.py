@@ -95,7 +95,7 @@ def _fill_row(row, path, engine, prune, timeout, explain, options, started):
     note = None
     if result.satisfiable is False and explain:
         left = None if timeout is None else timeout - (time.monotonic() - started)
-        row["explanation"], note = _explanation(problem, engine, prune, left, options)
+        row["explanation"], note = _explanation(problem, engine, prune, left)
     row["expect_met"] = expect_met(problem.expect, result)
     row["exit_code"] = exit_code(problem.expect, result)
     if row["exit_code"] == 1:
@@ -108,7 +108,7 @@ def _fill_row(row, path, engine, prune, timeout, explain, options, started):
         row["error"] = f"{row['error']}; {note}" if row["error"] else note
 
 
-def _explanation(problem, engine, pruned, seconds_left, options):
+def _explanation(problem, engine, pruned, seconds_left):
     """``(conjunct texts or None, note or None)`` for a "no plan" result."""
     from .errors import ResourceLimit
     from .explain import explain_unsat
