@@ -104,36 +104,7 @@ def test_two_robots_must_meet():
     verify(problem, out.plan)
 
 
-PAPER_NBA = """HOA: v1
-States: 5
-Start: 0
-AP: 10 "r@13" "g@14" "b@23" "b@15" "r@17" "g@17" "b@17" "r@19" "g@19" "b@19"
-acc-name: Buchi
-Acceptance: 1 Inf(0)
-properties: state-acc trans-labels explicit-labels
---BODY--
-State: 0
-[!1&!3 | !0&!3] 0
-[2] 1
-State: 1
-[t] 1
-[4&5&6 | 7&8&9] 2
-[0&1&4&5&6 | 0&1&7&8&9] 3
-[0&1&3&4&5&6 | 0&1&3&7&8&9] 4
-State: 2
-[t] 2
-[0&1] 3
-[0&1&3] 4
-State: 3
-[t] 3
-[3] 4
-State: 4 {0}
-[t] 1
-[4&5&6 | 7&8&9] 2
-[0&1&4&5&6 | 0&1&7&8&9] 3
-[0&1&3&4&5&6 | 0&1&3&7&8&9] 4
---END--
-"""
+PAPER_NBA = (Path(__file__).parent.parent / "specs" / "paper-nba.hoa").read_text()
 """A 5-state automaton for formula (3) & phi_com (an earlier ltlsym translation),
 fixed here so that product sizes do not move with the translator."""
 
