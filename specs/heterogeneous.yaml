@@ -31,4 +31,4 @@ alpha: 1
 # Satisfiable: the grid minus 7 and 10 is connected, so u and v can reach 4,
 # 13, 6 and 11 forever; the drone flies 6 -> 16 (roof) -> 6 or 11; meeting at
 # 6 (or 11) only needs all three to be there at one time, which waiting allows.
-expect: {satisfiable: true, cost: 32}
+expect: {satisfiable: true, cost: 30}

@@ -75,7 +75,8 @@ def _meet(a, b) -> list[Cube]:
     return list(dict.fromkeys(c for x in a for y in b if (c := conj(x, y)) is not None))
 
 
-def counter_product(conds, rest: TA | None, nvars: int) -> TA:
+def counter_product(conds, rest: TA | None, nvars: int,
+                    start_accepting: bool = True) -> TA:
     """The state-based Büchi automaton of ``G F p1 & ... & G F pk & rest``
     (``rest`` a pruned state-based Büchi automaton, ``None`` for ``true``).
 
@@ -83,7 +84,9 @@ def counter_product(conds, rest: TA | None, nvars: int) -> TA:
     the rest's accepting SCCs (a run stays in one SCC from some point on), with
     the rest's condition only where that SCC has rejecting states; a state of
     another SCC gets one level, which is not accepting, and an edge into a new
-    SCC starts at its accepting level (which restarts the count)."""
+    SCC starts at its accepting level (which restarts the count).
+    ``start_accepting=False`` starts at level 0 instead: the same edges, so
+    the same language, but the initial state is not accepting."""
     if rest is None:
         rest = TA(1, [0], [[(0, 1, (TOP,))]], ["true"], {0}, nvars)
     info = scc_info(rest)
@@ -104,7 +107,8 @@ def counter_product(conds, rest: TA | None, nvars: int) -> TA:
             keys.append(key)
         return index[key]
 
-    init = [state(q, top[comp[q]]) for q in rest.init]
+    init = [state(q, top[comp[q]] if start_accepting or not conds else 0)
+            for q in rest.init]
     accepting = set()
     edges = []
     i = 0
@@ -123,21 +127,37 @@ def counter_product(conds, rest: TA | None, nvars: int) -> TA:
 
 
 def _level_edges(q, lvl, conds, rest: TA, comp, top, state, mark: int):
-    """The product edges ``(dst, mark, cubes)`` of ``(q, lvl)``."""
+    """The product edges ``(dst, mark, cubes)`` of ``(q, lvl)``. A letter that
+    meets several conditions in a row climbs all of them at once (as in Gastin
+    & Oddoux's degeneralization), so robots may reach their targets together."""
     c = comp[q]
     j = 0 if lvl == top[c] else lvl  # the accepting level restarts the count
     raw = []
     for d, _, cs in rest.edges[q]:
         if comp[d] != c or top[c] == 0:  # a new SCC, or no counter here
             raw.append((state(d, top[comp[d]]), mark, cs))
-        elif j == len(conds):  # the rest's condition: is q accepting?
-            raw.append((state(d, j + int(q in rest.accepting)), mark, cs))
-        else:
-            hit, stay = conds[j]
-            up = _meet(cs, hit)
-            if up:
-                raw.append((state(d, j + 1), mark, up))
-            low = _meet(cs, stay if stay is not None else [TOP])
-            if low:
-                raw.append((state(d, j), mark, low))
+            continue
+        raw.extend(_climb(d, j, list(cs), conds, q in rest.accepting, top[c], state,
+                          mark))
+    return raw
+
+
+def _climb(d, j, cubes, conds, q_accepting: bool, top: int, state, mark: int):
+    """Edges to ``d`` from level ``j`` on ``cubes``: stay at the first level
+    ``i >= j`` whose condition fails, or reach ``top`` when all hold."""
+    raw = []
+    for i in range(j, top):
+        if i == len(conds):  # the rest's condition: is the source accepting?
+            if not q_accepting:
+                raw.append((state(d, i), mark, cubes))
+                return raw
+            continue
+        hit, stay = conds[i]
+        low = _meet(cubes, stay if stay is not None else [TOP])
+        if low:
+            raw.append((state(d, i), mark, low))
+        cubes = _meet(cubes, hit)
+        if not cubes:
+            return raw
+    raw.append((state(d, top), mark, cubes))
     return raw

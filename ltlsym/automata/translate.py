@@ -72,11 +72,44 @@ def translate_ba(formula: Formula, aps: tuple[str, ...], simplify: bool) -> TA:
             f = normalize(nnf(_simplify(folded)))
     conds, rest = split_gf(f, bit)
     if len(conds) >= GF_DIRECT:
-        return gf_ba(conds, rest, bit)
+        return gf_ba(in_formula_order(conds, formula, bit), rest, bit)
+    if len(conds) >= GF_COMPARE:  # the counter when it is not larger
+        return min(gf_ba(in_formula_order(conds, formula, bit), rest, bit),
+                   gba_ba(f, bit), key=size_key)
     return gba_ba(f, bit)
 
 
+def first_appearance(formula: Formula) -> dict[str, int]:
+    """Each proposition's index in order of first appearance in ``formula``."""
+    seen: dict[str, int] = {}
+    stack = [formula]
+    while stack:
+        g = stack.pop()
+        if g.op == S.AP:
+            seen.setdefault(g.name, len(seen))
+        stack.extend(reversed(g.args))
+    return seen
+
+
+def in_formula_order(conds, formula: Formula, bit: dict[str, int]):
+    """The ``G F`` conditions ordered by where their last proposition first
+    appears in the user's ``formula`` (simplification may reorder conjuncts): for
+    ``phi_task & phi_com`` the meeting is the counter's last level, so the
+    accepting visit comes with it. Any order gives the same language."""
+    where = first_appearance(formula)
+    rank = {bit[p]: i for p, i in where.items() if p in bit}
+
+    def key(cond) -> int:
+        bits = 0
+        for pos, neg in cond[0]:
+            bits |= pos | neg
+        return max((rank[b] for b in rank if bits >> b & 1), default=len(rank))
+
+    return sorted(conds, key=key)
+
+
 GF_DIRECT = 5  # from this many ``G F p`` conjuncts on, build their counter directly
+GF_COMPARE = 2  # from this many on, also build the counter and keep the smaller
 REDUCE_WORK = 5000  # the direct counter is reduced further up to states x edges
 
 
@@ -92,7 +125,10 @@ def gf_ba(conds, rest: Formula, bit: dict[str, int]) -> TA:
     of the ``pj`` built directly, with the rest's automaton folded in; the
     usual reductions only while the product is small (they are quadratic)."""
     rest_ba = None if rest is S.true else gba_ba(rest, bit)
-    ba = prune(counter_product(conds, rest_ba, len(bit)))
+    # a non-accepting initial state (level 0) unless that is larger: the
+    # accepting states are then only those that completed a round
+    ba = min((prune(counter_product(conds, rest_ba, len(bit), start))
+              for start in (False, True)), key=size_key)
     if 0 < ba.n * sum(len(e) for e in ba.edges) <= REDUCE_WORK:
         ba = min(ba, reduce_ba(ba), key=size_key)
     return ba

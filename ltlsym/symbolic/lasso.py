@@ -129,9 +129,14 @@ class Distance:
 
 
 def cycle_bounds(bdd, trans, fair, accepting, limits) -> tuple[Distance, Distance]:
-    """``h_to(v) = dist(v, A)`` and ``h_from(v) = dist(A, v)`` inside ``fair``
-    (``A`` = fair accepting states): every cycle through ``v`` visiting ``A``
-    costs at least ``h_to(v) + h_from(v)``. Single-copy searches, no pairs."""
+    """``h_to(v) = dist+(v, A)``, the cheapest path of at least one step from
+    ``v`` into ``A`` (the fair accepting states), and ``h_from(v) = dist(A, v)``
+    inside ``fair``: every cycle through ``v`` visiting ``A`` costs at least
+    ``h_to(v) + h_from(v)``. For ``v`` outside ``A`` the cycle goes ``v -> a ->
+    v`` (``a`` in ``A``); for ``v`` in ``A`` it has a step and comes back to
+    ``A`` at ``v`` at the latest, so ``h_to(v) > 0`` there (with ``dist`` it
+    would be 0, which leaves accepting starts unbounded). Single-copy
+    searches, no pairs."""
     goal = accepting & fair
 
     def back(frontier, _cost):
@@ -140,7 +145,7 @@ def cycle_bounds(bdd, trans, fair, accepting, limits) -> tuple[Distance, Distanc
     def fwd(frontier, _cost):
         return [(c, u & fair) for c, u in trans.post_by_cost(frontier)]
 
-    h_to = Distance(bdd, dijkstra(bdd, [(0, goal)], back, limits))
+    h_to = Distance(bdd, dijkstra(bdd, back(goal, 0), back, limits))
     h_from = Distance(bdd, dijkstra(bdd, [(0, goal)], fwd, limits))
     return h_to, h_from
 
