@@ -8,17 +8,19 @@ meet infinitely often at one of two central regions:
     G F t_1 & ... & G F t_N & (G F meet_1 | G F meet_2)
 
 Both engines solve the exact optimum of the full model (no pruning) over the
-same automaton: a hand-built state-based Büchi automaton for this formula (a
-counter over the ``N + 1`` recurrence conditions, ``N + 2`` states), since
-``G F a | G F b == G F (a | b)``, or with ``--translate`` the one
-``ltlsym.translate`` builds. It is passed to both engines, so they search the
-same product. Each configuration runs in its own subprocess with a time
-budget, so a blow-up cannot hang the benchmark. Prints a table; writes
-``benchmarks/results/engines.json``.
+same automaton: by default the one ``ltlsym.translate`` builds (DESIGN
+section 1: the optimum is over the product with that automaton), or with
+``--hand-built`` a hand-built state-based Büchi automaton for this formula (a
+counter over the ``N + 1`` recurrence conditions, ``N + 2`` states, since
+``G F a | G F b == G F (a | b)``), for comparison only. It is passed to both
+engines, so they search the same product. Each configuration runs in its own
+subprocess with a time budget, so a blow-up cannot hang the benchmark. Prints a
+table; writes ``benchmarks/results/engines.json``.
 
     python benchmarks/engines.py                  # default sizes
     python benchmarks/engines.py --sizes 2x5 16x10 --budget 120
     python benchmarks/engines.py --paper          # only specs/paper.yaml
+    python benchmarks/engines.py --hand-built     # the hand-built automaton
 """
 
 from __future__ import annotations
@@ -111,12 +113,12 @@ def run_one(engine: str, robots: int, n: int, options: dict) -> dict:
         nba = translate(problem.formula)
     else:
         problem = family_problem(robots, n)
-        if options.pop("translate", False):
+        if options.pop("hand_built", False):
+            nba = family_nba(robots, n)
+        else:
             from ltlsym.api import translate
 
             nba = translate(problem.formula)
-        else:
-            nba = family_nba(robots, n)
     mod = __import__(f"ltlsym.{engine}.engine", fromlist=["solve"])
     cpu0, wall0 = time.process_time(), time.perf_counter()
     out = mod.solve(problem, nba, alpha=1, limits=Limits(), **options)
@@ -213,8 +215,9 @@ def main(argv=None) -> int:
     ap.add_argument("--paper", action="store_true", help="only specs/paper.yaml")
     ap.add_argument("--backend", default=None, help="symbolic BDD backend")
     ap.add_argument("--reorder", action="store_true", help="dynamic reordering on")
-    ap.add_argument("--translate", action="store_true",
-                    help="use ltlsym.translate's automaton, not the hand-built one")
+    ap.add_argument("--hand-built", action="store_true",
+                    help="for comparison: the hand-built counter automaton, not "
+                         "ltlsym.translate's (the default, whose optimum counts)")
     ap.add_argument("--no-skip", action="store_true",
                     help="run an engine on larger sizes after it timed out")
     ap.add_argument("--out", default=str(RESULTS))
@@ -234,7 +237,7 @@ def main(argv=None) -> int:
                 rows.append({"engine": eng, "robots": robots, "grid": n,
                              "status": "skipped"})
                 continue
-            options = {"translate": True} if args.translate else {}
+            options = {"hand_built": True} if args.hand_built else {}
             if eng == "symbolic":
                 options.update(backend=args.backend, reorder=args.reorder)
             row = run_subprocess(eng, robots, n, args.budget, options)
@@ -250,7 +253,8 @@ def main(argv=None) -> int:
     Path(args.out).write_text(json.dumps({
         "family": "N robots, obstacle-free n x n grid, G F own target & "
                   "(G F meet_1 | G F meet_2); alpha = 1; full model",
-        "nba": "ltlsym.translate" if args.translate else "hand-built counter",
+        "nba": "hand-built counter (comparison only)" if args.hand_built
+               else "ltlsym.translate",
         "budget_s": args.budget, "runs": rows}, indent=1))
     return 0
 
