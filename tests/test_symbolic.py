@@ -343,3 +343,26 @@ def test_cli_engine_flags(tmp_path, flags, code):
                     "robots:\n  r: {start: a}\ntask: G F r@c\n")
     args = ["plan", str(spec), "--no-prune", "--engine", "symbolic", *flags]
     assert main(args) == code
+
+
+def test_cycle_bound_of_an_accepting_state_is_positive():
+    """``h_to`` counts at least one step: from the accepting ``(a@4, 1)`` on a
+    line without stays, the way back into an accepting state costs 2 (4 -> 3 ->
+    4), not 0; the optimum still agrees with the reference."""
+    from ltlsym.symbolic.lasso import accepting_states, cycle_bounds
+    from ltlsym.symbolic.relations import Transitions
+
+    w = line_wts(4, start=4, stay=None)
+    problem = Problem(("a",), {"a": w}, G(F(ap("a@4"))))
+    nba = gf_nba("a@4")
+    be = make_backend(None, False)
+    enc = Encoding.build(problem, nba, be.bdd, None, True)
+    trans = Transitions.build(enc, be.and_exists)
+    everything = be.bdd.true
+    h_to, _ = cycle_bounds(be.bdd, trans, everything, accepting_states(enc),
+                           Limits())
+    v = enc.state((4,), 1, CUR)
+    assert (h_to.below(1.5) & v) == be.bdd.false
+    assert (h_to.below(2.5) & v) != be.bdd.false
+    out = engine.solve(problem, nba, alpha=1, limits=Limits())
+    check_plan(problem, nba, out.plan, 1, reference_optimum(problem, nba, 1))

@@ -247,7 +247,7 @@ def _propositional(props):
 
 
 # (fast path from this many G F conjuncts, reduction budget, negated-DNF limit)
-_GF_CONFIGS = [(1, 5000, 16), (1, 0, 16), (1, 0, 0), (2, 5000, 0)]
+_GF_CONFIGS = [(1, 5000, 16), (1, 0, 16), (1, 0, 0), (2, 5000, 0), (5, 5000, 16)]
 
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -291,6 +291,26 @@ def test_team_family_sizes(n):
     nba = translate(_team(n))
     assert nba.num_states <= n + 2
     assert len(nba.accepting) >= 1
+
+
+@pytest.mark.parametrize("n", [3, 5, 16])
+def test_team_family_counter_shape(n):
+    """The team counter starts at a non-accepting level, puts the meeting
+    (last in the formula) last, and climbs every level on one letter: from the
+    initial state, a letter with all targets and a meeting is accepted at
+    once, and no edge into an accepting state lacks a meeting."""
+    nba = translate(_team(n))
+    (q0,) = nba.initial
+    assert q0 not in nba.accepting
+    goals = frozenset(f"r{i}@t{i}" for i in range(1, n + 1))
+    meet = frozenset(f"r{i}@m1" for i in range(1, n + 1))
+    assert set(nba.post(q0, goals | meet)) & nba.accepting
+    for e in nba.edges:
+        if e.dst in nba.accepting and e.src not in nba.accepting:
+            for cube in e.guard.cubes:
+                pos = cube.pos
+                assert any(all(f"r{i}@m{k}" in pos for i in range(1, n + 1))
+                           for k in (1, 2))
 
 
 @pytest.mark.parametrize("n", [16, 32, 64])
