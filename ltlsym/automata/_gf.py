@@ -4,10 +4,12 @@
 automaton of the ``G F`` part has one state whose edges are all subsets of
 the ``pj``, so it is built directly instead, as the degeneralized counter
 (Gastin & Oddoux, section 5): levels ``0..K``, from level ``j`` stay while
-``pj`` fails and go up when it holds, level ``K`` accepting and read as
-level 0. The Büchi automaton of ``rest`` (built by the usual pipeline) is
-folded in as one more condition of the counter, "the rest's state is
-accepting", so the product has at most ``|rest| x (K + 1)`` states.
+``pj`` fails and go up when it holds (past every following condition the
+same letter meets), level ``K`` accepting and read as level 0; the run
+starts at level 0 (or at ``K`` when that is smaller). The Büchi automaton
+of ``rest`` (built by the usual pipeline) is folded in as one more
+condition of the counter, "the rest's state is accepting", so the product
+has at most ``|rest| x (K + 1)`` states.
 
 A run visits level ``K`` infinitely often iff it meets every condition in
 turn infinitely often, i.e. each ``pj`` holds infinitely often and the rest's
