@@ -11,4 +11,4 @@ from .api import (  # noqa: E402,F401
     translate,
 )
 from .model.wts import WTS, Expect, Group, Problem  # noqa: E402,F401
-from .plan import Plan, Result  # noqa: E402,F401
+from .plan import Plan, Result, verify  # noqa: E402,F401
