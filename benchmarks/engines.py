@@ -37,7 +37,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results" / "engines.json"
-DEFAULT_SIZES = ("1x5", "2x5", "3x5", "2x10", "3x10", "4x10", "8x10", "16x10", "32x10")
+DEFAULT_SIZES = ("1x5", "2x5", "3x5", "3x7", "3x8", "2x10", "3x10", "4x10", "8x10",
+                 "16x10", "32x10")
 
 
 # -- the family -----------------------------------------------------------------
