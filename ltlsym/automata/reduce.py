@@ -265,14 +265,19 @@ def simulation(ta: TA) -> list[int]:
     if ta.nvars <= LETTER_LIMIT:
         return _simulation_letters(ta, sim)
     included = _included(ta)
+    return _refine(sim, lambda q, q2: _simulates(ta, sim, q, q2, included))
+
+
+def _refine(sim: list[int], simulates) -> list[int]:
+    """Greatest fixpoint: drop ``q2`` from ``sim[q]`` (bitsets) until every pair
+    left passes ``simulates(q, q2)``, which may read ``sim``."""
     changed = True
     while changed:
         changed = False
-        for q in range(n):
-            s = sim[q]
+        for q, s in enumerate(sim):
             new = s
             for q2 in _bits(s & ~(1 << q)):
-                if not _simulates(ta, sim, q, q2, included):
+                if not simulates(q, q2):
                     new &= ~(1 << q2)
             if new != s:
                 sim[q] = new
@@ -307,21 +312,10 @@ def _simulation_letters(ta: TA, sim: list[int]) -> list[int]:
             cache[key] = u
         return u
 
-    changed = True
-    while changed:
-        changed = False
-        for q in range(n):
-            s = sim[q]
-            new = s
-            for q2 in _bits(s & ~(1 << q)):
-                for p, m, lt in out[q]:
-                    if lt & ~reach(q2, sim[p], m):
-                        new &= ~(1 << q2)
-                        break
-            if new != s:
-                sim[q] = new
-                changed = True
-    return sim
+    def simulates(q: int, q2: int) -> bool:
+        return not any(lt & ~reach(q2, sim[p], m) for p, m, lt in out[q])
+
+    return _refine(sim, simulates)
 
 
 def _included(ta: TA):
