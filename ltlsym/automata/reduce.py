@@ -114,7 +114,8 @@ def sccs(n: int, succ) -> list[int]:
     return comp
 
 
-def _reachable(ta: TA) -> list[int]:
+def reachable(ta: TA) -> list[int]:
+    """States reachable from the initial ones, in breadth-first order."""
     seen = set(ta.init)
     order = list(dict.fromkeys(ta.init))
     i = 0
@@ -145,6 +146,14 @@ def scc_info(ta: TA):
     return comp, nontrivial, marks, has_acc
 
 
+def scc_members(n: int, comp: list[int]) -> dict[int, list[int]]:
+    """The states of each SCC, by SCC id."""
+    members: dict[int, list[int]] = {}
+    for q in range(n):
+        members.setdefault(comp[q], []).append(q)
+    return members
+
+
 def accepting_sccs(ta: TA, info) -> list[bool]:
     """Which SCCs hold an accepting cycle."""
     comp, nontrivial, marks, has_acc = info
@@ -155,7 +164,7 @@ def accepting_sccs(ta: TA, info) -> list[bool]:
 
 def prune(ta: TA) -> TA:
     """Keep the reachable states from which an accepting cycle is reachable."""
-    ta = restrict(ta, _reachable(ta))
+    ta = restrict(ta, reachable(ta))
     info = scc_info(ta)
     comp = info[0]
     good_scc = accepting_sccs(ta, info)
@@ -194,9 +203,7 @@ def clean_marks(ta: TA, crossing: str = "keep") -> TA:
     info = scc_info(ta)
     comp = info[0]
     good = accepting_sccs(ta, info)
-    members: dict[int, list[int]] = {}
-    for q in range(ta.n):
-        members.setdefault(comp[q], []).append(q)
+    members = scc_members(ta.n, comp)
     extra = [0] * len(good)
     for c, qs in members.items():
         if not good[c]:
@@ -227,9 +234,7 @@ def weak_accepting(ta: TA) -> TA:
     info = scc_info(ta)
     comp = info[0]
     good = accepting_sccs(ta, info)
-    members: dict[int, list[int]] = {}
-    for q in range(ta.n):
-        members.setdefault(comp[q], []).append(q)
+    members = scc_members(ta.n, comp)
     acc = set(ta.accepting)
     for c, qs in members.items():
         if good[c] and not all(q in acc for q in qs):

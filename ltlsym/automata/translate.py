@@ -33,6 +33,7 @@ from .reduce import (
     clean_marks,
     merge_initial,
     prune,
+    reachable,
     reduce_sim,
     size_key,
     transient_states,
@@ -371,15 +372,7 @@ def to_nba(ba: TA, aps: tuple[str, ...]) -> NBA:
     """Number the states breadth-first from the initial ones; one edge per pair."""
     if ba.n == 0 or not ba.init:  # empty language: one rejecting state
         return NBA(aps, 1, frozenset({0}), frozenset(), (), ("false",))
-    order = list(dict.fromkeys(ba.init))
-    seen = set(order)
-    i = 0
-    while i < len(order):
-        for d, _, _ in ba.edges[order[i]]:
-            if d not in seen:
-                seen.add(d)
-                order.append(d)
-        i += 1
+    order = reachable(ba)
     new = {q: k for k, q in enumerate(order)}
     edges = []
     for q in order:
