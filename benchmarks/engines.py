@@ -8,8 +8,7 @@ meet infinitely often at one of two central regions:
     G F t_1 & ... & G F t_N & (G F meet_1 | G F meet_2)
 
 Both engines solve the exact optimum of the full model (no pruning) over the
-same automaton: by default the one ``ltlsym.translate`` builds (DESIGN
-section 1: the optimum is over the product with that automaton), or with
+same automaton: by default the one ``ltlsym.translate`` builds, or with
 ``--hand-built`` a hand-built state-based Büchi automaton for this formula (a
 counter over the ``N + 1`` recurrence conditions, ``N + 2`` states, since
 ``G F a | G F b == G F (a | b)``), for comparison only. It is passed to both

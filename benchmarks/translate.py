@@ -1,7 +1,7 @@
 """Translation quality: ltlsym's NBA sizes beside ltl2ba's, ltl3ba's and Spot's.
 
 Usage: ``python benchmarks/translate.py [CORPUS.tsv]`` (default:
-``../shared/bench/ltl_corpus.tsv`` relative to the repository root). Prints one
+``tests/data/ltl_corpus.tsv``). Prints one
 row per formula and a summary, then the scaling families (``G F p1 & ... &
 G F pn`` and the engines benchmark's robot team: each robot ``G F`` its
 target, the team meeting ``G F`` at one of two places); writes
@@ -24,7 +24,7 @@ GF_SIZES = (8, 16, 32, 64)
 TEAM_SIZES = (4, 8, 16, 32)
 
 ROOT = Path(__file__).resolve().parents[1]
-DEFAULT = ROOT.parent / "shared" / "bench" / "ltl_corpus.tsv"
+DEFAULT = ROOT / "tests" / "data" / "ltl_corpus.tsv"
 OUT = ROOT / "benchmarks" / "results" / "translate.json"
 
 

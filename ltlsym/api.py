@@ -19,7 +19,7 @@ DEFAULT_ENGINE = "symbolic"
 
 
 def parse(text: str) -> Formula:
-    """Parse an LTL formula (DESIGN section 2)."""
+    """Parse an LTL formula (docs/semantics.md)."""
     from .ltl.parser import parse as _parse
 
     return _parse(text)

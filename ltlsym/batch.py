@@ -4,7 +4,7 @@ One job per spec: load, solve, compare with ``expect`` and (for "no plan")
 explain. A job never raises: it returns one plain-dict *row* (JSON-ready), so
 rows travel through process pools and dask clusters alike. The runner writes
 each finished row as one complete JSON line (``--output``), skips rows already
-there (``--resume``) and keeps a progress display. Exit codes follow DESIGN
+there (``--resume``) and keeps a progress display. Exit codes follow docs/semantics.md
 section 3: 0 solved as expected, 1 no plan / expect missed, 2 bad input,
 3 resource limit; a batch exits with the highest code among its specs.
 """

@@ -1,7 +1,7 @@
 """The ``ltlsym`` command: argument parsing and exit codes over the public API.
 
 ``ltlsym translate FORMULA``, ``ltlsym plan SPEC``, ``ltlsym check SPEC_OR_DIR...``.
-Exit codes (DESIGN section 3): 0 ok, 1 no plan or an ``expect`` missed, 2 bad
+Exit codes (docs/semantics.md): 0 ok, 1 no plan or an ``expect`` missed, 2 bad
 input, 3 resource limit; a batch exits with the highest code among its specs.
 """
 

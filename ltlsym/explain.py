@@ -21,7 +21,7 @@ from .model.wts import Group, Problem, phi_com
 @dataclass(frozen=True)
 class Conjunct:
     """One top-level conjunct: a task conjunct (``formula``) or a group's
-    requirement (``group``); ``text`` is its formula in DESIGN syntax."""
+    requirement (``group``); ``text`` is its formula in ltlsym's syntax."""
 
     text: str
     formula: Formula | None = None

@@ -4,7 +4,7 @@ A plan's run is ``prefix + suffix + suffix + ...``; its first joint state is the
 team's initial state (``prefix`` may be empty when that state lies on the cycle).
 ``prefix_cost`` is the cost of the steps from ``run[0]`` until ``suffix[0]`` is
 entered; ``suffix_cost`` is the cost of one turn of the cycle back to
-``suffix[0]`` (DESIGN section 1).
+``suffix[0]`` (docs/semantics.md).
 """
 
 from __future__ import annotations
@@ -80,7 +80,7 @@ class Result:
         return None if self.plan is None else self.plan.suffix_cost
 
     def to_dict(self) -> dict:
-        """The plan JSON of DESIGN section 4, as a dict."""
+        """The plan JSON of docs/plan-format.md, as a dict."""
         out = {"spec": self.spec, "satisfiable": self.satisfiable,
                "engine": self.engine, "pruned": self.pruned,
                "optimal_over": self.optimal_over, "alpha": _num(self.alpha),
@@ -101,7 +101,7 @@ class Result:
         return out
 
     def to_json(self, indent: int | None = None) -> str:
-        """The plan JSON of DESIGN section 4."""
+        """The plan JSON of docs/plan-format.md."""
         return json.dumps(self.to_dict(), indent=indent, default=_plain)
 
 

@@ -4,7 +4,7 @@
   joint-state paths built from each robot's ``wts.post``.
 - :func:`best_lasso` is the cheapest bounded lasso on which ``phi`` holds
   (``ltl.semantics.holds``), optionally also one that is a lasso of the product
-  with ``nba`` in one turn (the engines' notion of a plan, DESIGN section 1).
+  with ``nba`` in one turn (the one-turn restriction docs/semantics.md rules out).
 - :func:`product_optimum` is the textbook exact optimum over the product with
   ``nba``: plain dictionaries, one Dijkstra per entry state.
 """

@@ -115,7 +115,7 @@ def paper():
 
 
 def test_paper_case_alpha_10_fixed_automaton(paper):
-    """DESIGN's optimum over every lasso of the product (entered anywhere):
+    """The optimum over every lasso of the product (entered anywhere):
     prefix 15 + 10 x suffix 12 = 135, on 42,571 reachable product states
     (53,240 is the nominal size 22^3 x 5). The issue's 147 = 27 + 10 x 12 is
     not the optimum of this product: lassos entered at an accepting state only

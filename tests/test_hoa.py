@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from strategies import lasso_words
 
 from ltlsym.automata.dot import to_dot
 from ltlsym.automata.hoa import read_hoa, to_hoa
@@ -13,7 +14,6 @@ from ltlsym.automata.words import accepts_lasso
 from ltlsym.errors import HoaError, InputError
 from ltlsym.ltl.parser import parse
 from ltlsym.ltl.semantics import holds
-from tests.strategies import lasso_words
 
 # --- fixtures: HOA text as Spot 2.x prints it -----------------------------------
 

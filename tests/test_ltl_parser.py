@@ -1,4 +1,4 @@
-"""LTL parser: DESIGN section 2 syntax, precedence, printing round trip, errors."""
+"""LTL parser: docs/semantics.md syntax, precedence, printing round trip, errors."""
 
 from __future__ import annotations
 
@@ -7,14 +7,14 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from strategies import formulas
 
 from ltlsym.errors import InputError, LtlSyntaxError
 from ltlsym.ltl import syntax as S
 from ltlsym.ltl.parser import describe_expected, parse
-from tests.strategies import formulas
 
 a, b, c = S.ap("a"), S.ap("b"), S.ap("c")
-CORPUS = Path(__file__).resolve().parents[2] / "shared" / "bench" / "ltl_corpus.tsv"
+CORPUS = Path(__file__).resolve().parent / "data" / "ltl_corpus.tsv"
 
 
 @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -133,7 +133,6 @@ def test_describe_expected():
     assert describe_expected(set()) == ""
 
 
-@pytest.mark.skipif(not CORPUS.exists(), reason="benchmark corpus not present")
 def test_corpus_parses_and_round_trips():
     rows = CORPUS.read_text().splitlines()[1:]
     for row in rows:

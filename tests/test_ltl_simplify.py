@@ -5,13 +5,13 @@ from __future__ import annotations
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from strategies import formulas, lasso_words, letters
 
 from ltlsym.ltl import syntax as S
 from ltlsym.ltl.nnf import is_nnf, negate, nnf
 from ltlsym.ltl.parser import parse
 from ltlsym.ltl.semantics import holds
 from ltlsym.ltl.simplify import implies, is_eventual, is_universal, simplify
-from tests.strategies import formulas, lasso_words, letters
 
 SETTINGS = settings(max_examples=300, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow])

@@ -8,13 +8,13 @@ from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
+from problems import problems
 
 from ltlsym.automata.translate import translate
 from ltlsym.explicit import engine as explicit
 from ltlsym.limits import Limits
 from ltlsym.model.spec import load_spec
 from ltlsym.symbolic import engine as symbolic
-from tests.problems import problems
 
 SPECS = sorted((Path(__file__).resolve().parent.parent / "specs").glob("*.yaml"))
 

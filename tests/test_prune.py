@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from problems import problems
 
 from ltlsym import prune as P
 from ltlsym.limits import Limits
@@ -20,7 +21,6 @@ from ltlsym.ltl.parser import parse
 from ltlsym.ltl.semantics import holds
 from ltlsym.model.builders import graph_wts, grid_wts
 from ltlsym.model.wts import Group, Problem
-from tests.problems import problems
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -5,13 +5,13 @@ from __future__ import annotations
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from strategies import formulas, lasso_words
 
 from ltlsym.automata.nba import NBA, Cube, Edge, Guard
 from ltlsym.automata.words import accepts_lasso
 from ltlsym.ltl import syntax as S
 from ltlsym.ltl.parser import parse
 from ltlsym.ltl.semantics import holds, holds_at
-from tests.strategies import formulas, lasso_words
 
 E = frozenset()
 A, B, AB = frozenset("a"), frozenset("b"), frozenset("ab")

@@ -1,7 +1,7 @@
 """The symbolic engine against a brute-force reference on random small products.
 
 The reference enumerates the product of the robots' wTSs with a random NBA
-(product semantics of DESIGN section 1) and computes
+(docs/semantics.md) and computes
 ``min_v d(v) + alpha * C(v)`` with all-pairs shortest paths; the symbolic plan
 must reach that optimum, be a lasso of the team, and be accepted by the NBA.
 """

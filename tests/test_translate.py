@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from strategies import atoms_and_constants, formulas, lasso_words
 
 from ltlsym.automata import _gf as gf_mod
 from ltlsym.automata import reduce as reduce_mod
@@ -21,7 +22,6 @@ from ltlsym.ltl.nnf import negate, nnf
 from ltlsym.ltl.parser import parse
 from ltlsym.ltl.semantics import holds
 from ltlsym.ltl.simplify import simplify
-from tests.strategies import atoms_and_constants, formulas, lasso_words
 
 translate_mod = importlib.import_module("ltlsym.automata.translate")  # not the function
 
@@ -31,7 +31,7 @@ except ImportError:  # pragma: no cover - until words.py lands
     accepts_lasso = None
 
 ROOT = Path(__file__).resolve().parents[1]
-CORPUS = ROOT.parent / "shared" / "bench" / "ltl_corpus.tsv"
+CORPUS = ROOT / "tests" / "data" / "ltl_corpus.tsv"
 PAPER = ("G F (r@13 & g@14) & (!(r@13 & g@14) U b@23) & G F b@15 & (!b@15 U b@23)"
          " & (G F (r@17 & g@17 & b@17) | G F (r@19 & g@19 & b@19))")
 

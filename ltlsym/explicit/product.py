@@ -1,6 +1,6 @@
 """The explicit product ``P = (wts_1 x ... x wts_N) x nba`` in numpy arrays.
 
-Baier & Katoen's product with the initial label read (DESIGN section 1): the
+Baier & Katoen's product with the initial label read (docs/semantics.md): the
 initial states are ``(s0, q')`` with ``q0 --L(s0)--> q'``; ``(s, q) -> (s', q')``
 needs a joint step ``s -> s'`` (every robot along one of its moves) and
 ``q --L(s')--> q'``. Only the part reachable from the initial states is built,

@@ -1,6 +1,6 @@
 """The exact minimal-cost lasso of an explicit product.
 
-Optimum (DESIGN section 1): over every lasso of the product, entered at any
+Optimum (docs/semantics.md): over every lasso of the product, entered at any
 state ``v`` whose cycle visits an accepting state,
 
     J* = min_v  d(v) + alpha * C(v)

@@ -1,4 +1,4 @@
-"""LTL parser: DESIGN section 2 syntax (Spot / ltl2ba compatible) to ``Formula``.
+"""LTL parser: docs/semantics.md syntax (Spot / ltl2ba compatible) to ``Formula``.
 
 The grammar lives in ``grammar.lark``; lark's LALR parser with a contextual lexer
 builds the tree bottom-up through an inline transformer, so no parse tree is
@@ -130,7 +130,7 @@ def _error(text: str, err: Exception, source: str | None) -> LtlSyntaxError:
 
 
 def parse(text: str, source: str | None = None) -> S.Formula:
-    """Parse ``text`` (DESIGN section 2 syntax) into a hash-consed ``Formula``.
+    """Parse ``text`` (docs/semantics.md syntax) into a hash-consed ``Formula``.
 
     ``source`` (a file name or key path) prefixes error messages.
     """

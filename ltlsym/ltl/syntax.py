@@ -205,7 +205,7 @@ def format_name(name: str) -> str:
 
 
 def to_string(f: Formula) -> str:
-    """Print ``f`` in DESIGN section 2 syntax with the fewest parentheses."""
+    """Print ``f`` in the syntax of docs/semantics.md with the fewest parentheses."""
     if f.op in (TRUE, FALSE):
         return f.op
     if f.op == AP:

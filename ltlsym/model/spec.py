@@ -1,4 +1,4 @@
-"""Spec files (DESIGN section 3): YAML -> validated :class:`Problem`.
+"""Spec files (docs/spec-format.md): YAML -> validated :class:`Problem`.
 
 Validation runs before anything is built and collects every problem it finds;
 each becomes one :class:`SpecError` (file, key path, reason), raised together as
@@ -179,7 +179,7 @@ def _show(value) -> str:
 
 
 def _region_id(value) -> bool:
-    """Region ids are integers or names ``[a-z_][A-Za-z0-9_]*`` (DESIGN section 3)."""
+    """Region ids: integers or names ``[a-z_][A-Za-z0-9_]*`` (docs/spec-format.md)."""
     if isinstance(value, bool):
         return False
     if isinstance(value, int):
@@ -653,7 +653,7 @@ def validate_problem(problem: Problem) -> None:
 
 
 def load_spec(path) -> Problem:
-    """Read, validate and build the spec file ``path`` (DESIGN section 3)."""
+    """Read, validate and build the spec file ``path`` (docs/spec-format.md)."""
     file = str(path)
     try:
         text = Path(path).read_text(encoding="utf-8")
@@ -672,7 +672,7 @@ def load_spec(path) -> Problem:
 
 
 def wts_to_dict(w: WTS) -> dict:
-    """A graph workspace (DESIGN section 3) with exactly ``w``'s moves and labels.
+    """A graph workspace (docs/spec-format.md) with exactly ``w``'s moves and labels.
 
     Every move, stays included, is a directed edge with its cost, so
     ``problem_from_dict`` gives back the same wTS (grids come back as graphs).

@@ -2,7 +2,7 @@
 
 wTS (paper, Def. 3.1): regions, an initial region, moves ``q -> q'`` with a
 non-negative cost, and labels. Region ``q`` of robot ``i`` satisfies ``i@q`` and
-``i@L`` for every label ``L`` of ``q`` (DESIGN section 1).
+``i@L`` for every label ``L`` of ``q`` (docs/semantics.md).
 """
 
 from __future__ import annotations
