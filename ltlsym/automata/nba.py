@@ -56,6 +56,15 @@ class Guard:
     def is_false(self) -> bool:
         return not self.cubes
 
+    @property
+    def formula(self):
+        """The guard as a propositional :class:`~ltlsym.ltl.syntax.Formula`
+        (what the engines compile: a bitmask test, a BDD)."""
+        from ..ltl.syntax import And, Not, Or, ap
+
+        return Or(*(And(*(ap(p) for p in sorted(c.pos)),
+                        *(Not(ap(p)) for p in sorted(c.neg))) for c in self.cubes))
+
     def props(self) -> frozenset[str]:
         out: set[str] = set()
         for c in self.cubes:

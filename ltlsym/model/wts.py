@@ -130,6 +130,23 @@ class Group:
 
 
 @dataclass(frozen=True)
+class Collisions:
+    """Collision avoidance among ``robots`` (docs/spec-format.md, ``collisions``).
+
+    ``vertex``: no two of them are ever in the same region; ``swap``: no two of
+    them ever trade places along an edge (``a -> b`` and ``b -> a`` in one joint
+    step, ``a != b``). Regions in ``exempt`` may be shared (a swap is allowed
+    only when both of its regions are exempt). Both are constraints on every
+    joint state and step of a plan, the initial state included.
+    """
+
+    robots: tuple[str, ...]
+    vertex: bool = True
+    swap: bool = True
+    exempt: frozenset[Region] = frozenset()
+
+
+@dataclass(frozen=True)
 class Expect:
     """What a spec says its answer must be (``expect:`` in YAML)."""
 
@@ -149,7 +166,8 @@ class Problem:
     """A team of robots, their wTSs, the task and the communication groups.
 
     ``robots`` fixes the order of joint states; ``formula`` is
-    ``phi = phi_task & phi_com``.
+    ``phi = phi_task & phi_com``; ``collisions`` constrain every joint state
+    and step besides ``phi``.
     """
 
     robots: tuple[str, ...]
@@ -160,10 +178,12 @@ class Problem:
     name: str = "problem"
     expect: Expect | None = None
     source: str | None = None
+    collisions: tuple[Collisions, ...] = ()
 
     def __post_init__(self):
         object.__setattr__(self, "robots", tuple(self.robots))
         object.__setattr__(self, "groups", tuple(self.groups))
+        object.__setattr__(self, "collisions", tuple(self.collisions))
         object.__setattr__(self, "wts", MappingProxyType(dict(self.wts)))
 
     @cached_property
@@ -230,4 +250,4 @@ class Problem:
         wts = {r: (self.wts[r].restrict(domains[r]) if r in domains else self.wts[r])
                for r in self.robots}
         return Problem(self.robots, wts, self.task, self.groups, self.alpha,
-                       self.name, self.expect, self.source)
+                       self.name, self.expect, self.source, self.collisions)
