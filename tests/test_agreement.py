@@ -8,9 +8,10 @@ import math
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from problems import problems
+from profiles import examples
 
 from ltlsym.api import load_spec, translate
 from ltlsym.explicit import engine as explicit
@@ -47,9 +48,7 @@ def test_specs_agree(path):
         assert (sy.plan is not None) == problem.expect.satisfiable
 
 
-@settings(max_examples=300, deadline=None,
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
-                                 HealthCheck.filter_too_much])
+@settings(max_examples=examples(300))
 @given(problem=problems(max_product=200), backend=st.sampled_from(BACKEND_MIX),
        reorder=st.booleans())
 def test_random_problems_agree(problem, backend, reorder):

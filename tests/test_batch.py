@@ -16,6 +16,7 @@ from pathlib import Path
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from profiles import examples
 
 from ltlsym import batch
 from ltlsym.batch import (
@@ -169,7 +170,7 @@ ROWS = st.lists(st.dictionaries(st.sampled_from(["path", "name", "cost", "error"
                                 VALUES, min_size=1), min_size=1, max_size=6)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40))
 @given(rows=ROWS, cut=st.integers(min_value=0), extra=ROWS)
 def test_a_torn_file_keeps_exactly_its_complete_rows(tmp_path_factory, rows, cut,
                                                      extra):

@@ -9,8 +9,9 @@ from pathlib import Path
 
 import bruteforce as bf
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from problems import random_problem, tiny_problem, tiny_problems
+from profiles import examples
 
 import ltlsym
 from ltlsym.automata.nba import NBA, Cube, Edge, Guard
@@ -151,8 +152,7 @@ def test_every_spec_solves_verifies_and_meets_its_expect(path):
         assert close(result.cost, problem.expect.cost)
 
 
-@settings(max_examples=40, deadline=None,
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@settings(max_examples=examples(40))
 @given(tiny_problems())
 def test_random_tiny_problems_match_the_textbook_solver(problem):
     nba = ltlsym.translate(problem.formula)

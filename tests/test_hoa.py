@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
+from profiles import examples
 from strategies import lasso_words
 
 from ltlsym.automata.dot import to_dot
@@ -204,7 +205,7 @@ FIXTURES = [
 
 
 @pytest.mark.parametrize("text, formula, states", FIXTURES)
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(60))
 @given(word=lasso_words(("a", "b")))
 def test_read_spot_output(text, formula, states, word):
     nba = read_hoa(text)
@@ -271,7 +272,7 @@ def nbas(draw, aps=("a", "b")):
     return NBA(aps, n, initial, accepting, edges, names)
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(150))
 @given(nbas(), st.lists(lasso_words(("a", "b")), min_size=4, max_size=4))
 def test_write_read_round_trip(nba, words):
     back = read_hoa(to_hoa(nba, name="random"))

@@ -5,8 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
+from profiles import examples
 from strategies import formulas
 
 from ltlsym.errors import InputError, LtlSyntaxError
@@ -17,13 +18,13 @@ a, b, c = S.ap("a"), S.ap("b"), S.ap("c")
 CORPUS = Path(__file__).resolve().parent / "data" / "ltl_corpus.tsv"
 
 
-@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(400))
 @given(formulas(("a", "b", "c", "r@13", "uav1@dock"), max_depth=5))
 def test_print_parse_round_trip(f):
     assert parse(str(f)) is f
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=examples(100))
 @given(st.text(min_size=1, max_size=8), formulas(max_depth=2))
 def test_round_trip_with_arbitrary_names(name, f):
     g = S.U(S.ap(name), S.Not(f))

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
+from profiles import examples
 from strategies import formulas, lasso_words, letters
 
 from ltlsym.ltl import syntax as S
@@ -13,8 +14,7 @@ from ltlsym.ltl.parser import parse
 from ltlsym.ltl.semantics import holds
 from ltlsym.ltl.simplify import implies, is_eventual, is_universal, simplify
 
-SETTINGS = settings(max_examples=300, deadline=None,
-                    suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(max_examples=examples(300))
 WORDS = st.lists(lasso_words(), min_size=4, max_size=4)
 
 
@@ -40,7 +40,7 @@ def test_simplify_preserves_language(f, words):
     _same_language(f, g, words)
 
 
-@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(200))
 @given(formulas(("a", "b", "c", "d"), max_depth=6))
 def test_simplify_is_idempotent_and_never_grows(f):
     g = simplify(f)
@@ -146,7 +146,7 @@ RULES = {
 
 
 @pytest.mark.parametrize("rule", sorted(RULES))
-@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(20))
 @given(x=formulas(max_depth=2), y=formulas(max_depth=2), z=formulas(max_depth=2),
        words=WORDS)
 def test_rule_preserves_language(rule, x, y, z, words):

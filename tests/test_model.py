@@ -6,6 +6,7 @@ import random
 import pytest
 from hypothesis import given, settings
 from problems import problems, random_problem, tiny_problem, tiny_problems
+from profiles import examples
 
 from ltlsym.errors import SpecErrors
 from ltlsym.ltl.parser import parse
@@ -227,7 +228,7 @@ def test_random_problems_cover_the_families():
     assert all(seen.values()), seen
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60))
 @given(problems())
 def test_hypothesis_problems_are_valid_specs(p):
     assert p.nominal_regions <= 2000
@@ -239,7 +240,7 @@ def test_hypothesis_problems_are_valid_specs(p):
     assert q.formula is p.formula and q.robots == p.robots
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=examples(30))
 @given(tiny_problems())
 def test_tiny_problems_are_tiny(p):
     assert p.nominal_regions <= 60

@@ -7,8 +7,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from problems import problems
+from profiles import examples
 
 from ltlsym.automata.translate import translate
 from ltlsym.explicit import engine as explicit
@@ -29,8 +30,7 @@ def agree(problem) -> bool:
     return a
 
 
-@settings(max_examples=60, deadline=None,
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@settings(max_examples=examples(60))
 @given(problems(max_product=400))
 def test_symbolic_nonempty_agrees_with_explicit_and_solve(problem):
     answer = agree(problem)

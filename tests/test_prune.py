@@ -10,9 +10,10 @@ import random
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from problems import problems
+from profiles import examples
 
 from ltlsym import prune as P
 from ltlsym.limits import Limits
@@ -164,8 +165,7 @@ def test_labels_all_or_nearest():
     assert sorted(P.initial_domain(w, every, "given")) == list(range(1, 8))
 
 
-@settings(max_examples=40, deadline=None,
-          suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(40))
 @given(problems(max_product=400))
 def test_min_order_is_never_larger_than_given_order(problem):
     for r, props in P.robot_props(problem).items():
@@ -181,8 +181,7 @@ def test_min_order_is_never_larger_than_given_order(problem):
 # --- the growth loop (against abstract emptiness oracles) --------------------
 
 
-@settings(max_examples=40, deadline=None,
-          suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(40))
 @given(problems(max_product=400), st.sampled_from(P.CHOICES), st.integers(0, 5))
 def test_growth_adds_one_touching_region_until_full(problem, choice, seed):
     r = problem.robots[0]
@@ -317,8 +316,7 @@ def test_unknown_options_are_refused(paper):
             P.solve_pruned(problem, nba, engine(), alpha=1, limits=Limits(), **bad)
 
 
-@settings(max_examples=80, deadline=None,
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@settings(max_examples=examples(80))
 @given(problems(max_product=500), st.sampled_from(P.CHOICES),
        st.sampled_from(P.ORDERS), st.sampled_from(P.DISJUNCTS))
 def test_pruned_planner_agrees_with_the_full_one(problem, choice, order, disjuncts):
@@ -357,8 +355,7 @@ def test_full_check_cuts_an_empty_loop_short():
     assert outs[1].stats["prune_iterations"] > 1
 
 
-@settings(max_examples=15, deadline=None,
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@settings(max_examples=examples(15))
 @given(problems(max_product=300), st.booleans())
 def test_both_engines_give_the_same_reduction(problem, full_check):
     """The two engines' ``nonempty`` agree, so Algorithm 1 takes the same steps

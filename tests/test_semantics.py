@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
+from profiles import examples
 from strategies import formulas, lasso_words
 
 from ltlsym.automata.nba import NBA, Cube, Edge, Guard
@@ -16,8 +17,7 @@ from ltlsym.ltl.semantics import holds, holds_at
 E = frozenset()
 A, B, AB = frozenset("a"), frozenset("b"), frozenset("ab")
 
-SETTINGS = settings(max_examples=200, deadline=None,
-                    suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(max_examples=examples(200))
 
 
 @pytest.mark.parametrize("text, prefix, cycle, expected", [
@@ -125,7 +125,7 @@ DEAD_END = _nba(2, [0], [1], [(0, _lit("a"), 1)])  # accepting state without a c
     (GF_A, "G F a"), (FG_A, "F G a"), (A_U_B, "a U b"), (NO_ACCEPTING, "false"),
     (NO_INITIAL, "false"), (DEAD_END, "false"),
 ])
-@settings(max_examples=120, deadline=None)
+@settings(max_examples=examples(120))
 @given(word=lasso_words(("a", "b")))
 def test_accepts_lasso_on_hand_built_nbas(nba, formula, word):
     prefix, cycle = word

@@ -12,8 +12,9 @@ import itertools
 import math
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
+from profiles import examples
 
 from ltlsym.automata.nba import NBA, Cube, Edge, Guard
 from ltlsym.errors import ResourceLimit
@@ -191,8 +192,7 @@ def problem_strategy(draw, max_robots=3):
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
-@settings(max_examples=150, deadline=None,
-          suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(150))
 @given(case=problem_strategy(), reorder=st.booleans())
 def test_random_products_match_reference(backend, case, reorder):
     problem, nba, alpha = case

@@ -7,8 +7,9 @@ import importlib
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
+from profiles import examples
 from strategies import atoms_and_constants, formulas, lasso_words
 
 from ltlsym.automata import _gf as gf_mod
@@ -80,7 +81,7 @@ def _check(f, words):
             assert got == expected, (str(f), simp, prefix, cycle)
 
 
-@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(400))
 @given(formulas(("a", "b", "c"), max_depth=5),
        st.lists(lasso_words(("a", "b", "c")), min_size=5, max_size=5))
 def test_language_three_props(f, words):
@@ -88,14 +89,14 @@ def test_language_three_props(f, words):
     _check(f, words)
 
 
-@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(200))
 @given(formulas(("a", "b", "c", "d"), max_depth=5),
        st.lists(lasso_words(("a", "b", "c", "d")), min_size=5, max_size=5))
 def test_language_four_props(f, words):
     _check(f, words)
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(150))
 @given(formulas(("a", "b", "c"), max_depth=5),
        st.lists(lasso_words(("a", "b", "c")), min_size=5, max_size=5))
 def test_language_cube_guards(f, words):
@@ -211,7 +212,7 @@ def test_wdba_found_for_obligations(text):
     assert _wdba(parse(text))[1] is not None
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(150))
 @given(formulas(("a", "b", "c"), max_depth=5),
        st.lists(lasso_words(("a", "b", "c")), min_size=5, max_size=5))
 def test_wdba_language(f, words):
@@ -225,7 +226,7 @@ def test_wdba_language(f, words):
         assert _accepts(nba, prefix, cycle) == holds(f, prefix, cycle), (str(f),)
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=examples(200))
 @given(st.integers(0, 4), st.data())
 def test_isop_covers_exactly(nv, data):
     """The irredundant cover of a truth table holds on exactly its letters."""
@@ -250,7 +251,7 @@ def _propositional(props):
 _GF_CONFIGS = [(1, 5000, 16), (1, 0, 16), (1, 0, 0), (2, 5000, 0), (5, 5000, 16)]
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(300))
 @given(st.lists(_propositional(("a", "b", "c")), min_size=1, max_size=4),
        st.one_of(st.just(S.true), formulas(("a", "b", "c"), max_depth=3)),
        st.sampled_from(_GF_CONFIGS),
