@@ -1,27 +1,41 @@
-"""Plan pictures: the workspace, each robot's prefix and suffix, meetings.
+"""Plan pictures: the workspace, each robot's prefix and suffix, stays, meetings.
 
 The paper's Fig. 2, better: grid cells (or a graph drawn from its coordinates,
 else a spring layout), obstacles, region ids, labelled places, the
 communication regions highlighted; each robot's ``prefix`` as a solid line and
 its ``suffix`` as a dashed loop, offset a little per robot so shared cells stay
-visible; the meeting points of the suffix marked with stars. Headless: figures
-are built on matplotlib's Agg canvas, never through ``pyplot``. Optional extra
-``plot`` (matplotlib).
+visible. Every move of the suffix runs in the lane to the right of its
+direction, so a suffix that goes back and forth shows two dashed lanes and a
+prefix over the same edge runs between them. A stay is a small loop at the
+region (solid in the prefix, dashed in the suffix) with the number of stays
+beside it when there is more than one; meetings of the suffix are stars inside
+their regions; each robot's name stands at its start, clear of region ids and
+labels. Headless: figures are built on matplotlib's Agg canvas, never through
+``pyplot``. Optional extra ``plot`` (matplotlib).
 
-Every drawn path is a ``Line2D`` whose gid is ``"prefix:<robot>"`` or
-``"suffix:<robot>"``, so scripts (and tests) can find them.
+Artists carry gids, so scripts (and tests) can find them: ``region:<q>`` (a
+region's background patch), ``id:<q>``, ``label:<q>``, ``prefix:<robot>`` and
+``suffix:<robot>`` (one ``Line2D`` per path), ``stay:<robot>:<phase>:<q>`` (a
+loop; ``phase`` is ``prefix`` or ``suffix``) and ``stays:<robot>:<phase>:<q>``
+(its count, when above one), ``start:<robot>``, ``name:<robot>``,
+``meeting:<q>`` (a star); in the animation also ``robot:<robot>``,
+``robot-name:<robot>``, ``meeting-now:<q>`` (a ring shown on the steps where a
+group meets at ``q``) and ``caption``.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any, NamedTuple
 
 from .model.wts import WTS, Problem, Region
 
 COLORS = ("#d62728", "#2ca02c", "#1f77b4", "#ff7f0e", "#9467bd", "#8c564b",
           "#e377c2", "#17becf", "#bcbd22", "#7f7f7f")
 MEET_FILL = "#ffe680"
+STAR_FILL = "#ffb000"
 OBSTACLE_FILL = "#4d4d4d"
 
 
@@ -49,7 +63,7 @@ def positions(wts: WTS) -> dict[Region, tuple[float, float]]:
     layout = wts.layout or {}
     if layout.get("kind") == "grid":
         cols, rows = layout["cols"], layout["rows"]
-        return {q: grid_xy(q, rows, cols) for q in wts.regions}
+        return {q: grid_xy(int(q), rows, cols) for q in wts.regions}
     coords = layout.get("coords") or {}
     if coords and all(q in coords for q in wts.regions):
         return {q: (float(coords[q][0]), float(coords[q][1])) for q in wts.regions}
@@ -137,43 +151,88 @@ def meeting_regions(problem: Problem) -> set[Region]:
     return {q for g in problem.groups for q in g.meet_at}
 
 
+def meetings_at(problem: Problem, robots: Sequence[str],
+                joint: Sequence[Region]) -> list[tuple[tuple[str, ...], Region]]:
+    """The groups that meet in ``joint`` (regions in ``robots`` order): each as
+    ``(its robots, the meeting region they all stand in)``."""
+    at = dict(zip(robots, joint, strict=True))
+    out = []
+    for g in problem.groups:
+        where = {at[r] for r in g.robots}
+        if len(where) == 1 and next(iter(where)) in g.meet_at:
+            out.append((tuple(g.robots), next(iter(where))))
+    return out
+
+
 def meetings(problem: Problem, plan) -> list[Region]:
     """Regions where a group actually meets during one turn of the suffix."""
     if plan is None:
         return []
     out: list[Region] = []
     for joint in plan.suffix:
-        at = dict(zip(plan.robots, joint, strict=True))
-        for g in problem.groups:
-            where = {at[r] for r in g.robots}
-            if len(where) == 1 and next(iter(where)) in g.meet_at:
-                q = next(iter(where))
-                if q not in out:
-                    out.append(q)
+        for _, q in meetings_at(problem, plan.robots, joint):
+            if q not in out:
+                out.append(q)
     return out
 
 
-# --- drawing -----------------------------------------------------------------
+def stays(path: Sequence[Region]) -> dict[Region, int]:
+    """How often ``path`` stays put, per region (equal consecutive regions)."""
+    out: dict[Region, int] = {}
+    for a, b in itertools.pairwise(path):
+        if a == b:
+            out[a] = out.get(a, 0) + 1
+    return out
+
+
+# --- workspace background ----------------------------------------------------
+#
+# Everything a plan is drawn over, independent of the plan: one entry point,
+# draw_workspace, and region_patch for the shape of one region.
+
+NODE_RADIUS = 0.25  # a graph node's disc, in drawing units
+
+
+def _is_grid(wts: WTS) -> bool:
+    return (wts.layout or {}).get("kind") == "grid"
+
+
+def region_patch(wts: WTS, xy, unit: float, **style):
+    """The shape of a region centred at ``xy``: its grid cell, else the disc of
+    its graph node."""
+    from matplotlib.patches import Circle, Rectangle
+
+    if _is_grid(wts):
+        return Rectangle((xy[0] - 0.5, xy[1] - 0.5), 1, 1, **style)
+    return Circle(xy, NODE_RADIUS * unit, **style)
+
+
+def draw_workspace(ax, wts: WTS, meet: set[Region],
+                   pos: Mapping[Region, tuple[float, float]], unit: float) -> None:
+    """One panel's background: regions (meeting regions filled), obstacles,
+    region ids, labels, and the axes' limits."""
+    if _is_grid(wts):
+        _draw_grid(ax, wts, meet)
+    else:
+        _draw_graph(ax, wts, meet, pos, unit)
 
 
 def _draw_grid(ax, wts: WTS, meet: set[Region]) -> None:
-    from matplotlib.patches import Rectangle
-
-    layout = wts.layout
+    layout = wts.layout or {}
     rows, cols = layout["rows"], layout["cols"]
     obstacles = set(layout.get("obstacles") or ())
     free = set(wts.regions)
     for q in range(1, rows * cols + 1):
-        x, y = grid_xy(q, rows, cols)
+        xy = grid_xy(q, rows, cols)
         if q in obstacles or q not in free:
-            fill, ec = OBSTACLE_FILL, OBSTACLE_FILL
-        else:
-            fill, ec = (MEET_FILL if q in meet else "white"), "#999999"
-        ax.add_patch(Rectangle((x - 0.5, y - 0.5), 1, 1, facecolor=fill,
-                               edgecolor=ec, linewidth=1.0, zorder=0))
-        if q in free:
-            ax.text(x - 0.44, y + 0.44, str(q), fontsize=7, color="#555555",
-                    ha="left", va="top", zorder=1)
+            ax.add_patch(region_patch(wts, xy, 1.0, facecolor=OBSTACLE_FILL,
+                                      edgecolor=OBSTACLE_FILL, zorder=0))
+            continue
+        ax.add_patch(region_patch(
+            wts, xy, 1.0, facecolor=MEET_FILL if q in meet else "white",
+            edgecolor="#999999", linewidth=1.0, zorder=0, gid=f"region:{q}"))
+        ax.text(xy[0] - 0.44, xy[1] + 0.44, str(q), fontsize=7, color="#555555",
+                ha="left", va="top", zorder=1, gid=f"id:{q}")
     _draw_labels(ax, wts, positions(wts), 0.40)
     ax.set_xlim(-0.6, cols - 0.4)
     ax.set_ylim(-0.6, rows - 0.4)
@@ -182,18 +241,16 @@ def _draw_grid(ax, wts: WTS, meet: set[Region]) -> None:
 def _draw_graph(ax, wts: WTS, meet: set[Region],
                 pos: Mapping[Region, tuple[float, float]], unit: float) -> None:
     from matplotlib.collections import LineCollection
-    from matplotlib.patches import Circle
 
     segs = [(pos[a], pos[b]) for a, b in _edges(wts)]
     ax.add_collection(LineCollection(segs, colors="#bbbbbb", linewidths=1.5,
                                      zorder=0))
-    radius = 0.2 * unit
     for q in wts.regions:
-        fill = MEET_FILL if q in meet else "white"
-        ax.add_patch(Circle(pos[q], radius, facecolor=fill, edgecolor="#777777",
-                            linewidth=1.2, zorder=1))
+        ax.add_patch(region_patch(
+            wts, pos[q], unit, facecolor=MEET_FILL if q in meet else "white",
+            edgecolor="#777777", linewidth=1.2, zorder=1, gid=f"region:{q}"))
         ax.text(pos[q][0], pos[q][1], str(q), fontsize=7, color="#333333",
-                ha="center", va="center", zorder=8,
+                ha="center", va="center", zorder=8, gid=f"id:{q}",
                 bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none",
                       "alpha": 0.75})
     _draw_labels(ax, wts, pos, -0.36 * unit)
@@ -209,58 +266,267 @@ def _draw_labels(ax, wts: WTS, pos, dy: float) -> None:
         x, y = pos[q]
         ax.text(x, y - abs(dy) if dy > 0 else y + dy, ", ".join(sorted(names)),
                 fontsize=7, style="italic", color="#222222", ha="center",
-                va="bottom" if dy > 0 else "top", zorder=2)
+                va="bottom" if dy > 0 else "top", zorder=2, gid=f"label:{q}")
 
 
-def _offset_path(path: Sequence[Region], pos, shift: float):
-    xs = [pos[q][0] + shift for q in path]
-    ys = [pos[q][1] + shift for q in path]
-    return xs, ys
+# --- robots: paths, stays, names ---------------------------------------------
 
 
-def _arrow(ax, xs, ys, color) -> None:
-    """An arrowhead on the first segment that moves (direction of travel)."""
-    for k in range(len(xs) - 1):
-        if (xs[k], ys[k]) != (xs[k + 1], ys[k + 1]):
-            mx, my = (xs[k] + xs[k + 1]) / 2, (ys[k] + ys[k + 1]) / 2
-            ax.annotate("", xy=(mx, my), xytext=(xs[k], ys[k]), zorder=4,
-                        arrowprops={"arrowstyle": "-|>", "color": color, "lw": 0,
-                                    "mutation_scale": 16})
-            return
+class Pen(NamedTuple):
+    """How one robot is drawn: its colour, the diagonal offset of its path, the
+    offset of its suffix lanes, the radius of its stay loops, and where they
+    sit when the robot never moves (away from the other robots' paths)."""
+
+    color: str
+    shift: float
+    lane: float
+    loop: float
+    angle: float
 
 
-def _shift(k: int, n: int, unit: float) -> float:
-    """The diagonal offset of robot ``k`` of ``n``: overlapping paths stay apart."""
-    return (k - (n - 1) / 2) * min(0.12, 0.36 / max(n, 1)) * unit
+def pens(problem: Problem, wts: WTS, robots: Sequence[str],
+         unit: float) -> dict[str, Pen]:
+    """How each robot of one panel is drawn: its colour by its place in the
+    team, its offsets by its place among the panel's robots, so overlapping
+    paths and stay loops stay apart and inside a graph node's disc."""
+    n = len(robots)
+    grid = _is_grid(wts)
+    most, reach = (0.16, 0.24) if grid else (0.12, 0.12)
+    centred = grid or n % 2 == 0  # else off by half a gap: a node's id is there
+    gap = min(most, 2 * reach / max(n - 1 if centred else n, 1)) * unit
+    base = 0.0 if centred else gap / 2
+    out = {}
+    for k, robot in enumerate(robots):
+        side = k - (n - 1) / 2
+        angle = math.radians(45 if side > 0 else 225 if side < 0 else 135)
+        out[robot] = Pen(COLORS[problem.robots.index(robot) % len(COLORS)],
+                         base + side * gap, min(0.06 * unit, 0.35 * gap),
+                         0.075 * unit, angle)
+    return out
 
 
-def _draw_robot(ax, robot: str, prefix, suffix, pos, shift: float,
-                color: str) -> None:
-    """Prefix solid (ending where the suffix starts), suffix a dashed loop."""
+def _points(path: Sequence[Region], pos, shift: float) -> list[tuple[float, float]]:
+    return [(pos[q][0] + shift, pos[q][1] + shift) for q in path]
+
+
+def lanes(points: Sequence[tuple[float, float]], side: float) -> list[tuple]:
+    """The moves of ``points`` as segments, each moved ``side`` to the right of
+    its direction, stays dropped: a move and its way back lie side by side."""
+    out = []
+    for (x0, y0), (x1, y1) in itertools.pairwise(points):
+        length = math.hypot(x1 - x0, y1 - y0)
+        if length > 0:
+            nx, ny = side * (y1 - y0) / length, -side * (x1 - x0) / length
+            out.append(((x0 + nx, y0 + ny), (x1 + nx, y1 + ny)))
+    return out
+
+
+def polyline(segments: Sequence[tuple], closed: bool) -> list[tuple[float, float]]:
+    """The points of consecutive ``segments`` as one line: a turn is mitred, a
+    U-turn joined by a short connector; ``closed`` mitres the last segment
+    into the first, as the suffix returns to its start."""
+    pts = [segments[0][0]]
+    for s1, s2 in itertools.pairwise(segments):
+        pts += _corner(s1, s2)
+    pts.append(segments[-1][1])
+    if closed and len(segments) > 1:
+        wrap = _corner(segments[-1], segments[0])
+        if len(wrap) == 1:
+            pts[0] = pts[-1] = wrap[0]
+    return pts
+
+
+def _corner(s1, s2) -> list[tuple[float, float]]:
+    """Where segment ``s1`` hands over to ``s2``: the meeting point of their
+    lines, or both ends when they are (nearly) parallel or reversed."""
+    (a, b), (c, d) = s1, s2
+    d1, d2 = (b[0] - a[0], b[1] - a[1]), (d[0] - c[0], d[1] - c[1])
+    cross = d1[0] * d2[1] - d1[1] * d2[0]
+    dot = d1[0] * d2[0] + d1[1] * d2[1]
+    if abs(cross) < 1e-9 * math.hypot(*d1) * math.hypot(*d2) or \
+            dot < -0.8 * math.hypot(*d1) * math.hypot(*d2):
+        return [b] if math.dist(b, c) < 1e-12 else [b, c]
+    t = ((c[0] - a[0]) * d2[1] - (c[1] - a[1]) * d2[0]) / cross
+    return [(a[0] + t * d1[0], a[1] + t * d1[1])]
+
+
+def _arrows(ax, segments, color: str, every: bool) -> None:
+    """Arrowheads half-way along the moves (the first one, or every one)."""
+    for (x0, y0), (x1, y1) in segments[: None if every else 1]:
+        ax.annotate("", xy=((x0 + x1) / 2, (y0 + y1) / 2), xytext=(x0, y0),
+                    zorder=4, arrowprops={"arrowstyle": "-|>", "color": color,
+                                          "lw": 0, "mutation_scale": 13})
+
+
+def _draw_robot(ax, robot: str, prefix, suffix, pos, look: Pen,
+                marks: Mapping[Region, list]) -> None:
+    """Prefix solid (ending where the suffix starts), suffix a dashed loop in
+    right-hand lanes, stays as loops clear of each region's ``marks``."""
+    path = list(prefix) + [suffix[0]]
     if prefix:
-        xs, ys = _offset_path(list(prefix) + [suffix[0]], pos, shift)
-        (line,) = ax.plot(xs, ys, "-", color=color, linewidth=2.2, zorder=3,
-                          solid_capstyle="round")
+        pts = _points(path, pos, look.shift)
+        (line,) = ax.plot(*zip(*pts, strict=True), "-", color=look.color,
+                          linewidth=2.2, zorder=3, solid_capstyle="round")
         line.set_gid(f"prefix:{robot}")
-        _arrow(ax, xs, ys, color)
-    xs, ys = _offset_path(list(suffix) + [suffix[0]], pos, shift)
-    still = len(set(suffix)) == 1
-    (line,) = ax.plot(xs, ys, "--", color=color, linewidth=2.0, zorder=3,
-                      marker="o" if still else None, markersize=12 if still else 0,
-                      markerfacecolor="none", markeredgewidth=2)
+        _arrows(ax, lanes(pts, 0.0), look.color, every=False)
+    loop = list(suffix) + [suffix[0]]
+    pts = _points(loop, pos, look.shift)
+    segs = lanes(pts, look.lane)
+    (line,) = ax.plot(*zip(*(polyline(segs, closed=True) if segs else pts[:1]),
+                           strict=True),
+                      "--", color=look.color, linewidth=1.8, zorder=3)
     line.set_gid(f"suffix:{robot}")
-    _arrow(ax, xs, ys, color)
-    _draw_start(ax, robot, pos[prefix[0] if prefix else suffix[0]], shift, color)
+    _arrows(ax, segs, look.color, every=True)
+    _draw_stays(ax, robot, path, loop, pos, look, marks)
 
 
-def _draw_start(ax, robot: str, xy, shift: float, color: str) -> None:
-    """A dot and the robot's name at its initial region."""
-    sx, sy = xy[0] + shift, xy[1] + shift
-    start = ax.scatter([sx], [sy], s=60, c=color, edgecolors="black",
-                       linewidths=0.8, zorder=5)
+def _draw_stays(ax, robot: str, path, loop, pos, look: Pen, marks) -> None:
+    """A loop per region the robot stays in (solid in the prefix, dashed in the
+    suffix), where its own moves leave room and away from the region's
+    ``marks`` (points: a star, a graph node's id), the count when above one."""
+    counts = {"prefix": stays(path), "suffix": stays(loop)}
+    around = _around([path, loop])
+    for phase, sign in (("prefix", -1), ("suffix", 1)):
+        for q, count in counts[phase].items():
+            xy = (pos[q][0] + look.shift, pos[q][1] + look.shift)
+            away = [_direction(pos[q], pos[o]) for o in around.get(q, ())]
+            away += [_direction(xy, m) for m in marks.get(q, ())
+                     if math.dist(xy, m) > 1e-9]
+            mid, width = widest_gap(away, look.angle)
+            both = q in counts["prefix"] and q in counts["suffix"]
+            angle = mid + sign * min(width / 4, math.pi / 4) * both
+            _draw_loop(ax, f"{robot}:{phase}:{q}", phase, xy, angle, count, look)
+
+
+def _draw_loop(ax, key: str, phase: str, xy, angle: float, count: int,
+               look: Pen) -> None:
+    from matplotlib.patches import Circle
+
+    cos, sin = math.cos(angle), math.sin(angle)
+    ax.add_patch(Circle((xy[0] + look.loop * cos, xy[1] + look.loop * sin),
+                        look.loop, fill=False, edgecolor=look.color, linewidth=1.6,
+                        linestyle="-" if phase == "prefix" else (0, (2, 1.5)),
+                        zorder=4, gid=f"stay:{key}"))
+    if count > 1:
+        ax.text(xy[0] + 2.7 * look.loop * cos, xy[1] + 2.7 * look.loop * sin,
+                f"×{count}", fontsize=7, fontweight="bold", color=look.color,
+                ha="center", va="center", zorder=9, path_effects=_halo(),
+                gid=f"stays:{key}")
+
+
+def _around(paths) -> dict[Region, set[Region]]:
+    """The regions each region is joined to by a move of ``paths``."""
+    out: dict[Region, set[Region]] = {}
+    for path in paths:
+        for a, b in itertools.pairwise(path):
+            if a != b:
+                out.setdefault(a, set()).add(b)
+                out.setdefault(b, set()).add(a)
+    return out
+
+
+def _direction(a, b) -> float:
+    return math.atan2(b[1] - a[1], b[0] - a[0])
+
+
+def widest_gap(angles: Sequence[float], default: float) -> tuple[float, float]:
+    """The middle and the width of the widest gap between directions
+    ``angles`` (radians): a loop or a mark there crosses none of them."""
+    angles = sorted(a % (2 * math.pi) for a in angles)
+    if not angles:
+        return default, 2 * math.pi
+    ends = angles[1:] + [angles[0] + 2 * math.pi]
+    width, start = max((b - a, a) for a, b in zip(angles, ends, strict=True))
+    return start + width / 2, width
+
+
+def _halo():
+    from matplotlib.patheffects import withStroke
+
+    return [withStroke(linewidth=2.5, foreground="white")]
+
+
+def _draw_start(ax, robot: str, xy, look: Pen) -> None:
+    """A dot at the robot's initial region."""
+    start = ax.scatter([xy[0] + look.shift], [xy[1] + look.shift], s=60,
+                       c=look.color, edgecolors="black", linewidths=0.8, zorder=5)
     start.set_gid(f"start:{robot}")
-    ax.annotate(robot, (sx, sy), xytext=(4, 4), textcoords="offset points",
-                fontsize=9, fontweight="bold", color=color, zorder=6)
+
+
+# Where a robot's name may stand beside its start dot, in order of preference:
+# an offset in points and the text's alignment; a farther ring when all the
+# near spots are taken.
+NAME_SPOTS = tuple((f * dx, f * dy, ha, va) for f in (1, 2.4) for dx, dy, ha, va in (
+    (5, 4, "left", "bottom"), (-5, 4, "right", "bottom"),
+    (5, -4, "left", "top"), (-5, -4, "right", "top"),
+    (0, 9, "center", "bottom"), (0, -9, "center", "top"),
+    (11, 0, "left", "center"), (-11, 0, "right", "center")))
+
+
+def _draw_name(ax, robot: str, xy, look: Pen) -> None:
+    """The robot's name beside its start dot (moved clear by _clear_names)."""
+    dx, dy, ha, va = NAME_SPOTS[0]
+    ax.annotate(robot, (xy[0] + look.shift, xy[1] + look.shift), xytext=(dx, dy),
+                textcoords="offset points", ha=ha, va=va, fontsize=9,
+                fontweight="bold", color=look.color, zorder=9,
+                path_effects=_halo(), gid=f"name:{robot}")
+
+
+def _clear_names(fig) -> None:
+    """Put each robot's name at the first spot beside its dot where it overlaps
+    no region id, label, id box, other name, stay loop or star. Measured in
+    display coordinates, so it runs once the layout is final."""
+    renderer = fig.canvas.get_renderer()
+    for ax in fig.axes:
+        ax.apply_aspect()
+        names = [t for t in ax.texts if (t.get_gid() or "").startswith("name:")]
+        taken = [_extent(t, renderer) for t in ax.texts
+                 if t.get_text() and t not in names]
+        taken += [p.get_window_extent(renderer) for p in ax.patches
+                  if (p.get_gid() or "").startswith(("stay:", "meeting:"))]
+        for name in names:
+            for dx, dy, ha, va in (*NAME_SPOTS, NAME_SPOTS[0]):
+                name.set_position((dx, dy))
+                name.set_horizontalalignment(ha)
+                name.set_verticalalignment(va)
+                box = _extent(name, renderer)
+                if not any(box.overlaps(other) for other in taken):
+                    break
+            taken.append(box)
+
+
+def _extent(text, renderer):
+    """A text's extent in pixels, with a margin that covers its box (if any)."""
+    return text.get_window_extent(renderer).padded(3)
+
+
+def star_place(wts: WTS, q: Region, pos, unit: float):
+    """Where the star of a meeting at ``q`` goes, as ``(centre, radius)``:
+    the bottom right corner of its cell, or inside its graph node's disc
+    between the node's edges."""
+    if _is_grid(wts):
+        return (pos[q][0] + 0.3, pos[q][1] - 0.3), 0.14
+    ends = [b if a == q else a for a, b in _edges(wts) if q in (a, b)]
+    angle, _ = widest_gap([_direction(pos[q], pos[o]) for o in ends], -math.pi / 2)
+    reach = 0.58 * NODE_RADIUS * unit
+    return ((pos[q][0] + reach * math.cos(angle), pos[q][1] + reach * math.sin(angle)),
+            0.36 * NODE_RADIUS * unit)
+
+
+def _draw_stars(ax, wts: WTS, regions: Sequence[Region], pos, unit: float) -> None:
+    """A star inside each region where a group meets in the suffix."""
+    from matplotlib.patches import PathPatch
+    from matplotlib.path import Path
+
+    star = Path.unit_regular_star(5, 0.45)
+    for q in regions:
+        centre, radius = star_place(wts, q, pos, unit)
+        ax.add_patch(PathPatch(Path(star.vertices * radius + centre, star.codes),
+                               facecolor=STAR_FILL, edgecolor="black", linewidth=1.0,
+                               zorder=2.5, gid=f"meeting:{q}"))
+
+
+# --- the figure -----------------------------------------------------------------
 
 
 def _title(problem: Problem, result) -> str:
@@ -286,10 +552,9 @@ def _fmt(x) -> str:
 
 def plan_figure(problem: Problem, result=None, *, faint: bool = False):
     """A matplotlib ``Figure`` of ``result``'s plan on ``problem``'s workspace
-    (just the workspace when there is no plan)."""
+    (just the workspace when there is no plan); ``faint`` fades the plan, as
+    the animation's backdrop."""
     Figure, FigureCanvasAgg = _mpl()
-    from matplotlib.lines import Line2D
-
     plan = None if result is None else result.plan
     groups = panels(problem)
     sizes = [_panel_size(w) for w, _ in groups]
@@ -297,64 +562,89 @@ def plan_figure(problem: Problem, result=None, *, faint: bool = False):
     height = max(s[1] for s in sizes) + 1.2
     fig = Figure(figsize=(width, height), dpi=100)
     FigureCanvasAgg(fig)
-    meet = meeting_regions(problem)
-    met = meetings(problem, plan)
-    order = {r: k for k, r in enumerate(problem.robots)}
-    n = len(problem.robots)
     axes = fig.subplots(1, len(groups), squeeze=False)[0]
     for ax, (wts, robots) in zip(axes, groups, strict=True):
-        pos = positions(wts)
-        unit = _unit(pos, wts)
-        if (wts.layout or {}).get("kind") == "grid":
-            _draw_grid(ax, wts, meet)
-        else:
-            _draw_graph(ax, wts, meet, pos, unit)
-        if plan is None:
-            for r in robots:
-                k = order[r]
-                _draw_start(ax, r, pos[problem.wts[r].initial], _shift(k, n, unit),
-                            COLORS[k % len(COLORS)])
-        else:
-            for r in robots:
-                k = order[r]
-                pre, suf = plan.path_of(r)
-                _draw_robot(ax, r, pre, suf, pos, _shift(k, n, unit),
-                            COLORS[k % len(COLORS)])
-            if faint:
-                for line in ax.lines:
-                    line.set_alpha(0.3)
-            here = [q for q in met if q in pos]
-            if here:
-                corner = 0.3 * unit  # off the centre: ids and paths stay visible
-                stars = ax.scatter([pos[q][0] + corner for q in here],
-                                   [pos[q][1] - corner for q in here],
-                                   marker="*", s=300, c=MEET_FILL, edgecolors="black",
-                                   linewidths=1.0, zorder=6)
-                stars.set_gid("meetings")
-        ax.set_aspect("equal")
-        ax.set_xticks([])
-        ax.set_yticks([])
-        for spine in ax.spines.values():
-            spine.set_visible(False)
+        _draw_panel(ax, problem, plan, wts, robots)
+        if faint:
+            _fade(ax)
         if len(groups) > 1:
             ax.set_title("robots " + ", ".join(robots), fontsize=9)
-    handles = [Line2D([], [], color=COLORS[order[r] % len(COLORS)], lw=2.2, label=r)
-               for r in problem.robots]
-    handles += [Line2D([], [], color="black", lw=2, ls="-", label="prefix"),
-                Line2D([], [], color="black", lw=2, ls="--", label="suffix (repeated)")]
-    if meet:
-        handles.append(Line2D([], [], color="none", marker="s", markersize=11,
-                              markerfacecolor=MEET_FILL, markeredgecolor="#999999",
-                              label="meeting region"))
-    if met:
-        handles.append(Line2D([], [], color="none", marker="*", markersize=15,
-                              markerfacecolor=MEET_FILL, markeredgecolor="black",
-                              label="meeting in the plan"))
-    fig.legend(handles=handles, loc="center right", fontsize=8, frameon=False)
+    _legend(fig, problem, plan)
     fig.suptitle(_title(problem, result), fontsize=10)
     fig.subplots_adjust(left=0.02, right=1 - 1.7 / width, top=1 - 0.9 / height,
                         bottom=0.03, wspace=0.08)
+    _clear_names(fig)
     return fig
+
+
+def _draw_panel(ax, problem: Problem, plan, wts: WTS, robots: Sequence[str]) -> None:
+    """The workspace of one panel, then its robots' paths, starts and names,
+    then the stars of the suffix's meetings."""
+    pos = positions(wts)
+    unit = _unit(pos, wts)
+    draw_workspace(ax, wts, meeting_regions(problem), pos, unit)
+    looks = pens(problem, wts, robots, unit)
+    starred = [q for q in meetings(problem, plan) if q in pos]
+    marks = _marks(wts, starred, pos, unit)
+    starts: dict[str, Region] = {}
+    for r in robots:
+        if plan is None:
+            starts[r] = problem.wts[r].initial
+        else:
+            pre, suf = plan.path_of(r)
+            _draw_robot(ax, r, pre, suf, pos, looks[r], marks)
+            starts[r] = (pre or suf)[0]
+        _draw_start(ax, r, pos[starts[r]], looks[r])
+        _draw_name(ax, r, pos[starts[r]], looks[r])
+    _draw_stars(ax, wts, starred, pos, unit)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    for spine in ax.spines.values():
+        spine.set_visible(False)
+
+
+def _marks(wts: WTS, starred, pos, unit: float) -> dict[Region, list]:
+    """Points of each region that stay loops keep away from: the star of a
+    meeting, and a graph node's centre, where its id is."""
+    out: dict[Region, list] = {q: [] if _is_grid(wts) else [pos[q]] for q in pos}
+    for q in starred:
+        out[q].append(star_place(wts, q, pos, unit)[0])
+    return out
+
+
+def _fade(ax) -> None:
+    """Fade the plan (paths, arrows, stays, starts, names), not the workspace."""
+    plan = ("prefix:", "suffix:", "stay", "start:", "name:")
+    for artist in [*ax.lines, *ax.patches, *ax.collections, *ax.texts]:
+        gid = artist.get_gid() or ""
+        if gid.startswith(plan) or (not gid and artist in ax.texts):
+            artist.set_alpha(0.3)
+            if getattr(artist, "arrow_patch", None) is not None:
+                artist.arrow_patch.set_alpha(0.3)
+
+
+def _legend(fig, problem: Problem, plan) -> None:
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], color=COLORS[k % len(COLORS)], lw=2.2, label=r)
+               for k, r in enumerate(problem.robots)]
+    if plan is not None:
+        handles += [Line2D([], [], color="black", lw=2, ls="-", label="prefix"),
+                    Line2D([], [], color="black", lw=1.8, ls="--",
+                           label="suffix (repeated)"),
+                    Line2D([], [], color="none", marker="o", markersize=8,
+                           markerfacecolor="none", markeredgecolor="black",
+                           label="stay (×n: n steps)")]
+    if meeting_regions(problem):
+        handles.append(Line2D([], [], color="none", marker="s", markersize=11,
+                              markerfacecolor=MEET_FILL, markeredgecolor="#999999",
+                              label="meeting region"))
+    if meetings(problem, plan):
+        handles.append(Line2D([], [], color="none", marker="*", markersize=15,
+                              markerfacecolor=STAR_FILL, markeredgecolor="black",
+                              label="meeting in the plan"))
+    fig.legend(handles=handles, loc="center right", fontsize=8, frameon=False)
 
 
 def _panel_size(wts: WTS) -> tuple[float, float]:
@@ -375,11 +665,79 @@ def plot_plan(problem: Problem, result, path, *, dpi: int = 150):
 
 # --- animation -----------------------------------------------------------------
 
+HIGHLIGHT = "#e6007e"  # the ring around a region where a group meets now
+
 
 def frames(plan, turns: int = 2) -> list[tuple]:
     """The joint states shown: the prefix, ``turns`` turns of the suffix, and
     the return to the suffix's first state that closes the last turn."""
     return list(plan.prefix) + list(plan.suffix) * turns + [plan.suffix[0]]
+
+
+def frame_captions(problem: Problem, plan, turns: int = 2) -> list[str]:
+    """One caption per frame of :func:`frames`: the step, where in the plan it
+    is (a prefix state, a state of suffix turn 1 .. ``turns``, or the return
+    that closes the last turn), and the groups that meet there."""
+    steps = frames(plan, turns)
+    last = len(steps) - 1
+    out = []
+    for k, joint in enumerate(steps):
+        met = [f"{', '.join(g)} meet at {q}"
+               for g, q in meetings_at(problem, plan.robots, joint)]
+        out.append(f"step {k} of {last}: {_phase(plan, k, turns)}"
+                   + ("; " + "; ".join(met) if met else ""))
+    return out
+
+
+def _phase(plan, k: int, turns: int) -> str:
+    n_pre, n_suf = len(plan.prefix), len(plan.suffix)
+    if k < n_pre:
+        return f"prefix, state {k + 1} of {n_pre}"
+    turn, i = divmod(k - n_pre, n_suf)
+    if turn < turns:
+        return f"suffix turn {turn + 1}, state {i + 1} of {n_suf}"
+    return f"suffix turn {turns} done, back at its first state"
+
+
+class Film(NamedTuple):
+    """An animation before it is written: the figure, ``update(k)`` that shows
+    frame ``k`` (returning the artists it changed), one caption per frame."""
+
+    figure: Any
+    update: Callable[[int], list]
+    captions: list[str]
+
+
+def film(problem: Problem, result, turns: int = 2) -> Film:
+    """The faint plan with a named marker per robot stepping through
+    :func:`frames`; a ring around each region where a group meets now."""
+    if result is None or result.plan is None:
+        raise ValueError("no plan to animate: the spec has no plan")
+    plan = result.plan
+    fig = plan_figure(problem, result, faint=True)
+    steps = frames(plan, turns)
+    captions = frame_captions(problem, plan, turns)
+    movers = _movers(fig, problem)
+    rings = _rings(fig, problem)
+    caption = fig.text(0.02, 0.02, "", fontsize=9, gid="caption")
+
+    def update(k: int) -> list:
+        at = dict(zip(plan.robots, steps[k], strict=True))
+        for robot, (dot, name, pos, shift) in movers.items():
+            xy = (pos[at[robot]][0] + shift, pos[at[robot]][1] + shift)
+            dot.set_offsets([xy])
+            name.set_position(xy)
+        now = {q for _, q in meetings_at(problem, plan.robots, steps[k])}
+        for q, ring in rings:
+            ring.set_visible(q in now)
+        caption.set_text(captions[k])
+        caption.set_color(HIGHLIGHT if now else "black")
+        caption.set_fontweight("bold" if now else "normal")
+        return [a for m in movers.values() for a in m[:2]] + \
+            [r for _, r in rings] + [caption]
+
+    update(0)
+    return Film(fig, update, captions)
 
 
 def animate_plan(problem: Problem, result, path, *, turns: int = 2, fps: float = 2,
@@ -388,45 +746,51 @@ def animate_plan(problem: Problem, result, path, *, turns: int = 2, fps: float =
     _mpl()
     from matplotlib.animation import FuncAnimation, PillowWriter
 
-    if result is None or result.plan is None:
-        raise ValueError("no plan to animate: the spec has no plan")
-    plan = result.plan
-    fig = plan_figure(problem, result, faint=True)
-    steps = frames(plan, turns)
-    where = _robot_artists(fig, problem)
-    caption = fig.text(0.02, 0.02, "", fontsize=9)
-    n_pre = len(plan.prefix)
-
-    def update(k):
-        joint = steps[k]
-        for r, (_ax, pos, shift, dot) in where.items():
-            q = joint[problem.robots.index(r)]
-            dot.set_offsets([[pos[q][0] + shift, pos[q][1] + shift]])
-        phase = "prefix" if k < n_pre else \
-            f"suffix, turn {min(turns, (k - n_pre) // len(plan.suffix) + 1)}"
-        caption.set_text(f"step {k} of {len(steps) - 1} ({phase})")
-        return [d for *_, d in where.values()] + [caption]
-
-    anim = FuncAnimation(fig, update, frames=len(steps), blit=False)
-    anim.save(path, writer=PillowWriter(fps=fps), dpi=dpi)
+    shown = film(problem, result, turns)
+    anim = FuncAnimation(shown.figure, shown.update, frames=len(shown.captions),
+                         blit=False)
+    # PillowWriter takes any positive fps (frame time 1000 / fps ms); its stub
+    # says int.
+    anim.save(path, writer=PillowWriter(fps=fps), dpi=dpi)  # type: ignore[arg-type]
     return anim
 
 
-def _robot_artists(fig, problem: Problem) -> dict:
-    """Per robot: its axes, positions, offset and a moving marker."""
+def _movers(fig, problem: Problem) -> dict:
+    """Per robot: a marker and its name, the positions and the robot's offset.
+    Markers of robots in one region lie on a diagonal, so names stand across
+    it, alternately above left and below right: no name covers a marker."""
+    from matplotlib.transforms import offset_copy
+
     out = {}
-    n = len(problem.robots)
-    axes = fig.axes
-    for ax, (wts, robots) in zip(axes, panels(problem), strict=False):
+    for ax, (wts, robots) in zip(fig.axes, panels(problem), strict=False):
         pos = positions(wts)
-        unit = _unit(pos, wts)
-        for r in robots:
-            k = problem.robots.index(r)
-            shift = _shift(k, n, unit)
-            q = wts.initial
-            dot = ax.scatter([pos[q][0] + shift], [pos[q][1] + shift], s=180,
-                             c=COLORS[k % len(COLORS)], edgecolors="black",
+        looks = pens(problem, wts, robots, _unit(pos, wts))
+        for k, (r, look) in enumerate(looks.items()):
+            dot = ax.scatter([0.0], [0.0], s=180, c=look.color, edgecolors="black",
                              linewidths=1.2, zorder=7)
             dot.set_gid(f"robot:{r}")
-            out[r] = (ax, pos, shift, dot)
+            side = 1 if k % 2 else -1
+            name = ax.text(0.0, 0.0, r, fontsize=9, fontweight="bold",
+                           color=look.color, ha="left" if side > 0 else "right",
+                           va="top" if side > 0 else "bottom", zorder=9,
+                           path_effects=_halo(), gid=f"robot-name:{r}",
+                           transform=offset_copy(ax.transData, fig=fig, x=6 * side,
+                                                 y=-6 * side, units="points"))
+            out[r] = (dot, name, pos, look.shift)
+    return out
+
+
+def _rings(fig, problem: Problem) -> list[tuple[Region, Any]]:
+    """A hidden ring around every meeting region, in every panel that has it."""
+    out = []
+    meet = meeting_regions(problem)
+    for ax, (wts, _) in zip(fig.axes, panels(problem), strict=False):
+        pos = positions(wts)
+        unit = _unit(pos, wts)
+        for q in sorted((q for q in meet if q in pos), key=str):
+            ring = region_patch(wts, pos[q], unit, fill=False, edgecolor=HIGHLIGHT,
+                                linewidth=4, zorder=6, visible=False,
+                                gid=f"meeting-now:{q}")
+            ax.add_patch(ring)
+            out.append((q, ring))
     return out
