@@ -1,6 +1,11 @@
 """ltlsym: symbolic LTL model checking and optimal planning for robot teams."""
 
+import logging as _logging
+
 __version__ = "0.1.0"
+
+# the library logs phases under "ltlsym.*"; the command line shows them (-v)
+_logging.getLogger(__name__).addHandler(_logging.NullHandler())
 
 from .api import (  # noqa: E402,F401
     explain_unsat,

@@ -4,14 +4,20 @@ One job per spec: load, solve, compare with ``expect`` and (for "no plan")
 explain. A job never raises: it returns one plain-dict *row* (JSON-ready), so
 rows travel through process pools and dask clusters alike. The runner writes
 each finished row as one complete JSON line (``--output``), skips rows already
-there (``--resume``) and keeps a progress display. Exit codes follow docs/semantics.md
-section 3: 0 solved as expected, 1 no plan / expect missed, 2 bad input,
-3 resource limit; a batch exits with the highest code among its specs.
+there (``--resume``, only when they were made with the same settings) and
+keeps a progress display. Exit codes follow docs/cli.md: 0 solved as
+expected, 1 no plan / expect missed, 2 bad input, 3 resource limit; a batch
+exits with the highest code among its specs. Worker processes die with the
+batch (docs/batch.md).
 """
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import errno
 import json
+import logging
 import math
 import os
 import signal
@@ -21,14 +27,24 @@ import time
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from pathlib import Path
+from typing import Any, Literal
+
+log = logging.getLogger(__name__)
 
 SPEC_SUFFIXES = (".yaml", ".yml")
 ROW_KEYS = ("name", "path", "status", "satisfiable", "cost", "prefix_cost",
             "suffix_cost", "alpha", "engine", "pruned", "optimal_over",
             "nba_states", "product_states", "reachable_states", "seconds",
-            "expect", "expect_met", "exit_code", "error", "explanation")
+            "expect", "expect_met", "exit_code", "error", "explanation",
+            "settings")
+STATUSES = {"ok": (0, 1), "resource limit": (3,), "error": (1, 2)}
+"""Each row status with the exit codes it goes with."""
 POLL_SECONDS = 0.25
 BACKSTOP_GRACE = 10.0
+MAX_ALARM = 1e8
+"""Time limits above this many seconds (three years) set no alarm backstop."""
+CONNECT_SECONDS = 5.0
+"""How long to try to reach a dask scheduler before giving up."""
 
 
 # --- spec discovery ----------------------------------------------------------
@@ -67,6 +83,7 @@ def check_spec(path: str, engine: str | None = None, prune: bool = True,
     """Load, solve and judge one spec; always returns a row, never raises."""
     started = time.monotonic()
     row = _empty_row(path)
+    row["settings"] = job_settings(engine, prune, timeout, explain, solve_options)
     with _hard_deadline(timeout):
         try:
             _fill_row(row, path, engine, prune, timeout, explain,
@@ -75,6 +92,20 @@ def check_spec(path: str, engine: str | None = None, prune: bool = True,
             _fail_row(row, exc)
     row["seconds"] = round(time.monotonic() - started, 6)
     return row
+
+
+def job_settings(engine: str | None, prune: bool, timeout: float | None,
+                 explain: bool, solve_options: dict | None) -> dict:
+    """What a row's answer depends on besides the spec: the engine, pruning,
+    the limits, the explanation and every solve option (``alpha`` only when it
+    overrides the spec's), as plain JSON. ``--resume`` reuses a row only when
+    its settings are these."""
+    from .api import DEFAULT_ENGINE
+
+    out = {"engine": engine or DEFAULT_ENGINE, "prune": bool(prune),
+           "timeout": _num(timeout), "explain": bool(explain)}
+    out.update((k, _num(v)) for k, v in sorted((solve_options or {}).items()))
+    return json.loads(json.dumps(out))
 
 
 def _fill_row(row, path, engine, prune, timeout, explain, options, started):
@@ -186,19 +217,23 @@ def _fail_row(row: dict, exc: Exception) -> None:
     """A row for a job that raised: the error's exit code and one message."""
     from .errors import LtlsymError, ResourceLimit
 
+    message = str(exc)
     if isinstance(exc, ResourceLimit):
         row.update(status="resource limit", exit_code=3)
     elif isinstance(exc, MemoryError):
         row.update(status="resource limit", exit_code=3)
-        exc = "resource limit reached: out of memory"
+        message = "resource limit reached: out of memory"
     elif isinstance(exc, LtlsymError):
         row.update(status="error", exit_code=exc.exit_code)
+    elif isinstance(exc, RecursionError):
+        row.update(status="error", exit_code=2)
+        message = "input too deeply nested (Python's recursion limit)"
     elif isinstance(exc, OSError):
         row.update(status="error", exit_code=2)
     else:
         row.update(status="error", exit_code=1)
-        exc = f"internal error: {type(exc).__name__}: {exc}"
-    row["error"] = str(exc)
+        message = f"internal error: {type(exc).__name__}: {exc}"
+    row["error"] = message
 
 
 class _hard_deadline:
@@ -208,10 +243,12 @@ class _hard_deadline:
     need it) and only when nobody else handles ``SIGALRM``."""
 
     def __init__(self, timeout: float | None):
-        self.active = (timeout is not None and hasattr(signal, "setitimer")
+        self.active = (timeout is not None and 2 * timeout + 1 <= MAX_ALARM
+                       and hasattr(signal, "setitimer")
                        and threading.current_thread() is threading.main_thread()
                        and signal.getsignal(signal.SIGALRM) == signal.SIG_DFL)
-        self.seconds = None if timeout is None else 2 * timeout + 1
+        self.seconds = 0.0 if timeout is None else 2 * timeout + 1
+        self.old: Any = None
 
     def __enter__(self):
         if self.active:
@@ -219,7 +256,7 @@ class _hard_deadline:
             signal.setitimer(signal.ITIMER_REAL, self.seconds)
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc) -> Literal[False]:
         if self.active:
             signal.setitimer(signal.ITIMER_REAL, 0)
             signal.signal(signal.SIGALRM, self.old)
@@ -253,21 +290,101 @@ def read_rows(path: str | os.PathLike) -> list[dict]:
     return rows
 
 
+def resume_rows(path: str | os.PathLike, settings: dict,
+                specs: Iterable[str] = ()) -> dict[str, dict]:
+    """The rows of ``path`` that ``--resume`` may reuse, by resolved spec path.
+
+    Refuses (:class:`~ltlsym.errors.InputError`, naming the file and line) a
+    complete line that is not a row of ``ltlsym check`` (``exit_code: 99``, a
+    missing key, not JSON), and a row for one of ``specs`` made with other
+    settings than ``settings`` (see :func:`job_settings`). A torn last line
+    (no newline) is left to :class:`RowWriter` to cut off."""
+    from .errors import InputError
+
+    try:
+        data = Path(path).read_bytes()
+    except FileNotFoundError:
+        return {}
+    wanted = {resolved(p) for p in specs}
+    rows: dict[str, dict] = {}
+    for n, line in enumerate(data.split(b"\n")[:-1], start=1):
+        if not line.strip():
+            continue
+        row, problem = _parse_row(line)
+        if problem is None and row["path"] in wanted:
+            problem = _settings_differ(row["settings"], settings)
+        if problem is not None:
+            raise InputError(f"--resume: {path}: line {n}: {problem}; not resuming "
+                             "(run with the same settings, delete the line, or "
+                             "use another --output)")
+        rows[row["path"]] = row
+    return rows
+
+
+def _parse_row(line: bytes) -> tuple[Any, str | None]:
+    """``(row, None)`` for a well-formed row, else ``(None, what is wrong)``."""
+    try:
+        row = json.loads(line)
+    except ValueError:
+        return None, "not JSON"
+    if not isinstance(row, dict):
+        return None, "not a JSON object"
+    missing = [k for k in ROW_KEYS if k not in row]
+    if missing:
+        return None, f"not a row of ltlsym check (no {', '.join(missing)})"
+    code = row["exit_code"]
+    if type(code) is not int or code not in (0, 1, 2, 3):
+        return None, f"exit_code {code!r} is not 0, 1, 2 or 3"
+    if code not in STATUSES.get(row["status"], ()):
+        return None, f"status {row['status']!r} does not go with exit_code {code}"
+    if not isinstance(row["path"], str) or not isinstance(row["settings"], dict):
+        return None, "path must be text and settings an object"
+    if row["satisfiable"] not in (True, False, None):
+        return None, f"satisfiable {row['satisfiable']!r} is not true, false or null"
+    return row, None
+
+
+def _settings_differ(old: dict, new: dict) -> str | None:
+    """``spec made with alpha 3; this run: alpha 1`` or ``None`` when equal."""
+    keys = [k for k in sorted(set(old) | set(new)) if old.get(k) != new.get(k)]
+    if not keys:
+        return None
+
+    def show(d: dict) -> str:
+        return ", ".join(f"{k} {json.dumps(d.get(k))}" for k in keys)
+
+    return f"made with {show(old)}; this run has {show(new)}"
+
+
 class RowWriter:
     """Appends rows to a JSON-lines file, one ``os.write`` per complete line on
-    an ``O_APPEND`` descriptor, then ``fsync``: a crash leaves whole lines."""
+    an ``O_APPEND`` descriptor, then ``fsync``: a crash leaves whole lines. A
+    write that fails (a full disk) is undone: the file is cut back to its last
+    complete line and the ``OSError`` (naming the file) goes on up."""
 
     def __init__(self, path: str | os.PathLike):
         self.path = Path(path)
-        self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_APPEND, 0o644)
+        self.fd: int | None = os.open(self.path,
+                                      os.O_RDWR | os.O_CREAT | os.O_APPEND, 0o644)
         _drop_partial_tail(self.fd)
 
     def write(self, row: dict) -> None:
+        assert self.fd is not None, "write after close"
         data = (json.dumps(row, sort_keys=False) + "\n").encode()
-        written = os.write(self.fd, data)
-        if written != len(data):  # never seen on regular files; do not go on torn
-            raise OSError(f"{self.path}: short write ({written} of {len(data)})")
-        os.fsync(self.fd)
+        size = os.fstat(self.fd).st_size
+        try:
+            view = memoryview(data)
+            while view:  # a short write is followed by one that says why
+                written = os.write(self.fd, view)
+                if written <= 0:
+                    raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+                view = view[written:]
+            os.fsync(self.fd)
+        except OSError as exc:
+            with contextlib.suppress(OSError):
+                os.ftruncate(self.fd, size)
+            raise OSError(exc.errno, exc.strerror or str(exc), str(self.path)) \
+                from exc
 
     def close(self) -> None:
         if self.fd is not None:
@@ -394,12 +511,19 @@ def run_batch(paths: Iterable[str | os.PathLike], executor: Executor | None = No
     ``Client.get_executor()``); ``None`` runs the jobs here, one after the
     other. Each finished row is appended to ``output`` at once; with
     ``resume`` the specs already there are not run again and their rows are
-    returned as read. Rows come back in the order of ``paths``.
+    returned as read (refused, :class:`~ltlsym.errors.InputError`, when a row
+    is malformed or was made with other settings: :func:`resume_rows`). Rows
+    come back in the order of ``paths``.
     """
     specs = expand_paths(paths)
-    previous = _previous_rows(output) if resume and output is not None else {}
-    todo = [p for p in specs if resolved(p) not in previous]
     args = (engine, prune, timeout, explain, dict(solve_options))
+    settings = job_settings(*args)
+    previous = (resume_rows(output, settings, specs)
+                if resume and output is not None else {})
+    todo = [p for p in specs if resolved(p) not in previous]
+    if previous:
+        log.info("resume: %d of %d specs already in %s", len(specs) - len(todo),
+                 len(specs), output)
     progress = progress or _NullProgress()
     progress.start(len(specs), len(specs) - len(todo))
     writer = RowWriter(output) if output is not None else None
@@ -407,6 +531,8 @@ def run_batch(paths: Iterable[str | os.PathLike], executor: Executor | None = No
 
     def finish(row: dict, running: int) -> None:
         rows[row["path"]] = row
+        log.info("check: %s: exit %s, %.3f s", row.get("name"), row.get("exit_code"),
+                 row.get("seconds") or 0.0)
         if writer is not None:
             writer.write(row)
         if on_row is not None:
@@ -425,10 +551,6 @@ def run_batch(paths: Iterable[str | os.PathLike], executor: Executor | None = No
         if writer is not None:
             writer.close()
     return [rows.get(resolved(p)) or previous[resolved(p)] for p in specs]
-
-
-def _previous_rows(output) -> dict[str, dict]:
-    return {r["path"]: r for r in read_rows(output) if isinstance(r.get("path"), str)}
 
 
 def _run_on(executor: Executor, todo: Sequence[str], args: tuple,
@@ -461,7 +583,7 @@ def _run_on(executor: Executor, todo: Sequence[str], args: tuple,
                 finish(_row_of(f, futures[f]), running)
             for f in overdue:
                 f.cancel()
-                finish(_abandoned_row(futures[f], limit), running)
+                finish(_abandoned_row(futures[f], limit or 0.0), running)
             progress.update(running)
     except BaseException:
         for f in futures:
@@ -475,7 +597,7 @@ def _capacity(executor: Executor) -> int | None:
     n = getattr(executor, "_max_workers", None)
     if isinstance(n, int) and n > 0:
         return n
-    client = getattr(executor, "_client", None)
+    client: Any = getattr(executor, "_client", None)
     try:
         return sum(client.nthreads().values()) or None
     except Exception:  # not a dask client, or it cannot answer now
@@ -514,38 +636,81 @@ class _NullProgress(Progress):
         pass
 
 
+def worker_count(jobs: int, specs: int) -> int:
+    """``--jobs`` capped at the number of specs (at least 1): a batch of 8
+    specs never starts 1000 workers."""
+    if jobs < 1:
+        raise ValueError(f"--jobs must be at least 1, not {jobs}")
+    return max(1, min(jobs, specs))
+
+
+PR_SET_PDEATHSIG = 1
+
+
+def _worker_init(parent: int, log_level: int) -> None:
+    """Set up one pool worker: it dies with the batch's process (Linux
+    ``PR_SET_PDEATHSIG``: the kernel sends SIGKILL when the parent dies, even by
+    SIGKILL), leaves Ctrl-C to the parent (which stops the pool), dies on
+    SIGTERM whatever handler the parent had when it forked, and logs like the
+    parent (``-v``)."""
+    with contextlib.suppress(OSError, AttributeError):
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    if os.getppid() != parent:  # the parent died before prctl took hold
+        os._exit(1)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if log_level and log_level < logging.WARNING:
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter(
+            f"%(relativeCreated)8.0f ms [worker {os.getpid()}] %(name)s: %(message)s"))
+        logger = logging.getLogger("ltlsym")
+        logger.handlers[:] = [handler]
+        logger.setLevel(log_level)
+        logger.propagate = False
+
+
 class executor_for:
     """The executor ``--jobs`` / ``--scheduler`` ask for, as a context manager.
 
     ``scheduler``: ``"local"`` starts a ``dask.distributed.LocalCluster`` on
     loopback (``jobs`` workers when above 1, else one per CPU), any other
-    value is a scheduler address (``tcp://HOST:PORT``); both need the ``dask``
-    extra. Otherwise ``jobs > 1`` gives a process pool and ``jobs <= 1``
-    ``None`` (in-process, serial). On leaving, a process pool's workers that
-    are still busy (abandoned specs, an interrupt) are terminated: they are
-    this batch's own processes.
+    value is a scheduler address (``tcp://HOST:PORT``, tried for
+    ``CONNECT_SECONDS``); both need the ``dask`` extra. Otherwise ``jobs > 1``
+    gives a process pool and ``jobs <= 1`` ``None`` (in-process, serial). Pool
+    workers die with this process (:func:`_worker_init`); on leaving, those
+    still busy (abandoned specs, an interrupt) are terminated. ``log_level``:
+    the workers log at this level to stderr (``-v``).
     """
 
-    def __init__(self, jobs: int | None = None, scheduler: str | None = None):
-        self.jobs, self.scheduler = jobs, scheduler
-        self.pool = self.client = self.cluster = None
+    def __init__(self, jobs: int | None = None, scheduler: str | None = None,
+                 log_level: int = logging.NOTSET):
+        self.jobs, self.scheduler, self.log_level = jobs, scheduler, log_level
+        self.pool: Any = None
+        self.client: Any = None
+        self.cluster: Any = None
 
     def __enter__(self) -> Executor | None:
         if self.scheduler:
             return self._dask()
         if self.jobs and self.jobs > 1:
+            import multiprocessing
             from concurrent.futures import ProcessPoolExecutor
 
-            self.pool = ProcessPoolExecutor(self.jobs)
+            # fork: the worker's parent is this process, as PR_SET_PDEATHSIG needs
+            method = "fork" if sys.platform == "linux" else None
+            self.pool = ProcessPoolExecutor(
+                self.jobs, mp_context=multiprocessing.get_context(method),
+                initializer=_worker_init, initargs=(os.getpid(), self.log_level))
             return self.pool
         return None
 
     def _dask(self) -> Executor:
+        from .errors import InputError
+
         try:
             import distributed
         except ImportError as exc:
-            from .errors import InputError
-
             raise InputError("--scheduler needs dask.distributed: "
                              "pip install 'ltlsym[dask]'") from exc
         if self.scheduler == "local":
@@ -556,10 +721,16 @@ class executor_for:
                 silence_logs=40)
             self.client = distributed.Client(self.cluster)
         else:
-            self.client = distributed.Client(self.scheduler, timeout=30)
+            try:
+                with _quiet_logger("distributed"):
+                    self.client = distributed.Client(self.scheduler,
+                                                     timeout=CONNECT_SECONDS)
+            except (OSError, ValueError, TimeoutError) as exc:
+                raise InputError(f"--scheduler {self.scheduler}: cannot reach a "
+                                 f"dask scheduler: {exc}") from None
         return self.client.get_executor(pure=False)
 
-    def __exit__(self, *exc) -> bool:
+    def __exit__(self, *exc) -> Literal[False]:
         if self.pool is not None:
             _stop_pool(self.pool)
         if self.client is not None:
@@ -569,17 +740,36 @@ class executor_for:
         return False
 
 
-def _stop_pool(pool) -> None:
-    """Shut a process pool down without waiting on a worker that is stuck."""
-    procs = list(getattr(pool, "_processes", {}).values())
+@contextlib.contextmanager
+def _quiet_logger(name: str):
+    """``name``'s log records below CRITICAL dropped for the block (dask logs
+    every failed connection attempt)."""
+    logger = logging.getLogger(name)
+    old = logger.level
+    logger.setLevel(logging.CRITICAL)
+    try:
+        yield
+    finally:
+        logger.setLevel(old)
+
+
+def _stop_pool(pool, grace: float = 1.0) -> None:
+    """Shut a process pool down without waiting on a worker that is stuck:
+    idle workers leave within ``grace`` seconds, busy ones are terminated
+    (SIGTERM, then SIGKILL)."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())
     pool.shutdown(wait=False, cancel_futures=True)
-    deadline = time.monotonic() + 2.0
+    deadline = time.monotonic() + grace
     for p in procs:
         p.join(max(0.0, deadline - time.monotonic()))
     for p in procs:
         if p.is_alive():
             p.terminate()
-            p.join(1.0)
+    for p in procs:
+        p.join(grace)
+        if p.is_alive():
+            p.kill()
+            p.join(grace)
 
 
 def batch_exit_code(rows: Iterable[dict]) -> int:
@@ -625,7 +815,7 @@ def _join(cells: Sequence[str], widths: Sequence[int]) -> str:
 
 
 def _cell(key: str, row: dict) -> str:
-    v = row.get(key)
+    v: Any = row.get(key)
     if key == "satisfiable":
         return {True: "yes", False: "no"}.get(v, "-")
     if key == "expect_met":

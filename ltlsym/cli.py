@@ -1,29 +1,137 @@
 """The ``ltlsym`` command: argument parsing and exit codes over the public API.
 
 ``ltlsym translate FORMULA``, ``ltlsym plan SPEC``, ``ltlsym check SPEC_OR_DIR...``.
-Exit codes (docs/semantics.md): 0 ok, 1 no plan or an ``expect`` missed, 2 bad
-input, 3 resource limit; a batch exits with the highest code among its specs.
+Exit codes (docs/cli.md): 0 ok, 1 no plan or an ``expect`` missed, 2 bad input,
+3 resource limit, 130 interrupted (143 terminated, 141 stdout closed); a batch
+exits with the highest code among its specs. Every error is one line on stderr,
+never a traceback (``-vv`` adds the traceback of an internal error).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import errno
+import importlib.util
+import logging
+import math
+import os
+import re
+import signal
 import sys
+import tempfile
 import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import NoReturn
 
 from . import api, report
 from .errors import InputError, LtlsymError
 
+log = logging.getLogger(__name__)
+
 ENGINE_CHOICES = tuple(api.ENGINES)
+CHECK_TIMEOUT = 600.0
+"""Default seconds per spec of ``ltlsym check`` (``--timeout inf`` lifts it)."""
+EXIT_BROKEN_PIPE, EXIT_INTERRUPTED, EXIT_TERMINATED = 141, 130, 143
+FULL_DISK = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG)
+
+
+class CommandError(InputError):
+    """A refused command line or output path; ``exit_code`` 2, or 3 for a full
+    disk."""
+
+    def __init__(self, message: str, exit_code: int = 2):
+        super().__init__(message)
+        self.exit_code = exit_code
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread so that batches stop their workers."""
+
+
+# --- argument types ----------------------------------------------------------
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with usage errors on one line (exit 2), no usage block."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: {message} (see {self.prog} --help)\n")
+
+
+def seconds(text: str) -> float | None:
+    """``--timeout``: seconds > 0; ``inf`` means no limit (``None``)."""
+    value = _number(text, "a number of seconds")
+    if math.isnan(value) or value <= 0:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: a time limit must be > 0 seconds (inf: no limit)")
+    return None if math.isinf(value) else value
+
+
+def alpha(text: str) -> float:
+    """``--alpha``: a finite number >= 0 (integers stay integers)."""
+    value = _number(text, "a number")
+    if not math.isfinite(value) or value < 0:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: alpha must be a finite number >= 0")
+    return int(value) if value.is_integer() else value
+
+
+_SIZE = re.compile(r"\s*(\d+(?:\.\d*)?|\.\d+)\s*([kmgt]?)(i?b)?\s*", re.IGNORECASE)
+_SCALE = {"": 1, "k": 2**10, "m": 2**20, "g": 2**30, "t": 2**40}
+
+
+def parse_size(text: str) -> int:
+    """``200MB``, ``2G``, ``1.5GiB``, ``4096`` -> bytes (K, M, G, T are powers of
+    1024, with or without ``B`` / ``iB``)."""
+    m = _SIZE.fullmatch(text)
+    if m is None or (m.group(3) or "").lower() == "ib" and not m.group(2):
+        raise ValueError(f"not a memory size: {text!r} (e.g. 512M, 2G, 200MB)")
+    size = int(float(m.group(1)) * _SCALE[m.group(2).lower()])
+    if size <= 0:
+        raise ValueError(f"not a memory size: {text!r} (must be > 0)")
+    return size
+
+
+def memory(text: str) -> int:
+    try:
+        return parse_size(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def jobs(text: str) -> int:
+    """``--jobs``: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: needs at least 1 job")
+    return value
+
+
+def _number(text: str, what: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: not {what}") from None
+
+
+# --- the parser --------------------------------------------------------------
 
 
 def _parser() -> argparse.ArgumentParser:
-    top = argparse.ArgumentParser(
-        prog="ltlsym", description="LTL model checking and optimal planning for "
-        "teams of mobile robots")
+    common = _Parser(add_help=False)
+    common.add_argument("--verbose", "-v", action="count", default=0,
+                        help="log each phase with its seconds on stderr (-vv: more)")
+    top = _Parser(prog="ltlsym", parents=[common], description="LTL model "
+                  "checking and optimal planning for teams of mobile robots")
     sub = top.add_subparsers(dest="command", required=True)
 
-    tr = sub.add_parser("translate", help="LTL formula -> Büchi automaton")
+    tr = sub.add_parser("translate", parents=[common],
+                        help="LTL formula -> Büchi automaton")
     tr.add_argument("formula")
     fmt = tr.add_mutually_exclusive_group()
     fmt.add_argument("--hoa", dest="format", action="store_const", const="hoa",
@@ -32,9 +140,9 @@ def _parser() -> argparse.ArgumentParser:
     fmt.add_argument("--stats", dest="format", action="store_const", const="stats",
                      help="states, edges, accepting states and time")
 
-    pl = sub.add_parser("plan", help="the optimal plan of one spec")
+    pl = sub.add_parser("plan", parents=[common], help="the optimal plan of one spec")
     pl.add_argument("spec")
-    _solve_options(pl)
+    _solve_options(pl, default_timeout=None)
     pl.add_argument("--json", action="store_true", help="the plan JSON")
     pl.add_argument("--plot", metavar="FILE",
                     help="draw the plan (png, svg or pdf; needs the plot extra)")
@@ -44,11 +152,13 @@ def _parser() -> argparse.ArgumentParser:
                     help="also solve the full model and report pruning's "
                     "optimality gap")
 
-    ck = sub.add_parser("check", help="solve specs and compare with their expect")
+    ck = sub.add_parser("check", parents=[common],
+                        help="solve specs and compare with their expect")
     ck.add_argument("specs", nargs="+", metavar="SPEC_OR_DIR")
-    _solve_options(ck)
-    ck.add_argument("--jobs", "-j", type=int, default=1, metavar="N",
-                    help="solve in N worker processes (default 1: in this process)")
+    _solve_options(ck, default_timeout=CHECK_TIMEOUT)
+    ck.add_argument("--jobs", "-j", type=jobs, default=1, metavar="N",
+                    help="solve in N worker processes (default 1: in this "
+                    "process; never more than there are specs)")
     ck.add_argument("--scheduler", metavar="ADDRESS",
                     help="run on a dask.distributed cluster: tcp://HOST:PORT, or "
                     "'local' for a local cluster of --jobs workers (dask extra)")
@@ -57,21 +167,23 @@ def _parser() -> argparse.ArgumentParser:
     ck.add_argument("--output", "-o", metavar="FILE.jsonl",
                     help="append one JSON line per finished spec")
     ck.add_argument("--resume", action="store_true",
-                    help="skip the specs already in --output")
+                    help="skip the specs already in --output (same settings only)")
     ck.add_argument("--quiet", "-q", action="store_true",
                     help="no progress display on stderr")
     return top
 
 
-def _solve_options(p: argparse.ArgumentParser) -> None:
+def _solve_options(p: argparse.ArgumentParser, default_timeout) -> None:
     p.add_argument("--engine", choices=ENGINE_CHOICES, default=api.DEFAULT_ENGINE)
-    p.add_argument("--alpha", type=float, default=None,
-                   help="suffix weight (default: the spec's alpha)")
+    p.add_argument("--alpha", type=alpha, default=None,
+                   help="suffix weight, finite and >= 0 (default: the spec's alpha)")
     p.add_argument("--no-prune", dest="prune", action="store_false",
                    help="search the full wTSs (exact optimum of the full model)")
-    p.add_argument("--timeout", type=float, default=None, help="seconds per spec")
-    p.add_argument("--max-memory", type=_bytes, default=None, metavar="BYTES",
-                   help="memory cap per spec (resident set; suffixes K, M, G)")
+    default = "none" if default_timeout is None else f"{default_timeout:g}"
+    p.add_argument("--timeout", type=seconds, default=default_timeout, metavar="S",
+                   help=f"seconds per spec, > 0; inf: no limit (default {default})")
+    p.add_argument("--max-memory", type=memory, default=None, metavar="SIZE",
+                   help="memory cap per spec (resident set; e.g. 512M, 2G, 200MB)")
     p.add_argument("--backend", choices=("cudd", "autoref"), default=None,
                    help="BDD backend of the symbolic engine (default: cudd if present)")
     p.add_argument("--reorder", action="store_true",
@@ -80,19 +192,9 @@ def _solve_options(p: argparse.ArgumentParser) -> None:
                    help="do not look for the conjuncts that make a spec unsatisfiable")
 
 
-def _bytes(text: str) -> int:
-    """``--max-memory 2G`` -> bytes (suffixes K, M, G; plain numbers are bytes)."""
-    scale = {"K": 2**10, "M": 2**20, "G": 2**30}.get(text[-1:].upper(), 1)
-    number = text[:-1] if scale > 1 else text
-    try:
-        return int(float(number) * scale)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a memory size: {text!r}") from None
-
-
 def _engine_options(args) -> dict:
     """``--max-memory``, ``--backend``, ``--reorder`` as solve options."""
-    out = {}
+    out: dict = {}
     if args.max_memory is not None:
         out["max_memory"] = args.max_memory
     if args.backend is not None:
@@ -102,30 +204,111 @@ def _engine_options(args) -> dict:
     return out
 
 
-def _alpha(value):
-    """``--alpha 10`` prints as 10, not 10.0."""
-    return int(value) if value is not None and float(value).is_integer() else value
+# --- output paths --------------------------------------------------------------
+
+
+def output_error(flag: str, path: str, err: OSError) -> CommandError:
+    """One line for an output file that cannot be written; 3 for a full disk."""
+    code = 3 if err.errno in FULL_DISK else 2
+    reason = err.strerror or str(err)
+    return CommandError(f"{flag} {path}: cannot write: {reason}", code)
+
+
+def check_writable(path: str, flag: str, *, replace: bool) -> None:
+    """Refuse ``path`` before anything runs when it cannot be written: a missing
+    directory, a directory, a read-only file or file system. ``replace``: the
+    file will be written beside and renamed over (pictures), so the directory
+    must take a new file; otherwise it is opened to append (``--output``)."""
+    p = Path(path)
+    try:
+        if p.is_dir():
+            raise IsADirectoryError(errno.EISDIR, "is a directory", path)
+        if not p.parent.is_dir():
+            raise FileNotFoundError(errno.ENOENT, f"no directory {p.parent}", path)
+        if replace:
+            fd, probe = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.")
+            os.close(fd)
+            os.unlink(probe)
+            if p.exists() and not os.access(p, os.W_OK):
+                raise PermissionError(errno.EACCES, "permission denied", path)
+        else:
+            existed = p.exists()
+            os.close(os.open(p, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644))
+            if not existed:
+                p.unlink()
+    except OSError as err:
+        raise output_error(flag, path, err) from None
+
+
+@contextlib.contextmanager
+def atomic_path(path: str) -> Iterator[str]:
+    """A temporary name beside ``path`` (same suffix) to write to; renamed over
+    ``path`` when the block succeeds, removed when it fails."""
+    p = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.stem}.", suffix=p.suffix)
+    os.close(fd)
+    try:
+        yield tmp
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, p)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def _check_pictures(args) -> None:
+    """``--plot`` / ``--animate`` refused before solving when they cannot be
+    drawn or written."""
+    if not (args.plot or args.animate):
+        return
+    if importlib.util.find_spec("matplotlib") is None:
+        raise InputError("plan pictures need matplotlib: pip install 'ltlsym[plot]'")
+    if args.plot:
+        from matplotlib.backend_bases import FigureCanvasBase
+
+        check_writable(args.plot, "--plot", replace=True)
+        kinds = FigureCanvasBase.get_supported_filetypes()
+        kind = Path(args.plot).suffix.lstrip(".").lower()
+        if kind not in kinds:
+            raise InputError(f"--plot {args.plot}: unknown picture format "
+                             f"{kind or '(no suffix)'!r} (e.g. png, svg, pdf)")
+    if args.animate:
+        check_writable(args.animate, "--animate", replace=True)
+        if Path(args.animate).suffix.lower() != ".gif":
+            raise InputError(f"--animate {args.animate}: needs a .gif file name")
+
+
+# --- the commands ----------------------------------------------------------------
 
 
 def cmd_translate(args) -> int:
     t0 = time.perf_counter()
     nba = api.translate(args.formula)
     seconds = time.perf_counter() - t0
+    log.info("translate: %d states, %.3f s", nba.num_states, seconds)
     if args.format == "dot":
         print(nba.to_dot())
     elif args.format == "stats":
         print(report.render_nba_stats(nba, seconds))
     else:
-        print(nba.to_hoa(), end="" if nba.to_hoa().endswith("\n") else "\n")
+        hoa = nba.to_hoa()
+        print(hoa, end="" if hoa.endswith("\n") else "\n")
     return 0
 
 
 def cmd_plan(args) -> int:
+    _check_pictures(args)
     problem = api.load_spec(args.spec)
+    t0 = time.perf_counter()
     result = api.solve(problem, engine=args.engine, prune=args.prune,
-                       alpha=_alpha(args.alpha), timeout=args.timeout,
+                       alpha=args.alpha, timeout=args.timeout,
                        explain=args.explain, compare_full=args.compare_full,
                        **_engine_options(args))
+    log.info("solve: %s, %s", _phase_seconds(result.stats),
+             f"{time.perf_counter() - t0:.3f} s")
     print(result.to_json(indent=2) if args.json else report.render_plan(result))
     if args.plot or args.animate:
         _pictures(problem, result, args.plot, args.animate)
@@ -134,21 +317,40 @@ def cmd_plan(args) -> int:
     return 0 if result.satisfiable else 1
 
 
+def _phase_seconds(stats: dict) -> str:
+    """``translate 0.004 s, search 0.120 s``: the ``seconds_*`` of solve's stats."""
+    parts = [f"{k[len('seconds_'):]} {v:.3f} s" for k, v in (stats or {}).items()
+             if k.startswith("seconds_") and isinstance(v, (int, float))]
+    return ", ".join(parts) or "no phase times"
+
+
 def _pictures(problem, result, plot, animate) -> None:
-    """``--plot`` / ``--animate``: the plan drawn by :mod:`ltlsym.viz`."""
+    """``--plot`` / ``--animate``: the plan drawn by :mod:`ltlsym.viz`, each file
+    written whole or not at all."""
     from . import viz
 
     try:
         if plot:
-            viz.plot_plan(problem, result, plot)
+            _draw("--plot", plot, lambda tmp: viz.plot_plan(problem, result, tmp))
             print(f"picture: {plot}", file=sys.stderr)
         if animate and result.plan is not None:
-            viz.animate_plan(problem, result, animate)
+            _draw("--animate", animate,
+                  lambda tmp: viz.animate_plan(problem, result, tmp))
             print(f"animation: {animate}", file=sys.stderr)
         elif animate:
             print("ltlsym: no plan to animate", file=sys.stderr)
     except viz.PlotUnavailable as err:
         raise InputError(str(err)) from err
+
+
+def _draw(flag: str, path: str, draw) -> None:
+    t0 = time.perf_counter()
+    try:
+        with atomic_path(path) as tmp:
+            draw(tmp)
+    except OSError as err:
+        raise output_error(flag, path, err) from err
+    log.info("%s: %s, %.3f s", flag.lstrip("-"), path, time.perf_counter() - t0)
 
 
 def cmd_check(args) -> int:
@@ -160,26 +362,38 @@ def cmd_check(args) -> int:
         expand_paths,
         format_rows,
         run_batch,
+        worker_count,
     )
 
-    if not expand_paths(args.specs):
-        print("ltlsym: no spec files found", file=sys.stderr)
-        return 2
+    specs = expand_paths(args.specs)
+    if not specs:
+        raise InputError("no spec files found")
     if args.resume and not args.output:
         raise InputError("--resume needs --output FILE.jsonl")
-    options = {} if args.alpha is None else {"alpha": _alpha(args.alpha)}
+    if args.output:
+        check_writable(args.output, "--output", replace=False)
+    options = {} if args.alpha is None else {"alpha": args.alpha}
     options.update(_engine_options(args))
     progress = None if args.quiet else Progress(sys.stderr)
+    n = worker_count(args.jobs, len(specs))
+    log.info("check: %d specs, %s", len(specs), f"scheduler {args.scheduler}"
+             if args.scheduler else f"{n} worker processes" if n > 1
+             else "in this process")
     try:
-        with executor_for(args.jobs, args.scheduler) as executor:
-            rows = run_batch(args.specs, executor, timeout=args.timeout,
+        with executor_for(n, args.scheduler,
+                          log_level=logging.getLogger("ltlsym").level) as executor:
+            rows = run_batch(specs, executor, timeout=args.timeout,
                              engine=args.engine, prune=args.prune,
                              explain=args.explain, output=args.output,
                              resume=args.resume, progress=progress, **options)
-    except KeyboardInterrupt:
+    except OSError as err:
+        if args.output and str(Path(str(err.filename))) == str(Path(args.output)):
+            raise output_error("--output", args.output, err) from err
+        raise
+    except KeyboardInterrupt as stop:
         kept = f"; finished specs are in {args.output}" if args.output else ""
-        print(f"ltlsym: interrupted{kept}", file=sys.stderr)
-        return 130
+        stop.args = (f"{_stopped(stop)}{kept}",)
+        raise
     print(format_rows(rows, args.format))
     return batch_exit_code(rows)
 
@@ -187,20 +401,120 @@ def cmd_check(args) -> int:
 COMMANDS = {"translate": cmd_translate, "plan": cmd_plan, "check": cmd_check}
 
 
+# --- main: logging, signals, exit codes ------------------------------------------
+
+
+class _PhaseFormatter(logging.Formatter):
+    """``   0.412 s ltlsym.prune: prune: 3 iterations, 0.040 s``: seconds since
+    the command started, the logger, the message; warnings as ``ltlsym: ...``."""
+
+    def __init__(self, started: float):
+        super().__init__()
+        self.started = started
+
+    def format(self, record: logging.LogRecord) -> str:
+        text = record.getMessage()
+        if record.exc_info:
+            text += "\n" + self.formatException(record.exc_info)
+        if record.levelno >= logging.WARNING:
+            return f"ltlsym: {record.levelname.lower()}: {text}"
+        return f"{record.created - self.started:8.3f} s {record.name}: {text}"
+
+
+@contextlib.contextmanager
+def logging_to_stderr(verbosity: int) -> Iterator[None]:
+    """The ``ltlsym`` logger's handler for one command: warnings always, INFO
+    with ``-v``, DEBUG with ``-vv``; removed afterwards."""
+    logger = logging.getLogger("ltlsym")
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(_PhaseFormatter(time.time()))
+    level = (logging.WARNING, logging.INFO)[verbosity] if verbosity < 2 \
+        else logging.DEBUG
+    old = logger.level, logger.propagate
+    logger.addHandler(handler)
+    logger.setLevel(level)
+    logger.propagate = False
+    try:
+        yield
+    finally:
+        logger.removeHandler(handler)
+        logger.setLevel(old[0])
+        logger.propagate = old[1]
+
+
+def _raise_terminated(signum, frame) -> NoReturn:
+    raise Terminated("terminated")
+
+
+@contextlib.contextmanager
+def sigterm_stops() -> Iterator[None]:
+    """SIGTERM raises :class:`Terminated` in the main thread for the command's
+    length, so that a batch stops its workers and the command exits 143."""
+    try:
+        old = signal.signal(signal.SIGTERM, _raise_terminated)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+def _stopped(stop: BaseException) -> str:
+    return "terminated" if isinstance(stop, Terminated) else "interrupted"
+
+
+def _quiet_streams() -> None:
+    """After a broken pipe: send what is left of stdout / stderr nowhere, so
+    that the interpreter's final flush does not complain."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            os.dup2(devnull, stream.fileno())
+    os.close(devnull)
+
+
+def _fail(message: str, code: int) -> int:
+    with contextlib.suppress(OSError, ValueError):
+        print(f"ltlsym: {message}", file=sys.stderr)
+    return code
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command; returns its exit code (``ltlsym`` exits with it)."""
     args = _parser().parse_args(argv)
+    with logging_to_stderr(args.verbose), sigterm_stops():
+        return _run(args)
+
+
+def _run(args) -> int:
     try:
-        return COMMANDS[args.command](args)
-    except InputError as err:
-        print(f"ltlsym: {err}", file=sys.stderr)
-        return 2
+        code = COMMANDS[args.command](args)
+        sys.stdout.flush()
+        return code
+    except BrokenPipeError:
+        _quiet_streams()
+        return EXIT_BROKEN_PIPE
+    except KeyboardInterrupt as stop:
+        text = str(stop) if stop.args else _stopped(stop)
+        code = EXIT_TERMINATED if isinstance(stop, Terminated) else EXIT_INTERRUPTED
+        return _fail(text, code)
     except LtlsymError as err:
-        print(f"ltlsym: {err}", file=sys.stderr)
-        return err.exit_code
-    except ValueError as err:  # e.g. a negative --alpha
-        print(f"ltlsym: {err}", file=sys.stderr)
-        return 2
+        return _fail(str(err), err.exit_code)
+    except MemoryError:
+        return _fail("resource limit reached: out of memory", 3)
+    except RecursionError:
+        return _fail("input too deeply nested (Python's recursion limit)", 2)
+    except OSError as err:
+        where = f"{err.filename}: " if err.filename else ""
+        code = 3 if err.errno in FULL_DISK else 2
+        return _fail(f"{where}{err.strerror or err}", code)
+    except ValueError as err:  # a library refusal, e.g. an unknown option
+        return _fail(str(err), 2)
+    except Exception as err:  # a bug: one line; -vv shows the traceback
+        log.debug("internal error", exc_info=True)
+        return _fail(f"internal error: {type(err).__name__}: {err}", 1)
 
 
 if __name__ == "__main__":

@@ -261,8 +261,8 @@ def count_lines(path: Path) -> int:
 def test_killed_batch_resumes_with_every_spec_once(tmp_path, spec_dirs, reference):
     out = tmp_path / "f.jsonl"
     dirs = [str(d) for d in spec_dirs]
-    proc = subprocess.Popen(cli(*dirs, "--engine", ENGINE, "--no-prune",
-                                "--output", str(out)),
+    same_as_reference = ("--engine", ENGINE, "--no-prune", "--timeout", "inf")
+    proc = subprocess.Popen(cli(*dirs, *same_as_reference, "--output", str(out)),
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 60
     while count_lines(out) < 3 and proc.poll() is None and time.monotonic() < deadline:
@@ -274,7 +274,7 @@ def test_killed_batch_resumes_with_every_spec_once(tmp_path, spec_dirs, referenc
     assert 3 <= done < 40
     with open(out, "ab") as fh:  # as if the kill had landed inside a write
         fh.write(b'{"name": "v0')
-    run = subprocess.run(cli(*dirs, "--engine", ENGINE, "--no-prune", "--jobs", "2",
+    run = subprocess.run(cli(*dirs, *same_as_reference, "--jobs", "2",
                              "--output", str(out), "--resume", "--format", "jsonl"),
                          capture_output=True, text=True, timeout=300)
     assert run.returncode == 2, run.stderr  # the one bad spec
