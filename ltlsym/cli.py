@@ -123,8 +123,8 @@ def _number(text: str, what: str) -> float:
 
 
 def _parser() -> argparse.ArgumentParser:
-    common = _Parser(add_help=False)
-    common.add_argument("--verbose", "-v", action="count", default=0,
+    common = _Parser(add_help=False)  # -v before or after the command
+    common.add_argument("--verbose", "-v", action="count", default=argparse.SUPPRESS,
                         help="log each phase with its seconds on stderr (-vv: more)")
     top = _Parser(prog="ltlsym", parents=[common], description="LTL model "
                   "checking and optimal planning for teams of mobile robots")
@@ -307,8 +307,8 @@ def cmd_plan(args) -> int:
                        alpha=args.alpha, timeout=args.timeout,
                        explain=args.explain, compare_full=args.compare_full,
                        **_engine_options(args))
-    log.info("solve: %s, %s", _phase_seconds(result.stats),
-             f"{time.perf_counter() - t0:.3f} s")
+    log.info("solve: %.3f s (%s)", time.perf_counter() - t0,
+             _phase_seconds(result.stats))
     print(result.to_json(indent=2) if args.json else report.render_plan(result))
     if args.plot or args.animate:
         _pictures(problem, result, args.plot, args.animate)
@@ -484,7 +484,7 @@ def _fail(message: str, code: int) -> int:
 def main(argv: list[str] | None = None) -> int:
     """Run the command; returns its exit code (``ltlsym`` exits with it)."""
     args = _parser().parse_args(argv)
-    with logging_to_stderr(args.verbose), sigterm_stops():
+    with logging_to_stderr(getattr(args, "verbose", 0)), sigterm_stops():
         return _run(args)
 
 
