@@ -1,22 +1,115 @@
-"""Test-suite setup: hypothesis profiles.
+"""Test-suite setup: hypothesis profiles, and the command in a child process.
 
 ``ci`` (the default) runs every property test with the example count written
-at the test (``examples(n)``); ``dev`` runs a fifth of them, for quick local
-runs: ``HYPOTHESIS_PROFILE=dev python -m pytest``. Both print statistics on
-failure and never time single examples (solving is uneven by nature).
+at the test (``examples(n)`` from profiles.py; 100 where none is written);
+``dev`` runs a fifth of them, for quick local runs:
+``HYPOTHESIS_PROFILE=dev python -m pytest`` (or ``--hypothesis-profile dev``).
+Neither times single examples (solving is uneven by nature) and both print
+the ``@reproduce_failure`` blob of a failing example, so a CI failure can be
+replayed locally.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import os
+import resource
+import signal
+import subprocess
+import sys
+import tempfile
+import time
 
+import pytest
 from hypothesis import HealthCheck, settings
 
 _SLOW_OK = [HealthCheck.too_slow, HealthCheck.data_too_large,
             HealthCheck.filter_too_much]
+PROFILES = {"ci": 100, "dev": 20}
 
-settings.register_profile("ci", max_examples=100, deadline=None,
-                          suppress_health_check=_SLOW_OK)
-settings.register_profile("dev", max_examples=20, deadline=None,
-                          suppress_health_check=_SLOW_OK)
-settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+for _name, _count in PROFILES.items():
+    settings.register_profile(_name, max_examples=_count, deadline=None,
+                              suppress_health_check=_SLOW_OK, print_blob=True)
+
+_chosen = os.environ.get("HYPOTHESIS_PROFILE", "ci")
+if _chosen not in PROFILES:
+    raise SystemExit(f"HYPOTHESIS_PROFILE={_chosen!r}: choose one of "
+                     f"{', '.join(PROFILES)}")
+settings.load_profile(_chosen)
+
+
+# --- the ltlsym command in a child process, under limits ------------------------
+
+@dataclasses.dataclass
+class Child:
+    """How a child process ended: exit code (``-N`` for signal N), output, wall
+    seconds, peak resident set (MB), and its pid."""
+
+    code: int
+    out: str
+    err: str
+    seconds: float
+    peak_mb: float
+    pid: int
+
+
+def cpu_seconds(pid: int) -> float:
+    """User + system CPU seconds of a running process (0 when it is gone)."""
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            fields = fh.read().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def run_child(argv: list[str], *, timeout: float = 60.0, memory: int = 2 << 30,
+              signal_when=None, sig: int = signal.SIGINT,
+              group: bool = True) -> Child:
+    """Run ``argv`` in its own session with an address-space cap of ``memory``
+    bytes and a wall clock of ``timeout`` s (then the whole group is killed and
+    the test fails). ``signal_when(pid)``: polled while the child runs; once
+    true, ``sig`` is sent to the child (to its whole process group, as a
+    terminal's Ctrl-C does, unless ``group`` is false)."""
+
+    def limits() -> None:
+        resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
+
+    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
+        started = time.monotonic()
+        proc = subprocess.Popen(argv, stdout=out, stderr=err, stdin=subprocess.DEVNULL,
+                                start_new_session=True, preexec_fn=limits)
+        status = usage = None
+        sent = False
+        while status is None:
+            pid, st, ru = os.wait4(proc.pid, os.WNOHANG)
+            if pid:
+                status, usage = st, ru
+                break
+            if time.monotonic() - started > timeout:
+                os.killpg(proc.pid, signal.SIGKILL)
+                os.wait4(proc.pid, 0)
+                proc.returncode = -9
+                pytest.fail(f"{argv} still running after {timeout} s")
+            if signal_when is not None and not sent and signal_when(proc.pid):
+                (os.killpg if group else os.kill)(proc.pid, sig)
+                sent = True
+            time.sleep(0.02)
+        seconds = time.monotonic() - started
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        out.seek(0)
+        err.seek(0)
+        return Child(proc.returncode, out.read().decode(errors="replace"),
+                     err.read().decode(errors="replace"), seconds,
+                     usage.ru_maxrss / 1024, proc.pid)
+
+
+def ltlsym_argv(*args: str) -> list[str]:
+    return [sys.executable, "-m", "ltlsym", *args]
+
+
+@pytest.fixture
+def ltlsym_child():
+    """``ltlsym_child(*args, **limits)``: ``python -m ltlsym ARGS`` through
+    :func:`run_child`."""
+    return lambda *args, **kw: run_child(ltlsym_argv(*args), **kw)

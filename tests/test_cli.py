@@ -2,11 +2,18 @@
 
 from __future__ import annotations
 
+import errno
 import json
+import os
+import signal
+import subprocess
+import time
 from pathlib import Path
 
 import pytest
+from conftest import cpu_seconds, ltlsym_argv, run_child
 
+from ltlsym import cli
 from ltlsym.cli import main
 
 SPECS = Path(__file__).resolve().parent.parent / "specs"
@@ -157,3 +164,313 @@ def test_plan_resource_limit_exits_3(capsys):
     assert main(["plan", str(SPECS / "paper.yaml"), *EXPLICIT,
                  "--timeout", "0.000001"]) == 3
     assert "resource limit" in capsys.readouterr().out
+
+
+# --- hardening: every error path is one line and an exit code -------------------
+
+PAPER = str(SPECS / "paper.yaml")
+SLOW_FORMULA = " & ".join(f"(a{i} U b{i})" for i in range(8))  # ~15 s to translate
+SLOW_TASK = " & ".join(f"(r@{2 * i + 1} U r@{2 * i + 2})" for i in range(8))
+
+
+def slow_spec(tmp_path, name: str = "slow", start: int = 1) -> str:
+    """A one-robot spec that spends many seconds in translation, in little
+    memory: something to interrupt."""
+    return write(tmp_path, f"{name}.yaml", f"name: {name}\nworkspace:\n  grid: "
+                 "{rows: 4, cols: 4, moves: 4}\nrobots:\n"
+                 f"  r: {{start: {start}}}\ntask: {SLOW_TASK}\n")
+
+
+def one_line(err: str) -> str:
+    """The single stderr line of a refused command (fails on more, or a
+    traceback)."""
+    lines = err.splitlines()
+    assert len(lines) == 1 and "Traceback" not in err, err
+    return lines[0]
+
+
+def test_python_dash_m_ltlsym(ltlsym_child):
+    run = ltlsym_child("translate", "G F a", timeout=60)
+    assert run.code == 0 and run.out.startswith("HOA: v1"), run.err
+    run = ltlsym_child("--help", timeout=60)
+    assert run.code == 0 and "translate" in run.out and "check" in run.out
+
+
+@pytest.mark.parametrize("value, code, message", [
+    ("inf", 0, None), ("1e20", 0, None), ("-1", 2, "must be > 0 seconds"),
+    ("0", 2, "must be > 0 seconds"), ("-5", 2, "must be > 0 seconds"),
+    ("nan", 2, "must be > 0 seconds"), ("soon", 2, "not a number of seconds")])
+def test_timeout_values(capsys, value, code, message):
+    args = ["plan", PAPER, *EXPLICIT, "--timeout", value]
+    if code == 0:
+        assert main(args) == 0
+        assert "cost 27" in capsys.readouterr().out
+        return
+    with pytest.raises(SystemExit) as exc:
+        main(args)
+    assert exc.value.code == code
+    line = one_line(capsys.readouterr().err)
+    assert "--timeout" in line and message in line
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "-1", "-inf", "x"])
+def test_bad_alpha_is_refused(capsys, value):
+    with pytest.raises(SystemExit) as exc:
+        main(["plan", PAPER, *EXPLICIT, "--alpha", value])
+    assert exc.value.code == 2
+    assert "--alpha" in one_line(capsys.readouterr().err)
+
+
+@pytest.mark.parametrize("text, size", [
+    ("200MB", 200 << 20), ("200M", 200 << 20), ("200MiB", 200 << 20),
+    ("2g", 2 << 30), ("1.5G", 3 << 29), ("512k", 512 << 10), ("4096", 4096),
+    ("4096B", 4096), ("1TiB", 1 << 40), (" 3 GB ", 3 << 30)])
+def test_memory_sizes(text, size):
+    assert cli.parse_size(text) == size
+
+
+@pytest.mark.parametrize("text", ["0", "0M", "-1G", "lots", "2X", "5iB", "1e3M", ""])
+def test_bad_memory_sizes(capsys, text):
+    with pytest.raises(ValueError):
+        cli.parse_size(text)
+    with pytest.raises(SystemExit) as exc:
+        main(["plan", PAPER, "--max-memory", text])
+    assert exc.value.code == 2
+    assert "--max-memory" in one_line(capsys.readouterr().err)
+
+
+def test_max_memory_200mb_is_accepted(capsys):
+    assert main(["plan", PAPER, "--max-memory", "200MB"]) == 0
+    assert "cost 27" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("args", [["-j", "0"], ["--jobs", "-3"], ["-j", "two"]])
+def test_bad_jobs_are_refused(capsys, args):
+    with pytest.raises(SystemExit) as exc:
+        main(["check", PAPER, *args])
+    assert exc.value.code == 2
+    assert "--jobs" in one_line(capsys.readouterr().err)
+
+
+def test_jobs_are_capped_at_the_number_of_specs(ltlsym_child):
+    specs = [PAPER, str(SPECS / "walled.yaml")]
+    run = ltlsym_child("check", *specs, *EXPLICIT, "-j", "1000", "-q", "-v",
+                       timeout=120)
+    assert run.code == 0, run.err
+    assert "check: 2 specs, 2 worker processes" in run.err
+
+
+def test_unreachable_scheduler_fails_in_seconds(ltlsym_child):
+    run = ltlsym_child("check", PAPER, "--scheduler", "tcp://127.0.0.1:1",
+                       timeout=30)
+    assert run.code == 2
+    line = one_line(run.err)
+    assert "--scheduler tcp://127.0.0.1:1: cannot reach" in line
+    assert run.seconds < 20
+
+
+# --- output paths: refused before anything runs ----------------------------------
+
+
+def test_output_to_a_missing_directory(capsys, tmp_path):
+    out = tmp_path / "nope" / "rows.jsonl"
+    assert main(["check", PAPER, *EXPLICIT, "-o", str(out)]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert one_line(captured.err) == (f"ltlsym: --output {out}: cannot write: "
+                                      f"no directory {out.parent}")
+
+
+def test_output_to_a_directory(capsys, tmp_path):
+    assert main(["check", PAPER, *EXPLICIT, "-o", str(tmp_path)]) == 2
+    assert "is a directory" in one_line(capsys.readouterr().err)
+
+
+@pytest.fixture
+def small_tmpfs(tmp_path):
+    """A 64 KiB tmpfs (needs root and mount); unmounted afterwards."""
+    where = tmp_path / "tmpfs"
+    where.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs",
+                              str(where)], capture_output=True)
+    if mounted.returncode != 0:
+        pytest.skip("cannot mount a tmpfs here (needs root)")
+    try:
+        yield where
+    finally:
+        subprocess.run(["umount", "-l", str(where)], check=False)
+
+
+def read_only_file(tmp_path, small_tmpfs=None) -> Path:
+    """A file this process cannot write: mode 0444, or (as root, who may write
+    any file) on a tmpfs remounted read-only."""
+    if os.geteuid() != 0:
+        path = tmp_path / "ro.jsonl"
+        path.write_text("")
+        path.chmod(0o444)
+        return path
+    assert small_tmpfs is not None
+    path = small_tmpfs / "ro.jsonl"
+    path.write_text("")
+    subprocess.run(["mount", "-o", "remount,ro", str(small_tmpfs)], check=True)
+    return path
+
+
+def test_output_to_a_read_only_file(capsys, tmp_path, request):
+    fs = request.getfixturevalue("small_tmpfs") if os.geteuid() == 0 else None
+    path = read_only_file(tmp_path, fs)
+    assert main(["check", PAPER, *EXPLICIT, "-o", str(path)]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    line = one_line(captured.err)
+    assert line.startswith(f"ltlsym: --output {path}: cannot write: ")
+    assert "Read-only file system" in line or "Permission denied" in line
+    assert main(["plan", PAPER, *EXPLICIT, "--plot", str(path.with_suffix(".png"))]) \
+        == 2
+    assert "--plot" in one_line(capsys.readouterr().err)
+
+
+def test_output_to_a_full_disk(small_tmpfs):
+    (small_tmpfs / "filler").write_bytes(b"x" * (60 << 10))
+    out = small_tmpfs / "rows.jsonl"
+    run = run_child(ltlsym_argv("check", str(SPECS), *EXPLICIT, "-q", "-o", str(out)),
+                    timeout=120)
+    assert run.code == 3
+    assert one_line(run.err) == (f"ltlsym: --output {out}: cannot write: "
+                                 "No space left on device")
+    text = out.read_bytes()
+    assert text == b"" or text.endswith(b"\n")  # whole lines only
+    for line in text.splitlines():
+        json.loads(line)
+    pic = small_tmpfs / "paper.png"
+    run = run_child(ltlsym_argv("plan", PAPER, "--plot", str(pic)), timeout=120)
+    assert run.code == 3, run.err
+    assert one_line(run.err).startswith(f"ltlsym: --plot {pic}: cannot write: No "
+                                        "space left on device")
+    assert sorted(p.name for p in small_tmpfs.iterdir()) == ["filler", "rows.jsonl"]
+
+
+def test_a_full_disk_in_process(capsys, tmp_path, monkeypatch):
+    """ENOSPC halfway through a row (as a full disk gives): the batch stops with
+    exit 3 and one line, the file keeps only whole rows."""
+    out = tmp_path / "rows.jsonl"
+    real_write = os.write
+
+    def full(fd, data):
+        if fd > 2 and len(data) > 100:
+            real_write(fd, bytes(data[:50]))
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        return real_write(fd, data)
+
+    monkeypatch.setattr(os, "write", full)
+    assert main(["check", PAPER, *EXPLICIT, "-q", "-o", str(out)]) == 3
+    line = one_line(capsys.readouterr().err)
+    assert line == f"ltlsym: --output {out}: cannot write: No space left on device"
+    assert out.read_bytes() == b""
+
+
+@pytest.mark.parametrize("flag, name", [("--plot", "p.png"), ("--animate", "a.gif")])
+def test_pictures_to_a_missing_directory_are_refused_before_solving(
+        capsys, tmp_path, monkeypatch, flag, name):
+    pytest.importorskip("matplotlib")
+    monkeypatch.setattr(cli.api, "solve", lambda *a, **k: pytest.fail("solved"))
+    target = tmp_path / "nope" / name
+    assert main(["plan", PAPER, flag, str(target)]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert one_line(captured.err) == (f"ltlsym: {flag} {target}: cannot write: "
+                                      f"no directory {target.parent}")
+
+
+@pytest.mark.parametrize("flag, name, message", [
+    ("--plot", "p.bmp", "unknown picture format 'bmp'"),
+    ("--animate", "a.png", "needs a .gif file name"),
+    ("--plot", "", "is a directory")])
+def test_pictures_with_bad_names(capsys, tmp_path, flag, name, message):
+    pytest.importorskip("matplotlib")
+    assert main(["plan", PAPER, flag, str(tmp_path / name)]) == 2
+    assert message in one_line(capsys.readouterr().err)
+
+
+def test_pictures_are_written_whole(capsys, tmp_path):
+    pytest.importorskip("matplotlib")
+    png = tmp_path / "p.png"
+    assert main(["plan", PAPER, *EXPLICIT, "--plot", str(png)]) == 0
+    assert png.read_bytes().startswith(b"\x89PNG")
+    assert [p.name for p in tmp_path.iterdir()] == ["p.png"]  # no temporary left
+
+
+# --- pipes, signals ----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("args", [["plan", PAPER], ["translate", "G F a", "--dot"],
+                                  ["check", PAPER, "-q"]])
+def test_a_closed_stdout_exits_quietly(args):
+    """``ltlsym plan ... | head -1``: the reader is gone before ltlsym writes."""
+    proc = subprocess.Popen(ltlsym_argv(*args), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, start_new_session=True)
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == cli.EXIT_BROKEN_PIPE
+    assert err == ""
+
+
+@pytest.mark.parametrize("what", ["translate", "plan"])
+def test_ctrl_c_exits_130_with_one_line(ltlsym_child, tmp_path, what):
+    args = ["translate", SLOW_FORMULA] if what == "translate" else \
+        ["plan", slow_spec(tmp_path)]
+    run = ltlsym_child(*args, signal_when=lambda pid: cpu_seconds(pid) >= 1.5,
+                       timeout=60, memory=2 << 30)
+    assert run.code == 130
+    assert one_line(run.err) == "ltlsym: interrupted"
+    assert run.seconds < 15  # the translation alone takes longer
+
+
+def children(pid: int) -> list[int]:
+    try:
+        with open(f"/proc/{pid}/task/{pid}/children") as fh:
+            return [int(x) for x in fh.read().split()]
+    except OSError:
+        return []
+
+
+def alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def wait_gone(pids, seconds: float) -> list[int]:
+    deadline = time.monotonic() + seconds
+    while any(alive(p) for p in pids) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return [p for p in pids if alive(p)]
+
+
+@pytest.mark.parametrize("sig, code, line", [
+    (signal.SIGINT, 130, "ltlsym: interrupted; finished specs are in {out}"),
+    (signal.SIGTERM, 143, "ltlsym: terminated; finished specs are in {out}"),
+    (signal.SIGKILL, -9, None)])
+def test_stopping_check_j2_stops_its_workers(ltlsym_child, tmp_path, sig, code,
+                                             line):
+    specs = [slow_spec(tmp_path, f"s{k}", k) for k in (1, 2, 3)]
+    out = tmp_path / "rows.jsonl"
+    workers: list[int] = []
+
+    def busy(pid: int) -> bool:  # both workers a second into their specs
+        kids = children(pid)
+        if len(kids) == 2 and all(cpu_seconds(k) > 1.0 for k in kids):
+            workers.extend(kids)
+        return bool(workers)
+
+    run = ltlsym_child("check", *specs, "-j", "2", "-q", "-o", str(out),
+                       signal_when=busy, sig=sig, group=sig == signal.SIGINT,
+                       timeout=60)
+    assert len(workers) == 2
+    assert run.code == code
+    if line is not None:
+        assert one_line(run.err) == line.format(out=out)
+        assert run.seconds < 10
+    assert wait_gone(workers, 5) == []  # no orphan goes on computing
