@@ -337,8 +337,10 @@ def _parse_row(line: bytes) -> tuple[Any, str | None]:
         return None, f"exit_code {code!r} is not 0, 1, 2 or 3"
     if code not in STATUSES.get(row["status"], ()):
         return None, f"status {row['status']!r} does not go with exit_code {code}"
-    if not isinstance(row["path"], str) or not isinstance(row["settings"], dict):
-        return None, "path must be text and settings an object"
+    if not isinstance(row["path"], str):
+        return None, f"path {row['path']!r} is not text"
+    if not isinstance(row["settings"], dict):
+        return None, f"settings {row['settings']!r} is not an object"
     if row["satisfiable"] not in (True, False, None):
         return None, f"satisfiable {row['satisfiable']!r} is not true, false or null"
     return row, None

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import errno
 import io
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -29,6 +31,7 @@ from ltlsym.batch import (
     resolved,
     run_batch,
 )
+from ltlsym.errors import InputError
 
 ROOT = Path(__file__).resolve().parent.parent
 SPECS = ROOT / "specs"
@@ -332,3 +335,149 @@ def test_cli_scheduler_address(cluster, tmp_path):
     assert run.returncode == 0, run.stderr
     assert [r["name"] for r in read_rows(out)] != []
     assert sorted(r["name"] for r in read_rows(out)) == ["already-there", "walled"]
+
+
+# --- settings in rows, --resume refusals -------------------------------------------
+
+WALLED = str(SPECS / "walled.yaml")
+
+
+def test_rows_record_their_settings(tmp_path):
+    row = batch.check_spec(WALLED, "explicit", False, 30, True, {"alpha": 2})
+    assert row["settings"] == {"engine": "explicit", "prune": False, "timeout": 30,
+                               "explain": True, "alpha": 2}
+    assert batch.job_settings(None, True, None, False, {}) == {
+        "engine": "symbolic", "prune": True, "timeout": None, "explain": False}
+
+
+def check_cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(cli(*args), capture_output=True, text=True, timeout=120)
+
+
+@pytest.mark.parametrize("first, second, named", [
+    (["--alpha", "3"], [], "alpha 3; this run has alpha null"),
+    (["--engine", "explicit"], [], 'engine "explicit"; this run has engine "symbolic"'),
+    (["--no-prune"], [], "prune false; this run has prune true"),
+    (["--timeout", "30"], [], "timeout 30; this run has timeout 600"),
+    ([], ["--max-memory", "1G"], "max_memory null; this run has max_memory 1073741824"),
+    ([], ["--no-explain"], "explain true; this run has explain false")])
+def test_resume_refuses_rows_made_with_other_settings(tmp_path, first, second, named):
+    out = tmp_path / "rows.jsonl"
+    assert check_cli(WALLED, "-q", "-o", str(out), *first).returncode == 0
+    before = out.read_bytes()
+    run = check_cli(WALLED, str(SPECS / "oneway.yaml"), "-q", "-o", str(out),
+                    "--resume", *second)
+    assert run.returncode == 2 and run.stdout == ""
+    lines = run.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"ltlsym: --resume: {out}: line 1:")
+    assert named in lines[0]
+    assert out.read_bytes() == before  # nothing ran, nothing was added
+
+
+def test_resume_with_the_same_settings_reuses_the_row(tmp_path):
+    out = tmp_path / "rows.jsonl"
+    assert check_cli(WALLED, "-q", "-o", str(out), "--alpha", "3").returncode == 0
+    run = check_cli(WALLED, str(SPECS / "oneway.yaml"), "-o", str(out), "--resume",
+                    "--alpha", "3", "--format", "jsonl")
+    assert run.returncode == 0, run.stderr
+    assert "resume: 1 of 2 specs already done" in run.stderr
+    assert len(read_rows(out)) == 2
+
+
+def good_row() -> dict:
+    return batch.check_spec(WALLED, "explicit", False, None, False, {})
+
+
+@pytest.mark.parametrize("change, problem", [
+    ({"exit_code": 99}, "exit_code 99 is not 0, 1, 2 or 3"),
+    ({"exit_code": True}, "exit_code True is not 0, 1, 2 or 3"),
+    ({"status": "fine"}, "status 'fine' does not go with exit_code 0"),
+    ({"status": "resource limit"}, "status 'resource limit' does not go with"),
+    ({"satisfiable": "yes"}, "satisfiable 'yes' is not true, false or null"),
+    ({"settings": None}, "settings None is not an object"),
+    ({"path": 7}, "path 7 is not text")])
+def test_resume_does_not_trust_malformed_rows(tmp_path, change, problem):
+    out = tmp_path / "rows.jsonl"
+    row = {**good_row(), **change}
+    out.write_text(json.dumps(good_row()) + "\n" + json.dumps(row) + "\n")
+    with pytest.raises(InputError) as exc:
+        run_batch([WALLED], output=out, resume=True, engine="explicit", prune=False,
+                  explain=False)
+    assert f"{out}: line 2: {problem}" in str(exc.value)
+
+
+@pytest.mark.parametrize("line, problem", [
+    (b"{not json", "not JSON"), (b"[1, 2]", "not a JSON object"),
+    (b'{"name": "x", "path": "/x"}', "not a row of ltlsym check (no status,")])
+def test_resume_refuses_lines_that_are_not_rows(tmp_path, line, problem):
+    out = tmp_path / "rows.jsonl"
+    out.write_bytes(line + b"\n" + json.dumps(good_row()).encode() + b"\n")
+    with pytest.raises(InputError) as exc:
+        batch.resume_rows(out, good_row()["settings"], [WALLED])
+    assert f"line 1: {problem}" in str(exc.value)
+
+
+def test_resume_through_the_cli_refuses_exit_code_99(tmp_path):
+    out = tmp_path / "rows.jsonl"
+    out.write_text(json.dumps({**good_row(), "exit_code": 99}) + "\n")
+    run = check_cli(WALLED, "-o", str(out), "--resume")
+    assert run.returncode == 2 and "Traceback" not in run.stderr
+    assert run.stderr.splitlines() == [
+        f"ltlsym: --resume: {out}: line 1: exit_code 99 is not 0, 1, 2 or 3; not "
+        "resuming (run with the same settings, delete the line, or use another "
+        "--output)"]
+
+
+def test_a_failed_write_is_undone(tmp_path, monkeypatch):
+    path = tmp_path / "rows.jsonl"
+    with RowWriter(path) as w:
+        w.write({"a": 1})
+        real = os.write
+
+        def torn(fd, data):
+            real(fd, bytes(data[:5]))
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+        monkeypatch.setattr(os, "write", torn)
+        with pytest.raises(OSError) as exc:
+            w.write({"b": 2})
+    assert exc.value.errno == errno.ENOSPC and exc.value.filename == str(path)
+    assert path.read_bytes() == b'{"a": 1}\n'
+
+
+def test_jobs_are_capped_and_refused_below_one():
+    assert batch.worker_count(1000, 8) == 8
+    assert batch.worker_count(2, 8) == 2
+    assert batch.worker_count(4, 0) == 1
+    with pytest.raises(ValueError):
+        batch.worker_count(0, 8)
+    with batch.executor_for(batch.worker_count(1000, 3)) as pool:
+        assert pool._max_workers == 3
+
+
+def test_a_huge_timeout_sets_no_alarm():
+    row = batch.check_spec(WALLED, "explicit", False, 1e20, False, {})
+    assert row["exit_code"] == 0, row["error"]
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+
+
+def test_check_has_a_default_timeout_that_inf_lifts(tmp_path):
+    rows = []
+    for extra in ([], ["--timeout", "inf"]):
+        run = check_cli(WALLED, "--format", "json", *extra)
+        assert run.returncode == 0, run.stderr
+        rows.append(json.loads(run.stdout)[0])
+    assert rows[0]["settings"]["timeout"] == 600
+    assert rows[1]["settings"]["timeout"] is None
+
+
+def test_verbose_logs_phases_with_seconds(tmp_path):
+    run = check_cli(WALLED, str(SPECS / "oneway.yaml"), "-q", "-v", "-j", "2",
+                    "--engine", ENGINE)
+    assert run.returncode == 0, run.stderr
+    lines = [x for x in run.stderr.splitlines() if "ltlsym.batch: check:" in x]
+    assert len(lines) == 2 and all(x.rstrip().endswith(" s") for x in lines)
+    assert re.match(r"\s+\d+\.\d{3} s ltlsym\.batch: check: (walled|oneway): exit 0, "
+                    r"\d+\.\d{3} s$", lines[0])
+    quiet = check_cli(WALLED, "-q")
+    assert quiet.returncode == 0 and quiet.stderr == ""
