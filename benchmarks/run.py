@@ -4,15 +4,28 @@ Each benchmark script (translate, explicit, engines, paper) runs as its own
 subprocess, one after the other (the figures are measured side by side in one
 run, on one machine), with its own flags; ``--budget`` (as the script's
 ``--budget`` or ``--timeout``) and ``--quick`` are passed on to the scripts
-whose ``--help`` offers them. A script that is absent, fails or overruns
-its wall limit is reported in the summary, and the rest still run. Afterwards
-every ``benchmarks/results/*.json`` is read and turned into
-``benchmarks/results/summary.md`` (how each script ran is kept in
-``run.json``), and ``engines.json`` into the log-log plot
-``benchmarks/results/scaling.png`` (seconds against product size per engine).
+whose ``--help`` offers them (``engines`` gets small ``--sizes`` instead).
+A script that is absent, fails or overruns its wall limit is reported in the
+summary, and the rest still run. Afterwards every ``*.json`` of the results
+folder is read and turned into ``summary.md`` (how each script ran is kept in
+``run.json``), and ``engines.json`` into the log-log plot ``scaling.png``
+(seconds against product size per engine).
+
+The machine is never exceeded: every script runs in its own process group
+with an address-space cap (``--max-memory``, default half the machine's
+memory; its own subprocesses inherit it) and CPU seconds capped at the wall
+limit, and the whole group is killed when the script overruns ``--wall`` or
+this runner is stopped.
+
+The results folder is ``benchmarks/results/`` (tracked: only a full run
+changes it), or ``benchmarks/results-quick/`` with ``--quick`` (git-ignored),
+or ``--results DIR``. Scripts that always write under ``benchmarks/results/``
+are run from a scratch copy of the checkout whose ``benchmarks/results`` is
+that folder, so a quick run never overwrites the tracked figures.
 
     python benchmarks/run.py [--budget S] [--quick] [--only NAME ...] [--summary-only]
-        [--script-args NAME='FLAGS' ...]
+        [--script-args NAME='FLAGS' ...] [--results DIR] [--max-memory SIZE]
+        [--wall S]
 """
 
 from __future__ import annotations
@@ -24,16 +37,24 @@ import math
 import os
 import platform
 import re
+import resource
 import shlex
+import shutil
+import signal
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Sequence
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
 RESULTS = HERE / "results"
+QUICK_RESULTS = HERE / "results-quick"
 SCRIPTS = ("translate", "explicit", "engines", "paper")
+QUICK_ARGS = {"engines": ["--sizes", "1x5", "2x5", "3x5"]}
+"""``--quick`` flags for the scripts that have no ``--quick`` of their own."""
 SIZE_KEYS = ("product_states", "nominal_product", "nominal_states", "product",
              "reachable_states", "states")
 TIME_KEYS = ("seconds", "wall_s", "seconds_total", "total_seconds", "time", "wall")
@@ -70,31 +91,128 @@ def command_for(path: Path, budget: float | None, extra: Sequence[str] = (),
     return cmd
 
 
+def memory_default() -> int:
+    """Half the machine's memory, and no more than is free now less 1 GiB."""
+    total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    available = total
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    available = int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return max(1 << 30, min(total // 2, available - (1 << 30)))
+
+
+def parse_size(text: str) -> int:
+    """``4G``, ``512M``, ``200MB`` -> bytes (powers of 1024)."""
+    m = re.fullmatch(r"\s*(\d+(?:\.\d*)?)\s*([kmgt]?)(?:i?b)?\s*", text, re.I)
+    if m is None or float(m.group(1)) <= 0:
+        raise argparse.ArgumentTypeError(f"not a memory size: {text!r}")
+    return int(float(m.group(1)) * 1024 ** " kmgt".index(m.group(2).lower() or " "))
+
+
+def _child_limits(memory: int | None, cpu: float) -> None:
+    """In the script's process: its own process group (killed as one), an
+    address-space cap and a CPU-seconds cap, inherited by its subprocesses."""
+    if memory:
+        resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
+    seconds = max(1, int(cpu))
+    resource.setrlimit(resource.RLIMIT_CPU, (seconds, seconds + 5))
+
+
+def _kill_group(pid: int) -> None:
+    try:
+        os.killpg(pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+
+
 def run_script(name: str, budget: float | None, wall: float,
-               extra: Sequence[str] = (), quick: bool = False) -> dict:
-    """Run one benchmark script; a record of what happened (never raises)."""
-    path = HERE / f"{name}.py"
+               extra: Sequence[str] = (), quick: bool = False,
+               memory: int | None = None, tree: Path = ROOT) -> dict:
+    """Run one benchmark script under the limits; a record of what happened
+    (never raises, but for an interrupt, after killing the script's group).
+    ``tree``: the checkout (or scratch copy) whose ``benchmarks/`` to run."""
+    path = tree / "benchmarks" / f"{name}.py"
     if not path.exists():
         return {"name": name, "status": "absent", "seconds": 0.0,
-                "note": f"{path.relative_to(HERE.parent)} does not exist"}
+                "note": f"benchmarks/{name}.py does not exist"}
     cmd = command_for(path, budget, extra, quick)
     started = time.monotonic()
     print(f"== {name}: {' '.join(cmd[1:])}", flush=True)
-    try:
-        proc = subprocess.run(cmd, cwd=HERE.parent, timeout=wall,
-                              capture_output=True, text=True)
-    except subprocess.TimeoutExpired as exc:
-        tail = (exc.stdout or b"")[-2000:]
-        tail = tail.decode(errors="replace") if isinstance(tail, bytes) else tail
-        return {"name": name, "status": "overran", "seconds": wall,
-                "note": f"stopped after the wall limit of {wall:g} s", "output": tail}
+    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
+        proc = subprocess.Popen(cmd, cwd=tree, stdout=out, stderr=err,
+                                stdin=subprocess.DEVNULL, start_new_session=True,
+                                preexec_fn=lambda: _child_limits(memory, wall))
+        try:
+            status, usage = _wait(proc, wall)
+        except BaseException:
+            _kill_group(proc.pid)
+            os.waitpid(proc.pid, 0)
+            proc.returncode = -9
+            raise
+        _kill_group(proc.pid)  # anything the script left behind
+        out.seek(0)
+        err.seek(0)
+        stdout = out.read().decode(errors="replace")
+        stderr = err.read().decode(errors="replace")
     seconds = time.monotonic() - started
-    sys.stdout.write(proc.stdout)
-    status = "ok" if proc.returncode == 0 else f"failed (exit {proc.returncode})"
-    note = proc.stderr.strip().splitlines()[-1] if proc.returncode and proc.stderr \
-        else ""
-    return {"name": name, "status": status, "seconds": seconds, "note": note,
-            "command": cmd[1:]}
+    record = {"name": name, "seconds": seconds, "command": cmd[1:],
+              "peak_rss_mb": round(usage.ru_maxrss / 1024, 1) if usage else None,
+              "max_memory_mb": memory and memory >> 20}
+    if status is None:
+        return {**record, "status": "overran", "seconds": wall,
+                "note": f"stopped after the wall limit of {wall:g} s",
+                "output": stdout[-2000:]}
+    sys.stdout.write(stdout)
+    code = os.waitstatus_to_exitcode(status)
+    proc.returncode = code
+    record["status"] = "ok" if code == 0 else f"failed (exit {code})"
+    lines = stderr.strip().splitlines()
+    record["note"] = lines[-1] if code and lines else ""
+    if code and usage and memory and usage.ru_maxrss * 1024 > 0.9 * memory:
+        record["note"] = f"memory cap of {memory >> 20} MB reached; " + record["note"]
+    return record
+
+
+def _wait(proc: subprocess.Popen, wall: float):
+    """``(wait status, rusage)`` of ``proc`` (its peak RSS covers the
+    subprocesses it waited for), or ``(None, None)`` after killing its group
+    at the wall limit."""
+    deadline = time.monotonic() + wall
+    while True:
+        pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
+        if pid:
+            return status, usage
+        if time.monotonic() > deadline:
+            _kill_group(proc.pid)
+            os.waitpid(proc.pid, 0)
+            proc.returncode = -9
+            return None, None
+        time.sleep(0.1)
+
+
+def scratch_tree(results: Path) -> Path:
+    """A scratch copy of the checkout for scripts that write under
+    ``benchmarks/results/``: the benchmark scripts copied (they find the
+    checkout from their own path), everything else linked, and
+    ``benchmarks/results`` a link to ``results``."""
+    tree = Path(tempfile.mkdtemp(prefix="ltlsym-bench-"))
+    for entry in ROOT.iterdir():
+        if entry.name not in ("benchmarks", ".git"):
+            (tree / entry.name).symlink_to(entry)
+    (tree / "benchmarks").mkdir()
+    for entry in HERE.iterdir():
+        if entry.name.startswith("results"):
+            continue
+        if entry.suffix == ".py":
+            shutil.copy2(entry, tree / "benchmarks" / entry.name)
+        else:
+            (tree / "benchmarks" / entry.name).symlink_to(entry)
+    (tree / "benchmarks" / "results").symlink_to(results.resolve())
+    return tree
 
 
 # --- reading results -------------------------------------------------------------
@@ -327,7 +445,14 @@ def _settings(record: dict) -> str:
     parts = [f"budget {budget:g} s per solve" if budget else "each script's own budget"]
     if record.get("quick"):
         parts.append("the scripts' --quick sizes")
+    if record.get("max_memory_mb"):
+        parts.append(f"at most {record['max_memory_mb']} MB of address space and "
+                     f"{record.get('wall_s', 0):g} s per script")
     return "Settings: " + ", ".join(parts) + "; one script after the other."
+
+
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -335,9 +460,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--budget", type=float, default=None,
                     help="per-solve budget in seconds, passed as --budget or --timeout")
     ap.add_argument("--quick", action="store_true",
-                    help="pass --quick to the scripts that offer it")
-    ap.add_argument("--wall", type=float, default=1800,
-                    help="wall limit per script in seconds (default 1800)")
+                    help="small sizes (the scripts' --quick); results go to "
+                    "benchmarks/results-quick/")
+    ap.add_argument("--wall", type=float, default=None,
+                    help="wall limit per script in seconds (default 1800, "
+                    "quick 600); CPU seconds are capped at it too")
+    ap.add_argument("--max-memory", type=parse_size, default=None, metavar="SIZE",
+                    help="address-space cap per script process, e.g. 8G "
+                    "(default: half the machine's memory)")
+    ap.add_argument("--results", type=Path, default=None, metavar="DIR",
+                    help="where results go (default benchmarks/results, with "
+                    "--quick benchmarks/results-quick)")
     ap.add_argument("--only", nargs="+", choices=SCRIPTS, help="run only these")
     ap.add_argument("--script-args", action="append", default=[],
                     metavar="NAME=ARGS", help="extra flags for one script, e.g. "
@@ -345,28 +478,45 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--summary-only", action="store_true",
                     help="do not run anything; summarise the JSON files there")
     args = ap.parse_args(argv)
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    extra = dict(a.split("=", 1) for a in args.script_args if "=" in a)
-    log = RESULTS / "run.json"
+    results = args.results or (QUICK_RESULTS if args.quick else RESULTS)
+    results.mkdir(parents=True, exist_ok=True)
+    wall = args.wall or (600.0 if args.quick else 1800.0)
+    memory = args.max_memory or memory_default()
+    extra = {n: shlex.split(a) for n, a in
+             (x.split("=", 1) for x in args.script_args if "=" in x)}
+    if args.quick:
+        extra = {**QUICK_ARGS, **extra}
+    log = results / "run.json"
     if args.summary_only:
         record = json.loads(log.read_text()) if log.exists() else {}
     else:
+        signal.signal(signal.SIGTERM, _raise_interrupt)
+        same = results.resolve() == RESULTS.resolve()
+        tree = ROOT if same else scratch_tree(results)
         started = utc_now()
-        runs = [run_script(n, args.budget, args.wall, shlex.split(extra.get(n, "")),
-                           args.quick)
-                for n in (args.only or SCRIPTS)]
+        try:
+            runs = [run_script(n, args.budget, wall, extra.get(n, ()), args.quick,
+                               memory, tree)
+                    for n in (args.only or SCRIPTS)]
+        except KeyboardInterrupt:
+            print("run.py: stopped; the script running was killed", file=sys.stderr)
+            return 130
+        finally:
+            if tree != ROOT:
+                shutil.rmtree(tree, ignore_errors=True)
         record = {"when": started, "machine": machine(), "budget": args.budget,
-                  "quick": args.quick, "runs": runs}
+                  "quick": args.quick, "wall_s": wall, "max_memory_mb": memory >> 20,
+                  "runs": runs}
         log.write_text(json.dumps(record, indent=1))
     runs = record.get("runs", [])
-    results = load_results()
-    results.pop("run", None)
-    plotted = plot_scaling(scaling_points(results.get("engines", {})),
-                           RESULTS / "scaling.png")
-    text = summary(runs, results, plotted, _settings(record), record.get("when"),
+    found = load_results(results)
+    found.pop("run", None)
+    plotted = plot_scaling(scaling_points(found.get("engines", {})),
+                           results / "scaling.png")
+    text = summary(runs, found, plotted, _settings(record), record.get("when"),
                    fresh=not args.summary_only)
-    (RESULTS / "summary.md").write_text(text)
-    print(f"wrote {RESULTS / 'summary.md'}" + (" and scaling.png" if plotted else ""))
+    (results / "summary.md").write_text(text)
+    print(f"wrote {results / 'summary.md'}" + (" and scaling.png" if plotted else ""))
     return 0 if all(r["status"] in ("ok", "absent") for r in runs) else 1
 
 

@@ -481,3 +481,76 @@ def test_verbose_logs_phases_with_seconds(tmp_path):
                     r"\d+\.\d{3} s$", lines[0])
     quiet = check_cli(WALLED, "-q")
     assert quiet.returncode == 0 and quiet.stderr == ""
+
+
+# --- the benchmark runner never exceeds the machine -----------------------------
+
+
+@pytest.fixture(scope="module")
+def bench_run():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("bench_run",
+                                                  ROOT / "benchmarks" / "run.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def fake_tree(tmp_path, name: str, body: str) -> Path:
+    (tmp_path / "benchmarks").mkdir(exist_ok=True)
+    (tmp_path / "benchmarks" / f"{name}.py").write_text(body)
+    return tmp_path
+
+
+def test_a_benchmark_script_is_held_to_its_memory_cap(bench_run, tmp_path):
+    tree = fake_tree(tmp_path, "hog", "blocks = []\nwhile True:\n"
+                     "    blocks.append(bytearray(64 << 20))\n")
+    rec = bench_run.run_script("hog", None, 60, memory=400 << 20, tree=tree)
+    assert rec["status"].startswith("failed"), rec
+    assert "MemoryError" in rec["note"] and rec["peak_rss_mb"] < 450
+
+
+def test_an_overrunning_script_is_killed_with_its_subprocesses(bench_run, tmp_path):
+    marker = tmp_path / "grandchild.pid"
+    tree = fake_tree(tmp_path, "sleeper", (
+        "import subprocess, sys, time\n"
+        "p = subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(300)'])\n"
+        f"open({str(marker)!r}, 'w').write(str(p.pid))\n"
+        "time.sleep(300)\n"))
+    rec = bench_run.run_script("sleeper", None, 3, memory=1 << 30, tree=tree)
+    assert rec["status"] == "overran" and rec["seconds"] == 3
+    assert wait_gone([int(marker.read_text())], 5) == []
+
+
+def wait_gone(pids, seconds: float) -> list[int]:
+    deadline = time.monotonic() + seconds
+    alive = list(pids)
+    while alive and time.monotonic() < deadline:
+        alive = [p for p in alive if Path(f"/proc/{p}").exists()
+                 and Path(f"/proc/{p}/stat").read_text().rsplit(")", 1)[1].split()[0]
+                 != "Z"]
+        time.sleep(0.05)
+    return alive
+
+
+def test_quick_results_go_to_a_folder_of_their_own(bench_run, tmp_path):
+    """Scripts that always write benchmarks/results/X.json write, in the scratch
+    tree, to the quick folder; the tracked folder is not touched."""
+    before = {p.name: p.read_bytes() for p in bench_run.RESULTS.iterdir()}
+    quick = tmp_path / "quick"
+    quick.mkdir()
+    tree = bench_run.scratch_tree(quick)
+    try:
+        script = tree / "benchmarks" / "engines.py"
+        assert script.is_file() and not script.is_symlink()
+        assert script.resolve().parents[1] == tree
+        (tree / "benchmarks" / "results" / "engines.json").write_text("{}")
+        assert (tree / "specs").resolve() == ROOT / "specs"
+    finally:
+        import shutil
+
+        shutil.rmtree(tree)
+    assert (quick / "engines.json").read_text() == "{}"
+    assert {p.name: p.read_bytes() for p in bench_run.RESULTS.iterdir()} == before
+    assert bench_run.QUICK_RESULTS != bench_run.RESULTS
