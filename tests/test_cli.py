@@ -239,9 +239,12 @@ def test_bad_memory_sizes(capsys, text):
     assert "--max-memory" in one_line(capsys.readouterr().err)
 
 
-def test_max_memory_200mb_is_accepted(capsys):
-    assert main(["plan", PAPER, "--max-memory", "200MB"]) == 0
-    assert "cost 27" in capsys.readouterr().out
+def test_max_memory_200mb_is_accepted(ltlsym_child):
+    """In a child: the memory cap is this process's resident set, and a test
+    process that has run many others may be above 200 MB already."""
+    run = ltlsym_child("plan", PAPER, "--max-memory", "200MB", timeout=60)
+    assert run.code == 0, run.err
+    assert "cost 27" in run.out and run.peak_mb < 200
 
 
 @pytest.mark.parametrize("args", [["-j", "0"], ["--jobs", "-3"], ["-j", "two"]])

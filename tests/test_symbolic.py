@@ -334,7 +334,7 @@ def test_negative_alpha_is_refused():
 
 @pytest.mark.parametrize("flags, code", [
     ([], 0), (["--backend", "autoref", "--reorder"], 0),
-    (["--timeout", "0"], 3), (["--max-memory", "1K"], 3)])
+    (["--timeout", "1e-9"], 3), (["--max-memory", "1K"], 3)])
 def test_cli_engine_flags(tmp_path, flags, code):
     from ltlsym.cli import main
 
