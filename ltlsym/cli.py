@@ -13,6 +13,7 @@ import argparse
 import contextlib
 import errno
 import importlib.util
+import json
 import logging
 import math
 import os
@@ -148,6 +149,9 @@ def _parser() -> argparse.ArgumentParser:
                     help="draw the plan (png, svg or pdf; needs the plot extra)")
     pl.add_argument("--animate", metavar="FILE.gif",
                     help="a GIF of the prefix and two turns of the suffix")
+    pl.add_argument("--waypoints", metavar="FILE.yaml",
+                    help="write each robot's poses in the map frame (map "
+                    "workspaces; docs/maps.md)")
     pl.add_argument("--compare-full", action="store_true",
                     help="also solve the full model and report pruning's "
                     "optimality gap")
@@ -301,7 +305,10 @@ def cmd_translate(args) -> int:
 
 def cmd_plan(args) -> int:
     _check_pictures(args)
+    if args.waypoints:
+        check_writable(args.waypoints, "--waypoints", replace=True)
     problem = api.load_spec(args.spec)
+    _check_waypoints(problem, args.waypoints)
     t0 = time.perf_counter()
     result = api.solve(problem, engine=args.engine, prune=args.prune,
                        alpha=args.alpha, timeout=args.timeout,
@@ -309,7 +316,9 @@ def cmd_plan(args) -> int:
                        **_engine_options(args))
     log.info("solve: %.3f s (%s)", time.perf_counter() - t0,
              _phase_seconds(result.stats))
-    print(result.to_json(indent=2) if args.json else report.render_plan(result))
+    print(_plan_json(problem, result) if args.json else report.render_plan(result))
+    if args.waypoints:
+        _waypoints(problem, result, args.waypoints)
     if args.plot or args.animate:
         _pictures(problem, result, args.plot, args.animate)
     if result.status != "ok":
@@ -322,6 +331,41 @@ def _phase_seconds(stats: dict) -> str:
     parts = [f"{k[len('seconds_'):]} {v:.3f} s" for k, v in (stats or {}).items()
              if k.startswith("seconds_") and isinstance(v, (int, float))]
     return ", ".join(parts) or "no phase times"
+
+
+def _plan_json(problem, result) -> str:
+    """The plan JSON; with map workspaces it gains ``world`` coordinates."""
+    from .model.waypoints import world_steps
+
+    world = world_steps(problem, result.plan)
+    if world is None:
+        return result.to_json(indent=2)
+    out = json.loads(result.to_json())
+    out["world"] = world
+    return json.dumps(out, indent=2)
+
+
+def _check_waypoints(problem, path) -> None:
+    """``--waypoints`` needs a robot on a map workspace (refused before solving)."""
+    from .model.maps import map_of
+
+    if path and not any(map_of(problem.wts[r]) for r in problem.robots):
+        raise InputError("--waypoints needs a map workspace (docs/maps.md)")
+
+
+def _waypoints(problem, result, path) -> None:
+    """``--waypoints FILE``: the plan's poses in the map frame (docs/maps.md),
+    written whole or not at all."""
+    from .model.waypoints import write_waypoints
+
+    if result.plan is None:
+        print("ltlsym: no plan, no waypoints written", file=sys.stderr)
+        return
+    try:
+        write_waypoints(problem, result.plan, path, spec=result.spec)
+    except OSError as err:
+        raise output_error("--waypoints", path, err) from err
+    print(f"waypoints: {path}", file=sys.stderr)
 
 
 def _pictures(problem, result, plot, animate) -> None:

@@ -393,6 +393,9 @@ def _check_workspace(chk: _Checker, ws, path: str) -> _Workspace:
     broken = _Workspace(path, {}, None)
     if not chk.mapping(ws, path, "a workspace"):
         return broken
+    if "map" in ws:  # an occupancy grid map (docs/maps.md)
+        from .mapspec import check_map_workspace
+        return check_map_workspace(chk, ws, path)
     before = len(chk.errors)
     chk.keys(ws, path, WORKSPACE_KEYS)
     out = _check_grid(chk, ws, path) if "grid" in ws else _check_graph(chk, ws, path)
@@ -440,7 +443,10 @@ def _check_robots(chk: _Checker, data: Mapping, shared: _Workspace | None):
             spath = join(path, "start")
             q = ws.region(start)
             if q is None:
-                if str(start) in ws.obstacles:
+                why = getattr(ws, "why_not_region", None)  # map workspaces
+                if why is not None:
+                    chk.error(spath, f"start {why(start)}")
+                elif str(start) in ws.obstacles:
                     chk.error(spath, f"start {start!r} is an obstacle")
                 elif ws.cells:
                     chk.error(spath, f"start {start!r} is outside the grid "
