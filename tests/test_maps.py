@@ -469,6 +469,14 @@ def test_bad_map_options_exit_2_naming_the_spec_key(tmp_path, capsys):
     assert code == 2 and f"{tmp_path / 'rooms.yaml'}: YAML error in the map file" in err
 
 
+def test_too_many_regions_are_refused(tmp_path, monkeypatch):
+    from ltlsym.model import mapspec
+
+    monkeypatch.setattr(mapspec, "MAX_REGIONS", 50)
+    text = "\n".join(spec_errors(tmp_path, rooms_spec(tmp_path)))
+    assert "workspace.cell: cell 1.0 m gives 72 free regions; at most 50" in text
+
+
 def test_a_missing_pillow_is_a_clear_error(tmp_path, monkeypatch):
     data = rooms_spec(tmp_path, places={"goal": [0.5, 2.5]})
     monkeypatch.setitem(sys.modules, "PIL", None)

@@ -19,6 +19,7 @@ from .wts import WTS, Region
 
 MAP_WORKSPACE_KEYS = ("map", "cell", "inflate", "moves", "unknown", "labels",
                       "places", "move_cost", "stay", "stay_cost")
+MAX_REGIONS = 1_000_000
 
 
 def _point(value) -> bool:
@@ -115,8 +116,6 @@ def _grid(chk: _Checker, ws, path: str, options) -> maps.MapGrid | None:
                 e.line = getattr(e, "line", None)
                 chk.errors.append(e)
         return None
-    if chk.errors:
-        return None
     try:
         return maps.abstract(omap, cell, inflate, unknown)
     except ValueError as err:
@@ -177,6 +176,10 @@ def check_map_workspace(chk: _Checker, ws, path: str) -> MapWorkspace:
     if not ids:
         chk.error(join(path, "map"), f"no cell of the map is free (cell "
                   f"{options[0]} m, inflate {options[1]} m, unknown: {options[3]})")
+    elif len(ids) > MAX_REGIONS:
+        chk.error(join(path, "cell"), f"cell {options[0]} m gives {len(ids):,} free "
+                  f"regions; at most {MAX_REGIONS:,} (take larger cells)")
+        return broken
     blocked = frozenset(str(q) for q in range(1, grid.rows * grid.cols + 1)
                         if str(q) not in regions)
     labels = {q: set(ls) for q, ls in _check_labels(chk, ws, path, regions,
