@@ -27,7 +27,8 @@ import numpy as np
 import yaml
 
 from ..errors import SpecError, SpecErrors
-from .wts import WTS
+from .builders import _check_cost
+from .wts import WTS, Region
 
 FREE, OCCUPIED, UNKNOWN = 0, 1, 2
 CLASS_NAMES = ("free", "occupied", "unknown")
@@ -61,7 +62,8 @@ class _Errors:
     """Errors found in one map file: ``SpecError(file, key, reason (line N))``."""
 
     def __init__(self, file: str | None, lines: Mapping[str, int] | None = None):
-        self.file, self.lines, self.errors = file, lines or {}, []
+        self.file, self.lines = file, lines or {}
+        self.errors: list[SpecError] = []
 
     def add(self, key: str, reason: str) -> None:
         line = self.lines.get(key)
@@ -504,9 +506,9 @@ def map_moves(free: np.ndarray, moves: int = 4) -> tuple[np.ndarray, np.ndarray,
     return np.concatenate(src), np.concatenate(dst), np.concatenate(diag)
 
 
-def map_wts(grid: MapGrid, start: int, moves: int = 4,
+def map_wts(grid: MapGrid, start: Region, moves: int = 4,
             move_cost: float | str = "euclidean", stay: bool = True,
-            stay_cost: float | None = None,
+            stay_cost: float | str | None = None,
             labels: Mapping[int, Iterable[str] | str] | None = None) -> WTS:
     """The wTS of a robot on ``grid``'s free cells.
 
@@ -523,8 +525,10 @@ def map_wts(grid: MapGrid, start: int, moves: int = 4,
         cost = np.where(diag, grid.cell * math.sqrt(2), grid.cell).tolist()
         stay_cost = grid.cell if stay_cost is None else stay_cost
     else:
+        _check_cost(move_cost, "move_cost")
         cost = [move_cost] * len(src)
         stay_cost = move_cost if stay_cost is None else stay_cost
+    _check_cost(stay_cost, "stay_cost")
     if stay:
         here = np.array(regions, dtype=np.int64)
         src, dst = np.concatenate([src, here]), np.concatenate([dst, here])
@@ -532,8 +536,9 @@ def map_wts(grid: MapGrid, start: int, moves: int = 4,
     order = np.lexsort((dst, dst != src, src)).tolist()
     src_l, dst_l = src.tolist(), dst.tolist()
     triples = tuple((src_l[k], dst_l[k], cost[k]) for k in order)
-    sets = {q: frozenset([ls] if isinstance(ls, str) else ls)
-            for q, ls in (labels or {}).items()}
+    sets: dict[Region, frozenset[str]] = {
+        q: frozenset([ls] if isinstance(ls, str) else ls)
+        for q, ls in (labels or {}).items()}
     free = set(regions)
     for q in sets:
         if q not in free:

@@ -48,7 +48,7 @@ class MapWorkspace(_Workspace):
             return f"{value!r} {self.grid.locate(*value)[1]}"
         if not isinstance(value, int) or isinstance(value, bool):
             return f"{value!r} is not a region id or a point [x, y] in metres"
-        if not 1 <= value <= self.cells:
+        if self.grid is None or not 1 <= value <= self.cells:
             return f"{value!r} is outside the grid of the map (regions 1..{self.cells})"
         return f"{value!r} is {self.grid.why_blocked(value)}"
 
@@ -124,13 +124,13 @@ def _grid(chk: _Checker, ws, path: str, options) -> maps.MapGrid | None:
 
 
 def _places(chk: _Checker, ws, path: str, grid: maps.MapGrid,
-            regions: dict[str, Region]) -> dict[Region, set[str]]:
+            regions: dict[str, Region]) -> dict[Region | None, set[str]]:
     """``{region: {place names}}`` of ``places:`` (points and boxes in metres).
     A place in error is still known as a name (``{None: names}``), so the task
     naming it is not reported again."""
     ppath = join(path, "places")
     raw = ws.get("places", {})
-    out: dict[Region, set[str]] = {}
+    out: dict[Region | None, set[str]] = {}
     if raw is None or not chk.mapping(raw, ppath, "places"):
         return out
     for name, where in raw.items():

@@ -83,7 +83,7 @@ def waypoints(problem, plan, spec: str | None = None) -> dict:
     for r, grid in grids.items():
         k = plan.robots.index(r)
         regions = [j[k] for j in run]
-        points = [tuple(_xy(grid, q)) for q in regions]
+        points = [(xy[0], xy[1]) for xy in (_xy(grid, q) for q in regions)]
         yaws = _headings(points, loop_from)
         robots[r] = [{"step": s, "x": x, "y": y, "yaw": yaw, "region": q}
                      for s, ((x, y), yaw, q) in enumerate(zip(points, yaws, regions,
