@@ -30,6 +30,7 @@ import math
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any, NamedTuple
 
+from . import mapviz
 from .model.wts import WTS, Problem, Region
 
 COLORS = ("#d62728", "#2ca02c", "#1f77b4", "#ff7f0e", "#9467bd", "#8c564b",
@@ -197,6 +198,10 @@ def _is_grid(wts: WTS) -> bool:
     return (wts.layout or {}).get("kind") == "grid"
 
 
+def _is_map(wts: WTS) -> bool:
+    return (wts.layout or {}).get("kind") == "map"
+
+
 def region_patch(wts: WTS, xy, unit: float, **style):
     """The shape of a region centred at ``xy``: its grid cell, else the disc of
     its graph node."""
@@ -213,6 +218,8 @@ def draw_workspace(ax, wts: WTS, meet: set[Region],
     region ids, labels, and the axes' limits."""
     if _is_grid(wts):
         _draw_grid(ax, wts, meet)
+    elif _is_map(wts):  # an occupancy grid map: ltlsym.mapviz
+        mapviz.draw_map(ax, wts, meet)
     else:
         _draw_graph(ax, wts, meet, pos, unit)
 
@@ -602,6 +609,8 @@ def _draw_panel(ax, problem: Problem, plan, wts: WTS, robots: Sequence[str]) -> 
     ax.set_yticks([])
     for spine in ax.spines.values():
         spine.set_visible(False)
+    if _is_map(wts):  # axes in metres
+        mapviz.world_axes(ax, wts)
 
 
 def _marks(wts: WTS, starred, pos, unit: float) -> dict[Region, list]:
@@ -649,6 +658,8 @@ def _legend(fig, problem: Problem, plan) -> None:
 
 def _panel_size(wts: WTS) -> tuple[float, float]:
     layout = wts.layout or {}
+    if layout.get("kind") == "map":
+        return mapviz.panel_size(wts)
     if layout.get("kind") == "grid":
         return (max(4.0, 1.0 * layout["cols"]), max(4.0, 1.0 * layout["rows"]))
     side = max(4.0, min(10.0, 1.2 * math.sqrt(len(wts.regions)) + 2))

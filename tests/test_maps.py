@@ -589,3 +589,42 @@ def test_check_runs_the_map_spec_with_both_engines(capsys):
             code = main(["check", str(MAPS), "--engine", engine, "-q", *extra])
             out = capsys.readouterr().out
             assert code == 0 and "floorplan-patrol" in out and "met" in out
+
+
+# ---------------------------------------------------------------- pictures
+
+
+def test_the_plan_is_drawn_over_the_map_in_metres(patrol, tmp_path):
+    from ltlsym import viz
+
+    result = ltlsym.solve(patrol, engine="explicit", prune=False)
+    out = tmp_path / "patrol.png"
+    fig = viz.plot_plan(patrol, result, out)
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    ax = fig.axes[0]
+    extents = [tuple(im.get_extent()) for im in ax.get_images()]
+    # the map image and the cells over it, both in metres (the cells are whole)
+    assert extents == [(-2.0, 9.0, -1.0, 7.0)] * 2
+    assert ax.get_xlim() == (-2.0, 9.0) and ax.get_ylim() == (-1.0, 7.0)
+    assert len(ax.get_xticks()) > 2                 # world axes, not bare
+    grid = maps.map_of(patrol.wts["a"])
+    for robot in patrol.robots:
+        (line,) = [ln for ln in ax.lines if ln.get_gid() == f"suffix:{robot}"]
+        _, suffix = result.plan.path_of(robot)
+        centres = np.array([grid.centre(q) for q in suffix + suffix[:1]])
+        offset = np.column_stack([line.get_xdata(), line.get_ydata()]) - centres
+        assert np.allclose(offset, offset[0]) and np.abs(offset).max() < 0.2
+
+
+def test_the_map_image_shades_the_inflation():
+    from ltlsym import mapviz
+
+    classes = np.zeros((5, 5), np.uint8)
+    classes[2, 2] = OCCUPIED
+    omap = maps.OccupancyMap(maps.MapMeta(Path("x"), 1.0, (0.0, 0.0)), classes)
+    rgb = mapviz.map_rgb(maps.abstract(omap, 1.0, inflate=1.0))
+    white, dark = rgb[0, 0].tolist(), rgb[2, 2].tolist()
+    assert white == [255, 255, 255] and dark == [64, 64, 64]
+    shaded = rgb[2, 1].tolist()
+    assert shaded == rgb[1, 2].tolist() and shaded not in (white, dark)
+    assert rgb[1, 1].tolist() == white   # sqrt(2) m away: not inflated

@@ -543,10 +543,18 @@ def map_wts(grid: MapGrid, start: Region, moves: int = 4,
     for q in sets:
         if q not in free:
             raise ValueError(f"label on {q!r}, which is not a free cell")
-    obstacles = tuple(int(q) + 1 for q in np.flatnonzero(~grid.free.ravel()))
-    layout = {"kind": "grid", "rows": grid.rows, "cols": grid.cols,
-              "obstacles": obstacles, "moves": moves, "map": grid}
+    layout = {"kind": "map", "coords": _centres(grid, regions), "rows": grid.rows,
+              "cols": grid.cols, "moves": moves, "map": grid}
     return WTS(regions, start, triples, sets, layout)
+
+
+def _centres(grid: MapGrid, regions: tuple[int, ...]) -> dict[int, tuple]:
+    """``{q: (x, y)}``: the centre of each region in metres, for pictures."""
+    row, col = np.divmod(np.array(regions, dtype=np.int64) - 1, grid.cols)
+    x0, y0 = grid.occupancy.meta.origin
+    xs = (x0 + (col + 0.5) * grid.cell).tolist()
+    ys = (y0 + (grid.rows - row - 0.5) * grid.cell).tolist()
+    return dict(zip(regions, zip(xs, ys, strict=True), strict=True))
 
 
 def map_of(wts: WTS) -> MapGrid | None:
