@@ -453,6 +453,10 @@ def test_bad_map_options_exit_2_naming_the_spec_key(tmp_path, capsys):
     data = rooms_spec(tmp_path, cell=20, places={"goal": [0.5, 2.5]})
     code, err = run(tmp_path, capsys, data)
     assert code == 2 and "workspace.cell: cell 20 m is larger than the map" in err
+    data = rooms_spec(tmp_path, places={"goal": [-0.5, 6.5]})
+    code, err = run(tmp_path, capsys, data)
+    assert code == 2 and f"{spec}: workspace.places.goal: place 'goal' at " \
+        "[-0.5, 6.5] lies in cell 35, which is an obstacle" in err
     data = rooms_spec(tmp_path, map="nowhere.yaml", inflate=-1, moves=6,
                       unknown="maybe", grid={"rows": 2})
     code, err = run(tmp_path, capsys, data)
