@@ -243,7 +243,7 @@ def classify(colour: np.ndarray, alpha: np.ndarray | None, meta: MapMeta
         out[(value >= 1) & (value <= 100)] = OCCUPIED
         return out
     if meta.mode == "trinary" and alpha is not None:
-        x = np.concatenate([colour, alpha[:, :, None]], axis=2).mean(axis=2)
+        x = (colour.sum(axis=2) + alpha) / (colour.shape[2] + 1)
     else:
         x = colour.mean(axis=2)
     p = x / 255.0 if meta.negate else (255.0 - x) / 255.0
