@@ -59,7 +59,7 @@ def _draw_cells(ax, grid: MapGrid, meet: set[Region]) -> None:
             r, c = grid.cell_of(int(q))
             blocked[r, c] = MEET_RGBA
     ax.imshow(blocked, extent=extent, origin="upper", interpolation="nearest",
-              zorder=0.5)
+              zorder=0.5, gid="map:cells")
     if max(grid.rows, grid.cols) > MAX_LINES:
         return
     x_min, x_max, y_min, y_max = extent
@@ -68,7 +68,7 @@ def _draw_cells(ax, grid: MapGrid, meet: set[Region]) -> None:
     segs = [((x, y_min), (x, y_max)) for x in xs] + \
         [((x_min, y), (x_max, y)) for y in ys]
     ax.add_collection(LineCollection(segs, colors=GRID_COLOUR, linewidths=0.5,
-                                     alpha=0.6, zorder=0.6))
+                                     alpha=0.6, zorder=0.6, gid="map:grid"))
 
 
 def _draw_names(ax, wts: WTS, grid: MapGrid) -> None:
@@ -79,7 +79,7 @@ def _draw_names(ax, wts: WTS, grid: MapGrid) -> None:
         for q in wts.regions:
             x, y = coords[q]
             ax.text(x - half, y + half, str(q), fontsize=6, color="#667085",
-                    ha="left", va="top", zorder=1)
+                    ha="left", va="top", zorder=1, gid=f"id:{q}")
     where: dict[str, list[tuple[float, float]]] = {}
     for q, names in wts.labels.items():
         for name in names:
@@ -91,7 +91,7 @@ def _draw_names(ax, wts: WTS, grid: MapGrid) -> None:
         spread = len(points) > 1
         ax.text(x, y - (0 if spread else 0.3 * grid.cell), name, fontsize=7,
                 style="italic", color="#1d2939", ha="center",
-                va="center" if spread else "top", zorder=2,
+                va="center" if spread else "top", zorder=2, gid=f"place:{name}",
                 bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none",
                       "alpha": 0.6})
 
@@ -101,7 +101,7 @@ def draw_map(ax, wts: WTS, meet: set[Region]) -> None:
     grid = map_of(wts)
     x_min, x_max, y_min, y_max = grid.occupancy.extent()
     ax.imshow(map_rgb(grid), extent=(x_min, x_max, y_min, y_max), origin="upper",
-              interpolation="nearest", zorder=0)
+              interpolation="nearest", zorder=0, gid="map:image")
     _draw_cells(ax, grid, meet)
     _draw_names(ax, wts, grid)
 
