@@ -22,6 +22,7 @@ import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TypeGuard
 
 import numpy as np
 import yaml
@@ -58,25 +59,32 @@ class MapMeta:
     source: str | None = None
 
 
+class MapError(SpecError):
+    """A map file refused: file, key, reason and, where known, the key's line
+    (``line``, also at the end of the reason, as in spec errors)."""
+
+    def __init__(self, file: str | None, path: str, reason: str,
+                 line: int | None = None):
+        super().__init__(file, path, f"{reason} (line {line})" if line else reason)
+        self.line = line
+
+
 class _Errors:
-    """Errors found in one map file: ``SpecError(file, key, reason (line N))``."""
+    """Errors found in one map file: ``MapError(file, key, reason (line N))``."""
 
     def __init__(self, file: str | None, lines: Mapping[str, int] | None = None):
         self.file, self.lines = file, lines or {}
         self.errors: list[SpecError] = []
 
     def add(self, key: str, reason: str) -> None:
-        line = self.lines.get(key)
-        err = SpecError(self.file, key, f"{reason} (line {line})" if line else reason)
-        err.line = line
-        self.errors.append(err)
+        self.errors.append(MapError(self.file, key, reason, self.lines.get(key)))
 
     def raise_any(self) -> None:
         if self.errors:
             raise SpecErrors(self.errors)
 
 
-def _number(value) -> bool:
+def _number(value: object) -> TypeGuard[float]:
     return (not isinstance(value, bool) and isinstance(value, (int, float))
             and math.isfinite(value))
 
@@ -100,12 +108,12 @@ def read_meta(path) -> MapMeta:
         text = Path(path).read_text(encoding="utf-8")
         data = yaml.safe_load(text)
     except FileNotFoundError:
-        raise SpecErrors([SpecError(file, "", "no such map file")]) from None
+        raise SpecErrors([MapError(file, "", "no such map file")]) from None
     except (OSError, UnicodeDecodeError) as err:
-        raise SpecErrors([SpecError(file, "", f"cannot read the map file: {err}")]) \
+        raise SpecErrors([MapError(file, "", f"cannot read the map file: {err}")]) \
             from None
     except yaml.YAMLError as err:
-        raise SpecErrors([SpecError(file, "", f"YAML error in the map file: "
+        raise SpecErrors([MapError(file, "", f"YAML error in the map file: "
                                     f"{' '.join(str(err).split())}")]) from None
     errs = _Errors(file, _key_lines(text))
     if not isinstance(data, dict):
@@ -148,10 +156,11 @@ def meta_from_dict(data: Mapping, source: str | None = None,
     mode = data.get("mode", "trinary")
     if mode not in MODES:
         errs.add("mode", f"mode must be one of {', '.join(MODES)}, got {mode!r}")
-    errs.raise_any()
+    errs.raise_any()  # from here on, the required keys are there and valid
     folder = Path(source).parent if source else Path(".")
-    return MapMeta(folder / image, float(res), origin, negate, float(occ),
-                   float(free), mode, source)
+    return MapMeta(folder / data["image"], float(data["resolution"]), origin, negate,
+                   float(data["occupied_thresh"]), float(data["free_thresh"]), mode,
+                   source)
 
 
 def _check_origin(data: Mapping, errs: _Errors) -> tuple[float, float]:
@@ -175,7 +184,7 @@ def _pillow():
     try:
         from PIL import Image
     except ImportError:
-        raise SpecErrors([SpecError(None, "", "map workspaces need Pillow: "
+        raise SpecErrors([MapError(None, "", "map workspaces need Pillow: "
                                     "pip install 'ltlsym[maps]'")]) from None
     return Image
 
@@ -189,7 +198,7 @@ def read_image(path, source: str | None = None) -> tuple[np.ndarray, np.ndarray 
     try:
         with Image.open(where) as img:
             if img.width * img.height > MAX_PIXELS:
-                raise SpecErrors([SpecError(source, "image", f"{where} has "
+                raise SpecErrors([MapError(source, "image", f"{where} has "
                                             f"{img.width}x{img.height} pixels; at most "
                                             f"{MAX_PIXELS:,} are read")])
             img.load()
@@ -200,7 +209,7 @@ def read_image(path, source: str | None = None) -> tuple[np.ndarray, np.ndarray 
         reason = f"the image {where} is a directory"
     except (OSError, ValueError, SyntaxError, Image.DecompressionBombError) as err:
         reason = f"cannot read the image {where}: {err}"
-    raise SpecErrors([SpecError(source, "image", reason)])
+    raise SpecErrors([MapError(source, "image", reason)])
 
 
 def _channels(img) -> tuple[np.ndarray, np.ndarray | None]:

@@ -112,8 +112,7 @@ def _grid(chk: _Checker, ws, path: str, options) -> maps.MapGrid | None:
         for e in err.errors:
             if e.file is None:
                 chk.error(join(path, "map"), e.reason)
-            else:
-                e.line = getattr(e, "line", None)
+            else:  # a maps.MapError: file, key and line in the map file
                 chk.errors.append(e)
         return None
     try:
