@@ -1,12 +1,13 @@
 """Pictures of map workspaces (docs/maps.md): the plan over the map image.
 
-:func:`draw_map` draws a map panel of :func:`ltlsym.viz.plan_figure`: the
+:func:`draw_map` is the map case of :func:`ltlsym.viz.draw_workspace`: the
 image as map_server reads it (free white, occupied dark, unknown grey), the
 obstacles after inflation shaded, the cells that are not regions hatched
 faintly, the region grid faint, meeting regions, region ids (on small grids)
-and each place's name once. :func:`world_axes` then gives the panel axes in
-metres in the map frame. Robots' paths are drawn by ltlsym.viz at the region
-centres (the wTS layout's ``coords``).
+and each place's name once. :func:`world_axes`, called at the end of a map
+panel, gives its axes in metres in the map frame; :func:`panel_size` its size.
+Robots' paths are drawn by ltlsym.viz at the region centres (the wTS layout's
+``coords``).
 """
 
 from __future__ import annotations
@@ -42,6 +43,15 @@ def map_rgb(grid: MapGrid) -> np.ndarray:
     return np.round(out * 255).astype(np.uint8)
 
 
+def grid_of(wts: WTS) -> MapGrid:
+    """The map of a map workspace (ltlsym.viz calls these for layout kind
+    ``"map"`` only)."""
+    grid = map_of(wts)
+    if grid is None:
+        raise ValueError("not a map workspace (workspace: {map: ...})")
+    return grid
+
+
 def _cell_extent(grid: MapGrid) -> tuple[float, float, float, float]:
     x0, y0 = grid.occupancy.meta.origin
     return (x0, x0 + grid.cols * grid.cell, y0, y0 + grid.rows * grid.cell)
@@ -73,7 +83,7 @@ def _draw_cells(ax, grid: MapGrid, meet: set[Region]) -> None:
 
 def _draw_names(ax, wts: WTS, grid: MapGrid) -> None:
     """Region ids in the cell corners (small grids) and each label once."""
-    coords = wts.layout["coords"]
+    coords = (wts.layout or {})["coords"]
     half = 0.46 * grid.cell
     if len(wts.regions) <= MAX_IDS:
         for q in wts.regions:
@@ -98,7 +108,7 @@ def _draw_names(ax, wts: WTS, grid: MapGrid) -> None:
 
 def draw_map(ax, wts: WTS, meet: set[Region]) -> None:
     """A map workspace: image, inflation, cells, grid, meeting regions, names."""
-    grid = map_of(wts)
+    grid = grid_of(wts)
     x_min, x_max, y_min, y_max = grid.occupancy.extent()
     ax.imshow(map_rgb(grid), extent=(x_min, x_max, y_min, y_max), origin="upper",
               interpolation="nearest", zorder=0, gid="map:image")
@@ -106,9 +116,18 @@ def draw_map(ax, wts: WTS, meet: set[Region]) -> None:
     _draw_names(ax, wts, grid)
 
 
+def cell_patch(wts: WTS, xy, **style):
+    """The square of the map cell centred at ``xy`` (metres), e.g. the ring the
+    animation shows around a meeting region."""
+    from matplotlib.patches import Rectangle
+
+    half = grid_of(wts).cell / 2
+    return Rectangle((xy[0] - half, xy[1] - half), 2 * half, 2 * half, **style)
+
+
 def panel_size(wts: WTS) -> tuple[float, float]:
     """Inches of a map panel: the map's aspect, 6 to 10 inches on its long side."""
-    x_min, x_max, y_min, y_max = map_of(wts).occupancy.extent()
+    x_min, x_max, y_min, y_max = grid_of(wts).occupancy.extent()
     width, height = x_max - x_min, y_max - y_min
     long = max(6.0, min(10.0, 0.8 * max(width, height)))
     scale = long / max(width, height)
@@ -120,7 +139,7 @@ def world_axes(ax, wts: WTS) -> None:
     from matplotlib.patches import Patch
     from matplotlib.ticker import MaxNLocator
 
-    grid = map_of(wts)
+    grid = grid_of(wts)
     x_min, x_max, y_min, y_max = grid.occupancy.extent()
     ax.set_xlim(x_min, x_max)
     ax.set_ylim(y_min, y_max)

@@ -203,10 +203,12 @@ def _is_map(wts: WTS) -> bool:
 
 
 def region_patch(wts: WTS, xy, unit: float, **style):
-    """The shape of a region centred at ``xy``: its grid cell, else the disc of
-    its graph node."""
+    """The shape of a region centred at ``xy``: its grid cell (or map cell),
+    else the disc of its graph node."""
     from matplotlib.patches import Circle, Rectangle
 
+    if _is_map(wts):
+        return mapviz.cell_patch(wts, xy, **style)
     if _is_grid(wts):
         return Rectangle((xy[0] - 0.5, xy[1] - 0.5), 1, 1, **style)
     return Circle(xy, NODE_RADIUS * unit, **style)

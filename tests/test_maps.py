@@ -3,9 +3,13 @@ places and starts in metres, bad maps, the bundled floor plan, waypoints."""
 
 from __future__ import annotations
 
+import errno
+import itertools
 import json
 import math
+import os
 import runpy
+import subprocess
 import sys
 from pathlib import Path
 
@@ -613,11 +617,68 @@ def test_the_plan_is_drawn_over_the_map_in_metres(patrol, tmp_path):
     assert len(ax.get_xticks()) > 2                 # world axes, not bare
     grid = maps.map_of(patrol.wts["a"])
     for robot in patrol.robots:
-        (line,) = [ln for ln in ax.lines if ln.get_gid() == f"suffix:{robot}"]
-        _, suffix = result.plan.path_of(robot)
-        centres = np.array([grid.centre(q) for q in suffix + suffix[:1]])
-        offset = np.column_stack([line.get_xdata(), line.get_ydata()]) - centres
+        prefix, suffix = result.plan.path_of(robot)
+        (pre,) = [ln for ln in ax.lines if ln.get_gid() == f"prefix:{robot}"]
+        centres = np.array([grid.centre(q) for q in prefix + suffix[:1]])
+        offset = np.column_stack([pre.get_xdata(), pre.get_ydata()]) - centres
         assert np.allclose(offset, offset[0]) and np.abs(offset).max() < 0.2
+        # the suffix runs in lanes beside the moves between region centres
+        (suf,) = [ln for ln in ax.lines if ln.get_gid() == f"suffix:{robot}"]
+        loop = [grid.centre(q) for q in suffix + suffix[:1]]
+        moves = [(a, b) for a, b in itertools.pairwise(loop) if a != b]
+        points = np.column_stack([suf.get_xdata(), suf.get_ydata()])
+        assert len(points) >= len(moves) > 0
+        for p in points:
+            assert min(_to_segment(p, a, b) for a, b in moves) < 0.2
+
+
+def _to_segment(p, a, b) -> float:
+    """Distance from point ``p`` to the segment from ``a`` to ``b``."""
+    p, a, b = (np.asarray(v, float) for v in (p, a, b))
+    t = np.clip(np.dot(p - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
+    return float(np.linalg.norm(p - (a + t * (b - a))))
+
+
+def test_the_animation_fades_the_plan_not_the_map(patrol):
+    from ltlsym import viz
+
+    result = ltlsym.solve(patrol, engine="explicit", prune=False)
+
+    def alphas(fig) -> dict:
+        ax = fig.axes[0]
+        return {a.get_gid(): a.get_alpha() for a in
+                [*ax.images, *ax.collections, *ax.lines, *ax.patches, *ax.texts]
+                if a.get_gid()}
+
+    sharp, faint = alphas(viz.plan_figure(patrol, result)), alphas(
+        viz.film(patrol, result).figure)
+    drawn = {g for g in sharp if g.startswith(("map:", "id:", "place:"))}
+    assert {"map:image", "map:cells", "map:grid", "id:61", "place:window_a",
+            "place:west_room"} <= drawn
+    assert all(faint[g] == sharp[g] for g in drawn)      # the map stays as it is
+    assert sharp["map:grid"] == 0.6
+    for robot in patrol.robots:
+        for gid in (f"prefix:{robot}", f"suffix:{robot}", f"start:{robot}"):
+            assert sharp[gid] is None and faint[gid] == 0.3
+
+
+def test_the_meeting_ring_is_the_map_cell(patrol):
+    from ltlsym import viz
+
+    result = ltlsym.solve(patrol, engine="explicit", prune=False)
+    film = viz.film(patrol, result)
+    ax = film.figure.axes[0]
+    (ring,) = [p for p in ax.patches if p.get_gid() == "meeting-now:61"]
+    grid = maps.map_of(patrol.wts["a"])
+    x, y = grid.centre(61)
+    assert (ring.get_x(), ring.get_y(), ring.get_width(), ring.get_height()) == \
+        (x - 0.5, y - 0.5, 1.0, 1.0)
+    steps = [k for k, c in enumerate(film.captions) if "a, b meet at 61" in c]
+    assert steps
+    film.update(steps[0])
+    assert ring.get_visible()
+    film.update(0)
+    assert not ring.get_visible()
 
 
 def test_the_map_image_shades_the_inflation():
