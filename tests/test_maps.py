@@ -591,6 +591,72 @@ def test_world_steps_and_waypoints_need_a_map(capsys, tmp_path):
     assert not out.exists()
 
 
+@pytest.fixture
+def read_only_folder(tmp_path):
+    """A folder this process cannot write into: mode 0555, or (as root, who may
+    write anywhere) a small tmpfs mounted read-only; unmounted afterwards."""
+    where = tmp_path / "ro"
+    where.mkdir()
+    if os.geteuid() != 0:
+        where.chmod(0o555)
+        yield where
+        where.chmod(0o755)
+        return
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k,ro", "tmpfs",
+                              str(where)], capture_output=True)
+    if mounted.returncode != 0:
+        pytest.skip("cannot mount a tmpfs here (needs root)")
+    try:
+        yield where
+    finally:
+        subprocess.run(["umount", "-l", str(where)], check=False)
+
+
+@pytest.mark.parametrize("where", ["missing", "directory", "read-only"])
+def test_waypoints_that_cannot_be_written_are_refused_before_solving(
+        capsys, tmp_path, monkeypatch, request, where):
+    from ltlsym import cli
+
+    monkeypatch.setattr(cli.api, "solve", lambda *a, **k: pytest.fail("solved"))
+    if where == "missing":
+        out, why = tmp_path / "nope" / "wp.yaml", f"no directory {tmp_path / 'nope'}"
+    elif where == "directory":
+        out, why = tmp_path, "is a directory"
+    else:
+        out = request.getfixturevalue("read_only_folder") / "wp.yaml"
+        why = "Read-only file system" if os.geteuid() == 0 else "Permission denied"
+    assert main(["plan", str(PATROL), "--waypoints", str(out)]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    lines = captured.err.splitlines()
+    assert lines == [f"ltlsym: --waypoints {out}: cannot write: {why}"]
+    assert where == "directory" or not out.exists()
+
+
+def test_waypoints_are_written_whole(capsys, tmp_path, monkeypatch):
+    out = tmp_path / "wp.yaml"
+    assert main(["plan", str(PATROL), "--engine", "explicit", "--waypoints",
+                 str(out)]) == 0
+    assert [p.name for p in tmp_path.iterdir()] == ["wp.yaml"]  # no temporary
+    umask = os.umask(0)
+    os.umask(umask)
+    assert out.stat().st_mode & 0o777 == 0o666 & ~umask
+    before = out.read_bytes()
+
+    def full(src, dst):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(dst))
+
+    monkeypatch.setattr(os, "replace", full)  # the disk fills before the rename
+    capsys.readouterr()
+    assert main(["plan", str(PATROL), "--engine", "explicit", "--alpha", "2",
+                 "--waypoints", str(out)]) == 3
+    err = capsys.readouterr().err.splitlines()
+    assert err == [f"ltlsym: --waypoints {out}: cannot write: No space left on "
+                   "device"]
+    assert out.read_bytes() == before                  # the old file stays whole
+    assert [p.name for p in tmp_path.iterdir()] == ["wp.yaml"]
+
+
 def test_check_runs_the_map_spec_with_both_engines(capsys):
     for engine in ("explicit", "symbolic"):
         for extra in ([], ["--no-prune"]):

@@ -94,15 +94,19 @@ def waypoints(problem, plan, spec: str | None = None) -> dict:
 
 def write_waypoints(problem, plan, path, spec: str | None = None) -> dict:
     """Write :func:`waypoints` as YAML to ``path`` atomically (a temporary file
-    in the same folder, then renamed); returns the data written."""
+    in the same folder, then renamed; the file's mode follows the umask, as a
+    new file's would); returns the data written."""
     data = waypoints(problem, plan, spec)
     text = "# ltlsym waypoints: poses in metres in the map frame (docs/maps.md)\n"
     text += yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
     target = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent or ".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as out:
             out.write(text)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, target)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
