@@ -1,6 +1,6 @@
 """Run every ltlsym benchmark, then summarise: markdown tables and a plot.
 
-Each benchmark script (translate, explicit, engines, paper) runs as its own
+Each benchmark script (translate, explicit, engines, paper, maps) runs as its own
 subprocess, one after the other (the figures are measured side by side in one
 run, on one machine), with its own flags; ``--budget`` (as the script's
 ``--budget`` or ``--timeout``) and ``--quick`` are passed on to the scripts
@@ -52,7 +52,7 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 RESULTS = HERE / "results"
 QUICK_RESULTS = HERE / "results-quick"
-SCRIPTS = ("translate", "explicit", "engines", "paper")
+SCRIPTS = ("translate", "explicit", "engines", "paper", "maps")
 QUICK_ARGS = {"engines": ["--sizes", "1x5", "2x5", "3x5"]}
 """``--quick`` flags for the scripts that have no ``--quick`` of their own."""
 SIZE_KEYS = ("product_states", "nominal_product", "nominal_states", "product",
