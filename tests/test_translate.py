@@ -13,10 +13,10 @@ from profiles import examples
 from strategies import atoms_and_constants, formulas, lasso_words
 
 from ltlsym.automata import _gf as gf_mod
-from ltlsym.automata import reduce as reduce_mod
-from ltlsym.automata._cubes import letters
+from ltlsym.automata import _guards as guards_mod
 from ltlsym.automata._gf import split_gf
-from ltlsym.automata._wdba import isop, minimize_wdba
+from ltlsym.automata._guards import algebra, cube_letters, isop
+from ltlsym.automata._wdba import minimize_wdba
 from ltlsym.automata.translate import normalize, to_nba, translate, translate_ba
 from ltlsym.ltl import syntax as S
 from ltlsym.ltl.nnf import negate, nnf
@@ -99,14 +99,14 @@ def test_language_four_props(f, words):
 @settings(max_examples=examples(150))
 @given(formulas(("a", "b", "c"), max_depth=5),
        st.lists(lasso_words(("a", "b", "c")), min_size=5, max_size=5))
-def test_language_cube_guards(f, words):
-    """Same, with the guard algebra that many propositions use (cube splitting)."""
-    limit = reduce_mod.LETTER_LIMIT
-    reduce_mod.LETTER_LIMIT = 0
+def test_language_bdd_guards(f, words):
+    """Same, with the guard algebra that many propositions use (BDDs)."""
+    limit = guards_mod.TABLE_VARS
+    guards_mod.TABLE_VARS = -1
     try:
         _check(f, words)
     finally:
-        reduce_mod.LETTER_LIMIT = limit
+        guards_mod.TABLE_VARS = limit
 
 
 @pytest.mark.parametrize("text", [
@@ -233,7 +233,10 @@ def test_isop_covers_exactly(nv, data):
     tt = data.draw(st.integers(0, (1 << (1 << nv)) - 1))
     cubes, f = isop(tt, tt, nv)
     assert f == tt
-    assert letters(tuple(cubes), nv) == tt
+    union = 0
+    for c in cubes:
+        union |= cube_letters(c, nv)
+    assert union == tt
 
 
 def _propositional(props):
@@ -247,8 +250,9 @@ def _propositional(props):
         max_leaves=5)
 
 
-# (fast path from this many G F conjuncts, reduction budget, negated-DNF limit)
-_GF_CONFIGS = [(1, 5000, 16), (1, 0, 16), (1, 0, 0), (2, 5000, 0), (5, 5000, 16)]
+# (fast path from this many G F conjuncts, reduction budget, wait on !p)
+_GF_CONFIGS = [(1, 5000, True), (1, 0, True), (1, 0, False), (2, 5000, False),
+               (5, 5000, True)]
 
 
 @settings(max_examples=examples(300))
@@ -260,12 +264,15 @@ def test_gf_counter_language(ps, rest, config, words):
     """The direct ``G F`` counter (rest folded in as one more level, reduced or
     not, staying on ``!p`` or on ``true``) accepts a lasso iff the formula holds."""
     f = S.And(*(S.G(S.F(p)) for p in ps), rest)
-    saved = (translate_mod.GF_DIRECT, translate_mod.REDUCE_WORK, gf_mod.STAY_LIMIT)
-    translate_mod.GF_DIRECT, translate_mod.REDUCE_WORK, gf_mod.STAY_LIMIT = config
+    saved = (translate_mod.GF_DIRECT, translate_mod.REDUCE_WORK,
+             gf_mod.STAY_ON_NEGATION)
+    (translate_mod.GF_DIRECT, translate_mod.REDUCE_WORK,
+     gf_mod.STAY_ON_NEGATION) = config
     try:
         _check(f, words)
     finally:
-        translate_mod.GF_DIRECT, translate_mod.REDUCE_WORK, gf_mod.STAY_LIMIT = saved
+        (translate_mod.GF_DIRECT, translate_mod.REDUCE_WORK,
+         gf_mod.STAY_ON_NEGATION) = saved
 
 
 def test_gf_counter_is_used():
@@ -273,7 +280,7 @@ def test_gf_counter_is_used():
     ``G F a | G F b``, and leaves the rest."""
     f = normalize(nnf(simplify(parse(
         "G F a & G F (b & !c) & (G F c | G F d) & a U b & F G (a | d)"))))
-    conds, rest = split_gf(f, {p: i for i, p in enumerate("abcd")})
+    conds, rest = split_gf(f, algebra(tuple("abcd")))
     assert len(conds) == 3
     assert set(rest.args) == {parse("a U b"), parse("F G (a | d)")}
 

@@ -7,8 +7,9 @@ set ``j`` when the final state ``u_j`` is in its source and stays in itself
 (the run DAG has a ``u_j -> u_j`` edge), or is not in its source but in its
 target (a fresh obligation: the next step decides). Either way a run meets set
 ``j`` infinitely often iff no DAG branch stays in ``u_j`` forever. Marks are
-decided member by member, so transitions implied by others (weaker cube, subset
-of targets, no more missed sets) are dropped during the product already.
+decided member by member, so letters that another transition reads with a
+subset of the targets and no more missed sets are dropped during the product
+already.
 ``degeneralize`` is their section 5 counter construction, made SCC-aware: the
 counter only runs inside accepting SCCs, only over the sets that some inner edge
 misses, and jumps over every set an edge satisfies at once.
@@ -16,12 +17,14 @@ misses, and jumps over every set an edge satisfies at once.
 
 from __future__ import annotations
 
+from ..ltl import syntax as S
+from ..ltl.budget import checkpoint
 from ..ltl.syntax import Formula
-from ._cubes import implies
-from ._vwaa import Vwaa
+from ._vwaa import Vwaa, reduce_keyed
 from .reduce import TA, group_edges, scc_info
 
-GTrans = tuple[int, int, int, int]  # (pos, neg, targets, marks)
+GTrans = tuple[object, int, int]  # (guard, targets, missed sets)
+NAME_LIMIT = 200  # characters of a state's name (the formulas it stands for)
 
 
 def _complete(vwaa: Vwaa, f: Formula) -> None:
@@ -29,42 +32,31 @@ def _complete(vwaa: Vwaa, f: Formula) -> None:
     vwaa.delta(f)
     i = 0
     while i < len(vwaa.states):
+        checkpoint()
         vwaa.state_delta(i)
         i += 1
 
 
-def _reduce_marked(ts, nacc: int) -> list[GTrans]:
-    """Drop a transition when another has a weaker cube, fewer targets and
-    misses no more acceptance sets (its target simulates ours: a subset of
-    VWAA states, and a weaker cube)."""
-    def weight(t):
-        return (t[0] | t[1]).bit_count() + t[2].bit_count() + t[3].bit_count()
-
-    kept: list[GTrans] = []
-    for t in sorted(set(ts), key=weight):
-        if not any(implies((t[0], t[1]), (k[0], k[1])) and not (k[2] & ~t[2])
-                   and not (k[3] & ~t[3]) for k in kept):
-            kept.append(t)
-    return kept
-
-
-def _product(ts: list[GTrans], us, nacc: int, fresh) -> list[GTrans]:
+def _product(alg, ts: list[GTrans], us, fresh) -> list[GTrans]:
     """Conjoin a member's transitions into the partial product; ``fresh(e)``
     gives the sets missed because the target ``e`` newly enters final states."""
     out = []
-    for a in ts:
-        for b in us:
-            pos, neg = a[0] | b[0], a[1] | b[1]
-            if not pos & neg:
-                e = a[2] | b[2]
-                out.append((pos, neg, e, a[3] | b[3] | fresh(e)))
-    return _reduce_marked(out, nacc)
+    for ga, ea, ma in ts:
+        for gb, eb, mb in us:
+            g = ga & gb
+            if not alg.is_false(g):
+                e = ea | eb
+                out.append((g, e, ma | mb | fresh(e)))
+    return reduce_keyed(alg, out)
 
 
-def build_gba(f: Formula, bit: dict[str, int]) -> TA:
-    """The generalized Büchi automaton of the NNF formula ``f``; its initial
-    states are the configurations of ``[f]``, one per disjunct."""
-    vwaa = Vwaa(bit)
+def build_gba(f: Formula, alg, delay: bool = False,
+              max_states: int | None = None) -> TA | None:
+    """The generalized Büchi automaton of the NNF formula ``f`` (guards in the
+    algebra ``alg``); its initial states are the configurations of ``[f]``,
+    one per disjunct. ``delay``: see :class:`._vwaa.Vwaa`; ``None`` when
+    there would be more than ``max_states`` states."""
+    vwaa = Vwaa(alg, delay)
     _complete(vwaa, f)
     final = list(vwaa.final)
     nacc = len(final)
@@ -76,25 +68,28 @@ def build_gba(f: Formula, bit: dict[str, int]) -> TA:
     edges = []
     i = 0
     while i < len(keys):
+        checkpoint()
+        if max_states is not None and len(keys) > max_states:
+            return None
         key = keys[i]
         i += 1
-        ts = [(0, 0, 0, 0)]
+        ts = [(alg.true, 0, 0)]
 
         def fresh(e, src=key):
             return _final_bits(e & ~src & final_mask, final_index)
 
         for s in _bits(key):
-            ts = _product(ts, vwaa.state_delta(s), nacc, fresh)
+            ts = _product(alg, ts, vwaa.state_delta(s), fresh)
         raw = []
-        for pos, neg, e, miss in ts:
+        for g, e, miss in ts:
             if e not in index:
                 index[e] = len(keys)
                 keys.append(e)
-            raw.append((index[e], full & ~miss, [(pos, neg)]))
-        edges.append(group_edges(raw))
+            raw.append((index[e], full & ~miss, g))
+        edges.append(group_edges(alg, raw))
     names = [_name(vwaa, k) for k in keys]
     ninit = len(vwaa.dnf(f))
-    return TA(nacc, list(range(ninit)), edges, names, nvars=len(bit))
+    return TA(nacc, list(range(ninit)), edges, names, alg=alg)
 
 
 def _final_bits(e: int, final_index: dict[int, int]) -> int:
@@ -102,8 +97,16 @@ def _final_bits(e: int, final_index: dict[int, int]) -> int:
 
 
 def _name(vwaa: Vwaa, key: int) -> str:
-    parts = [str(vwaa.states[s]) for s in _bits(key)]
-    return " & ".join(f"({p})" if " " in p else p for p in parts) or "true"
+    """The formulas a GBA state stands for, cut at ``NAME_LIMIT`` characters."""
+    parts, length = [], 0
+    for s in _bits(key):
+        p = S.to_string(vwaa.states[s], NAME_LIMIT)
+        parts.append(f"({p})" if " " in p else p)
+        length += len(p)
+        if length > NAME_LIMIT:
+            parts.append("...")
+            break
+    return " & ".join(parts) or "true"
 
 
 def _bits(x: int):
@@ -152,6 +155,7 @@ def degeneralize(ta: TA, order: list[int] | None = None, start_accepting: bool =
     edges = []
     i = 0
     while i < len(keys):
+        checkpoint()
         q, lvl = keys[i]
         i += 1
         rel = relevant[comp[q]]
@@ -174,6 +178,6 @@ def degeneralize(ta: TA, order: list[int] | None = None, start_accepting: bool =
             accepting.add(s)
     names = [ta.names[q] + (f" #{lvl}" if relevant[comp[q]] else "")
              for q, lvl in keys]
-    out = [group_edges((d, int(s in accepting), cs) for d, _, cs in edges[s])
+    out = [group_edges(ta.alg, ((d, int(s in accepting), g) for d, _, g in edges[s]))
            for s in range(len(keys))]
-    return TA(1, init, out, names, accepting, ta.nvars)
+    return TA(1, init, out, names, accepting, ta.alg)

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from ._cubes import letters
+from ..ltl.budget import checkpoint
 from .reduce import TA, group_edges, prune, sccs
 
 WDBA_LETTERS = 7  # at most this many propositions
@@ -32,7 +32,7 @@ def _bits(x: int):
 
 def letter_edges(ta: TA) -> list[list[tuple[int, int]]]:
     """Per state, its edges as ``(dst, letter set)``."""
-    return [[(d, letters(cs, ta.nvars)) for d, _, cs in ta.edges[q]]
+    return [[(d, ta.alg.letters(g)) for d, _, g in ta.edges[q]]
             for q in range(ta.n)]
 
 
@@ -46,6 +46,7 @@ def subsets(ta: TA, limit: int):
     sets, index, out = [start], {start: 0}, []
     i = 0
     while i < len(sets):
+        checkpoint()
         blocks = {0: full}  # successor set -> letters leading there
         for q in _bits(sets[i]):
             for d, m in lt[q]:
@@ -132,25 +133,6 @@ def moore(final: list[bool], out) -> list[int]:
         cls = new
 
 
-def isop(lo: int, up: int, nv: int) -> tuple[list[tuple[int, int]], int]:
-    """Minato-Morreale irredundant cover: cubes ``(pos, neg)`` of a function ``f``
-    with ``lo <= f <= up`` (truth tables over ``nv`` variables), and ``f``."""
-    if lo == 0:
-        return [], 0
-    full = (1 << (1 << nv)) - 1
-    if up == full:
-        return [(0, 0)], full
-    v = nv - 1
-    half = 1 << v
-    m = (1 << half) - 1
-    lo0, lo1, up0, up1 = lo & m, lo >> half, up & m, up >> half
-    c0, f0 = isop(lo0 & ~up1, up0, v)
-    c1, f1 = isop(lo1 & ~up0, up1, v)
-    cs, fs = isop((lo0 & ~f0) | (lo1 & ~f1), up0 & up1, v)
-    cubes = [(p, n | 1 << v) for p, n in c0] + [(p | 1 << v, n) for p, n in c1] + cs
-    return cubes, (f0 | fs) | ((f1 | fs) << half)
-
-
 def _product_has_cycle(succ, n: int, good_node: Callable[[int], bool]) -> bool:
     comp = sccs(n, lambda v: succ[v])
     nt = _nontrivial(comp, lambda v: succ[v])
@@ -226,12 +208,12 @@ def minimize_wdba(ta: TA, negation: Callable[[], TA],
     reps = [cls.index(c) for c in range(k)]
     d_final = [colour[comp[r]] % 2 == 0 for r in reps]
     d_out = [list(by_class(sout[r], cls).items()) for r in reps]
-    nv = ta.nvars
-    edges = [group_edges((d, int(d_final[c]), isop(lt, lt, nv)[0])
-                         for d, lt in d_out[c]) for c in range(k)]
+    alg = ta.alg
+    edges = [group_edges(alg, ((d, int(d_final[c]), alg.from_letters(lt))
+                               for d, lt in d_out[c])) for c in range(k)]
     names = [" | ".join(ta.names[q] for q in _bits(sets[r])) if ta.names else str(r)
              for r in reps]
-    out = prune(TA(1, [0], edges, names, {c for c in range(k) if d_final[c]}, nv))
+    out = prune(TA(1, [0], edges, names, {c for c in range(k) if d_final[c]}, alg))
     if not worth(out) or not included_in_dba(ta, d_out, d_final):
         return None
     if not disjoint(d_out, d_final, negation()):

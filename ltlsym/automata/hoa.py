@@ -1,11 +1,20 @@
 """HOA v1 (Hanoi Omega-Automata format) writer and reader for Büchi automata.
 
-``to_hoa`` writes state-based Büchi automata with explicit transition labels.
+``to_hoa`` writes state-based Büchi automata with explicit transition labels,
+each guard as the Boolean expression it is (never expanded into a DNF).
 ``read_hoa`` reads what Spot's ``ltl2tgba -B`` and ``ltl2tgba`` print: one
 acceptance set (``Inf(0)``, or ``t`` / ``f``), marks on states or on edges,
-explicit, state or implicit labels, aliases, several ``Start:`` lines. Marks on
-edges (transition-based acceptance) are moved to states by splitting each
-state by whether it was entered through a marked edge.
+explicit, state or implicit labels, aliases, several ``Start:`` lines. Labels
+become propositional formulas as written (constants folded, ``!!`` dropped),
+parsed without recursion; parallel edges are joined into one disjunction.
+Marks on edges (transition-based acceptance) are moved to states by splitting
+each state by whether it was entered through a marked edge.
+
+The work is bounded by the input: tokens are read one at a time, a header may
+not announce more states than ``len(text) + MAX_EXTRA_STATES`` (states beyond
+those the body names have no edges), numbers have at most 18 digits, and a
+label may nest at most :data:`~ltlsym.ltl.syntax.MAX_DEPTH` levels of
+operators. Every refusal is an :class:`~ltlsym.errors.HoaError` naming the line.
 """
 
 from __future__ import annotations
@@ -14,7 +23,13 @@ import re
 from dataclasses import dataclass
 
 from ..errors import HoaError
-from .nba import NBA, Cube, Edge, Guard
+from ..ltl import syntax as S
+from ..ltl.budget import active, checkpoint
+from ..ltl.syntax import Formula
+from .nba import NBA, Edge, Guard
+
+MAX_EXTRA_STATES = 1024  # states a header may announce beyond the input's length
+MAX_DIGITS = 18
 
 # --- writing ----------------------------------------------------------------
 
@@ -23,10 +38,52 @@ def _quote(text: str) -> str:
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
-def _cube_label(cube: Cube, index: dict[str, int]) -> str:
-    lits = [(index[p], str(index[p])) for p in cube.pos]
-    lits += [(index[p], f"!{index[p]}") for p in cube.neg]
-    return "&".join(s for _, s in sorted(lits)) or "t"
+_HOA_LEVEL = {S.OR: 1, S.AND: 2, S.NOT: 3}
+
+
+def label(f: Formula, index: dict[str, int]) -> str:
+    """A propositional formula as an HOA label expression over AP indices, e.g.
+    ``0&!1 | 2`` (``->``, ``<->`` spelt with ``! & |``). Iterative."""
+    out: list[str] = []
+    stack: list = [f]
+    while stack:
+        item = stack.pop()
+        if isinstance(item, str):
+            out.append(item)
+            continue
+        stack.extend(reversed(_label_pieces(item, index)))
+    return "".join(out)
+
+
+def _label_pieces(f: Formula, index: dict[str, int]) -> list:
+    op = f.op
+    if op == S.TRUE:
+        return ["t"]
+    if op == S.FALSE:
+        return ["f"]
+    if op == S.AP:
+        return [str(index[f.name])]
+    if op == S.IMPLIES:
+        return _label_pieces(S.Or(S.Not(f.args[0]), f.args[1]), index)
+    if op == S.EQUIV:
+        a, b = f.args
+        return _label_pieces(S.Or(S.And(a, b), S.And(S.Not(a), S.Not(b))), index)
+    level = _HOA_LEVEL[op]
+
+    def wrap(g: Formula) -> list:
+        inner = _HOA_LEVEL.get(g.op, 4 if g.op in (S.TRUE, S.FALSE, S.AP) else 0)
+        return [g] if inner > level or (inner == level and op == S.NOT) else \
+            ["(", g, ")"]
+
+    if op == S.NOT:
+        return ["!", *wrap(f.args[0])]
+    sep = "&" if op == S.AND else " | "
+    out: list = []
+    for i, a in enumerate(f.args):
+        if i:
+            out.append(sep)
+        out.extend(wrap(a))
+    return out
 
 
 def guard_label(guard: Guard, index: dict[str, int]) -> str:
@@ -35,7 +92,7 @@ def guard_label(guard: Guard, index: dict[str, int]) -> str:
         return "f"
     if guard.is_true:
         return "t"
-    return " | ".join(_cube_label(c, index) for c in guard.cubes)
+    return label(guard.formula, index)
 
 
 def _all_aps(nba: NBA) -> list[str]:
@@ -91,44 +148,57 @@ class _Tok:
     line: int
 
 
-def _tokens(text: str) -> list[_Tok]:
-    out: list[_Tok] = []
-    pos, line = 0, 1
+def _tokens(text: str):
+    """The tokens of ``text``, one at a time, then an ``eof`` token."""
+    pos, line, count = 0, 1, 0
     while pos < len(text):
         m = _TOKEN.match(text, pos)
         if m is None:
             raise HoaError(f"line {line}: unexpected character {text[pos]!r}")
         kind = m.lastgroup
         if kind not in ("ws", "nl", "comment"):
-            out.append(_Tok(kind, m.group(), line))
+            count += 1
+            if count % 4096 == 0:
+                checkpoint()
+            yield _Tok(kind, m.group(), line)
         line += m.group().count("\n")
         pos = m.end()
-    out.append(_Tok("eof", "", line))
-    return out
+    yield _Tok("eof", "", line)
 
 
 def _unquote(tok: _Tok) -> str:
     return re.sub(r"\\(.)", r"\1", tok.text[1:-1])
 
 
-class _Stream:
-    """A cursor over the token list, with error helpers that name the line."""
+def _int(tok: _Tok) -> int:
+    if len(tok.text) > MAX_DIGITS:
+        raise HoaError(f"line {tok.line}: number {tok.text[:20]}... is too large "
+                       f"(at most {MAX_DIGITS} digits)")
+    return int(tok.text)
 
-    def __init__(self, toks: list[_Tok]):
-        self.toks, self.i = toks, 0
+
+class _Stream:
+    """A cursor over the tokens (read lazily, one of lookahead), with error
+    helpers that name the line."""
+
+    def __init__(self, toks):
+        self._it = iter(toks)
+        self._head = next(self._it)
 
     def peek(self) -> _Tok:
-        return self.toks[self.i]
+        return self._head
 
     def next(self) -> _Tok:
-        tok = self.toks[self.i]
+        tok = self._head
         if tok.kind != "eof":
-            self.i += 1
+            self._head = next(self._it)
         return tok
 
     def error(self, message: str, tok: _Tok | None = None) -> HoaError:
         tok = tok or self.peek()
         found = tok.text or "end of input"
+        if len(found) > 40:
+            found = found[:40] + "..."
         return HoaError(f"line {tok.line}: {message} (found {found!r})")
 
     def expect(self, kind: str, text: str | None = None, what: str = "") -> _Tok:
@@ -144,100 +214,113 @@ class _Stream:
         return None
 
 
-# --- reading: label expressions as DNF ----------------------------------------------
-
-DNF = frozenset  # of Cube
+# --- reading: label expressions -------------------------------------------------
 
 
-def _conj(x: DNF, y: DNF) -> DNF:
-    out = set()
-    for a in x:
-        for b in y:
-            pos, neg = a.pos | b.pos, a.neg | b.neg
-            if pos.isdisjoint(neg):
-                out.add(Cube(pos, neg))
-    return frozenset(out)
+def _and(terms: list[Formula]) -> Formula:
+    if any(t is S.false for t in terms):
+        return S.false
+    return S.And(*(t for t in terms if t is not S.true))
 
 
-def _negate(x: DNF) -> DNF:
-    """De Morgan: the complement of a DNF, as a DNF."""
-    out: DNF = frozenset({Cube()})
-    for c in x:
-        lits = [Cube(neg=frozenset({p})) for p in c.pos]
-        lits += [Cube(pos=frozenset({p})) for p in c.neg]
-        out = _conj(out, frozenset(lits))
-    return out
+def _or(terms: list[Formula]) -> Formula:
+    if any(t is S.true for t in terms):
+        return S.true
+    return S.Or(*(t for t in terms if t is not S.false))
+
+
+def _not(f: Formula, negate: bool) -> Formula:
+    if not negate:
+        return f
+    if f.op in (S.TRUE, S.FALSE):
+        return S.false if f is S.true else S.true
+    if f.op == S.NOT:
+        return f.args[0]
+    return S.Not(f)
+
+
+class _Group:
+    """One parenthesis level of a label being read: the disjuncts so far, the
+    conjuncts of the current disjunct, pending ``!``s, and the ``!``s in front
+    of the opening parenthesis."""
+
+    __slots__ = ("ors", "ands", "neg", "outer", "tok")
+
+    def __init__(self, outer: bool, tok):
+        self.ors: list[Formula] = []
+        self.ands: list[Formula] = []
+        self.neg = False
+        self.outer, self.tok = outer, tok
+
+    def value(self) -> Formula:
+        return _or(self.ors + [_and(self.ands)])
 
 
 class _LabelParser:
     """Label grammar: ``or := and ('|' and)*``, ``and := not ('&' not)*``,
-    ``not := '!' not | atom``."""
+    ``not := '!' not | atom``, read with an explicit stack of parentheses."""
 
-    def __init__(self, stream: _Stream, aps: list[str], aliases: dict[str, DNF]):
+    def __init__(self, stream: _Stream, aps: list[str], aliases: dict[str, Formula]):
         self.s, self.aps, self.aliases = stream, aps, aliases
 
-    def parse(self) -> DNF:
-        out = self._and()
-        while self.s.accept("punct", "|"):
-            out = out | self._and()
-        return out
+    def parse(self) -> Formula:
+        first = self.s.peek()
+        groups = [_Group(False, first)]
+        while True:
+            top = groups[-1]
+            if self.s.accept("punct", "!"):
+                top.neg = not top.neg
+                continue
+            tok = self.s.accept("punct", "(")
+            if tok is not None:
+                groups.append(_Group(top.neg, tok))
+                top.neg = False
+                continue
+            value = self._atom()
+            while True:  # after an operand: close groups, then an operator
+                top = groups[-1]
+                top.ands.append(_not(value, top.neg))
+                top.neg = False
+                if self.s.accept("punct", "&"):
+                    break
+                if self.s.accept("punct", "|"):
+                    top.ors.append(_and(top.ands))
+                    top.ands = []
+                    break
+                if len(groups) > 1 and self.s.accept("punct", ")"):
+                    groups.pop()
+                    value = _not(top.value(), top.outer)
+                    self._check_depth(value, top.tok)
+                    continue
+                if len(groups) > 1:
+                    raise self.s.error("expected ')'")
+                value = groups[0].value()
+                self._check_depth(value, first)
+                return value
 
-    def _and(self) -> DNF:
-        out = self._not()
-        while self.s.accept("punct", "&"):
-            out = _conj(out, self._not())
-        return out
+    def _check_depth(self, f: Formula, tok: _Tok) -> None:
+        if f.depth > S.MAX_DEPTH:
+            raise HoaError(f"line {tok.line}: label nested more than {S.MAX_DEPTH} "
+                           "levels deep")
 
-    def _not(self) -> DNF:
-        if self.s.accept("punct", "!"):
-            return _negate(self._not())
-        return self._atom()
-
-    def _atom(self) -> DNF:
+    def _atom(self) -> Formula:
         tok = self.s.peek()
         if tok.kind == "int":
             self.s.next()
-            k = int(tok.text)
+            k = _int(tok)
             if k >= len(self.aps):
                 raise HoaError(f"line {tok.line}: AP index {k} out of range "
                                f"(AP: {len(self.aps)})")
-            return frozenset({Cube(pos=frozenset({self.aps[k]}))})
+            return S.ap(self.aps[k])
         if tok.kind == "ident" and tok.text in ("t", "f"):
             self.s.next()
-            return frozenset({Cube()}) if tok.text == "t" else frozenset()
+            return S.true if tok.text == "t" else S.false
         if tok.kind == "alias":
             self.s.next()
             if tok.text not in self.aliases:
                 raise HoaError(f"line {tok.line}: undefined alias {tok.text}")
             return self.aliases[tok.text]
-        if self.s.accept("punct", "("):
-            out = self.parse()
-            self.s.expect("punct", ")", "')'")
-            return out
         raise self.s.error("expected a label: an AP index, t, f, @alias or '('")
-
-
-def _merge_cubes(cubes: set[Cube]) -> tuple[Cube, ...]:
-    """Shrink a DNF: drop subsumed cubes, join cubes differing in one literal."""
-    cubes = set(cubes)
-    changed = True
-    while changed:
-        changed = False
-        for a in sorted(cubes):
-            for b in sorted(cubes):
-                if a == b or a not in cubes or b not in cubes:
-                    continue
-                if a.pos <= b.pos and a.neg <= b.neg:
-                    cubes.discard(b)
-                    changed = True
-                    continue
-                flip = (a.pos ^ b.pos) | (a.neg ^ b.neg)
-                if (len(flip) == 1 and a.pos - flip == b.pos - flip
-                        and a.neg - flip == b.neg - flip):
-                    cubes -= {a, b}
-                    cubes.add(Cube(a.pos - flip, a.neg - flip))
-                    changed = True
-    return tuple(sorted(cubes))
 
 
 # --- reading: header and body --------------------------------------------------------
@@ -248,7 +331,7 @@ class _Header:
     states: int | None = None
     start: list[int] | None = None
     aps: list[str] | None = None
-    aliases: dict[str, DNF] | None = None
+    aliases: dict[str, Formula] | None = None
     num_sets: int = 0
     condition: str = "t"  # "t", "f" or "inf": Inf(mark)
     mark: int | None = None
@@ -259,7 +342,7 @@ _KNOWN = {"HOA:", "States:", "Start:", "AP:", "Alias:", "Acceptance:", "acc-name
           "name:", "tool:", "properties:"}
 
 
-def _read_header(s: _Stream) -> _Header:
+def _read_header(s: _Stream, max_states: int) -> _Header:
     first = s.expect("header", "HOA:", "'HOA: v1'")
     version = s.next()
     if version.text != "v1":
@@ -269,16 +352,21 @@ def _read_header(s: _Stream) -> _Header:
         tok = s.next()
         key = tok.text
         if key == "States:":
-            h.states = int(s.expect("int", what="a number of states").text)
+            h.states = _int(s.expect("int", what="a number of states"))
+            if h.states > max_states:
+                raise HoaError(f"line {tok.line}: States: {h.states} is more than "
+                               f"an input of this length can describe (at most "
+                               f"{max_states})")
         elif key == "Start:":
-            h.start.append(int(s.expect("int", what="a state number").text))
+            h.start.append(_int(s.expect("int", what="a state number")))
             if s.peek().text == "&":
                 raise s.error("alternating automata (Start: conjunctions) are "
                               "not supported")
         elif key == "AP:":
-            n = int(s.expect("int", what="the number of APs").text)
-            h.aps = [_unquote(s.expect("string", what="a quoted AP name"))
-                     for _ in range(n)]
+            n = _int(s.expect("int", what="the number of APs"))
+            h.aps = []
+            while len(h.aps) < n:
+                h.aps.append(_unquote(s.expect("string", what="a quoted AP name")))
         elif key == "Alias:":
             alias = s.expect("alias", what="an @alias name").text
             h.aliases[alias] = _LabelParser(s, h.aps or [], h.aliases).parse()
@@ -299,7 +387,7 @@ def _read_header(s: _Stream) -> _Header:
 def _read_acceptance(s: _Stream, h: _Header) -> None:
     """Accept ``0 t``, ``n f``, ``n Inf(k)``: one Büchi set at most."""
     line = s.peek().line
-    h.num_sets = int(s.expect("int", what="the number of acceptance sets").text)
+    h.num_sets = _int(s.expect("int", what="the number of acceptance sets"))
     toks = []
     while s.peek().kind not in ("header", "sep", "eof"):
         toks.append(s.next().text)
@@ -311,8 +399,8 @@ def _read_acceptance(s: _Stream, h: _Header) -> None:
     if m is None:
         raise HoaError(f"line {line}: unsupported acceptance condition {cond!r}: "
                        "only Büchi (Inf(0)), t and f are supported")
-    if int(m.group(1)) >= h.num_sets:
-        raise HoaError(f"line {line}: acceptance set {m.group(1)} not declared")
+    if len(m.group(1)) > MAX_DIGITS or int(m.group(1)) >= h.num_sets:
+        raise HoaError(f"line {line}: acceptance set {m.group(1)[:20]} not declared")
     h.condition = "inf"
     h.mark = int(m.group(1))
 
@@ -321,42 +409,41 @@ def _read_marks(s: _Stream) -> set[int]:
     marks: set[int] = set()
     if s.accept("punct", "{"):
         while not s.accept("punct", "}"):
-            marks.add(int(s.expect("int", what="an acceptance set or '}'").text))
+            marks.add(_int(s.expect("int", what="an acceptance set or '}'")))
     return marks
 
 
-def _implicit_cube(k: int, aps: list[str], line: int) -> Cube:
+def _implicit_label(k: int, aps: list[str], line: int) -> Formula:
     """The ``k``-th valuation of the APs (AP 0 is the least significant bit)."""
     if k >= 1 << len(aps):
         raise HoaError(f"line {line}: too many implicitly labelled edges")
-    pos = frozenset(p for i, p in enumerate(aps) if k >> i & 1)
-    return Cube(pos, frozenset(aps) - pos)
+    return S.And(*(S.ap(p) if k >> i & 1 else S.Not(S.ap(p))
+                   for i, p in enumerate(aps)))
 
 
 @dataclass
 class _Raw:
-    """Edges as read: (src, cubes, dst, marked), state marks and names."""
+    """Edges as read: (src, label, dst, marked), state marks and names."""
 
-    edges: list[tuple[int, frozenset, int, bool]]
+    edges: list[tuple[int, Formula, int, bool]]
     marked_states: set[int]
     names: dict[int, str]
     seen: set[int]
 
 
-def _read_body(s: _Stream, h: _Header) -> _Raw:
+def _read_body(s: _Stream, h: _Header, max_states: int) -> _Raw:
     s.expect("sep", "--BODY--", "'--BODY--'")
     raw = _Raw([], set(), {}, set())
     acc = h.mark if h.condition == "inf" else None
+    limit = h.states if h.states is not None else max_states
     while s.peek().kind == "header":
+        checkpoint()
         tok = s.expect("header", "State:", "'State:'")
         label = None
         if s.accept("punct", "["):
             label = _LabelParser(s, h.aps, h.aliases).parse()
             s.expect("punct", "]", "']'")
-        q = int(s.expect("int", what="a state number").text)
-        if h.states is not None and q >= h.states:
-            raise HoaError(f"line {tok.line}: state {q} out of range (States: "
-                           f"{h.states})")
+        q = _state_number(s.expect("int", what="a state number"), h, limit)
         if q in raw.seen:
             raise HoaError(f"line {tok.line}: state {q} defined twice")
         raw.seen.add(q)
@@ -364,14 +451,26 @@ def _read_body(s: _Stream, h: _Header) -> _Raw:
             raw.names[q] = _unquote(s.next())
         if acc is not None and acc in _read_marks(s):
             raw.marked_states.add(q)
-        _read_edges(s, h, raw, q, label, acc)
+        _read_edges(s, h, raw, q, label, acc, limit)
     if s.peek().kind == "sep" and s.peek().text == "--ABORT--":
         raise s.error("the automaton was aborted")
     s.expect("sep", "--END--", "'State:' or '--END--'")
     return raw
 
 
-def _read_edges(s: _Stream, h: _Header, raw: _Raw, q: int, state_label, acc) -> None:
+def _state_number(tok: _Tok, h: _Header, limit: int) -> int:
+    q = _int(tok)
+    if q >= limit:
+        if h.states is not None:
+            raise HoaError(f"line {tok.line}: state {q} out of range (States: "
+                           f"{h.states})")
+        raise HoaError(f"line {tok.line}: state {q} is more than an input of this "
+                       f"length can describe (at most {limit - 1})")
+    return q
+
+
+def _read_edges(s: _Stream, h: _Header, raw: _Raw, q: int, state_label, acc,
+                limit: int) -> None:
     count = 0
     while s.peek().kind == "int" or s.peek().text == "[":
         line = s.peek().line
@@ -382,13 +481,10 @@ def _read_edges(s: _Stream, h: _Header, raw: _Raw, q: int, state_label, acc) -> 
             label = _LabelParser(s, h.aps, h.aliases).parse()
             s.expect("punct", "]", "']'")
         elif label is None:
-            label = frozenset({_implicit_cube(count, h.aps, line)})
-        dst = int(s.expect("int", what="a destination state").text)
+            label = _implicit_label(count, h.aps, line)
+        dst = _state_number(s.expect("int", what="a destination state"), h, limit)
         if s.peek().text == "&":
             raise s.error("alternating automata (conjunctive edges) are not supported")
-        if h.states is not None and dst >= h.states:
-            raise HoaError(f"line {line}: state {dst} out of range (States: "
-                           f"{h.states})")
         marked = acc is not None and acc in _read_marks(s)
         raw.edges.append((q, label, dst, marked))
         count += 1
@@ -397,19 +493,20 @@ def _read_edges(s: _Stream, h: _Header, raw: _Raw, q: int, state_label, acc) -> 
 # --- reading: to a state-based NBA -------------------------------------------------
 
 
-def _build(edges: dict[tuple[int, int], set[Cube]]) -> tuple[Edge, ...]:
+def _build(edges: dict[tuple[int, int], list[Formula]]) -> tuple[Edge, ...]:
     out = []
-    for (src, dst), cubes in sorted(edges.items()):
-        merged = _merge_cubes(cubes)
-        if merged:
-            out.append(Edge(src, Guard(merged), dst))
+    for (src, dst), labels in sorted(edges.items()):
+        checkpoint()
+        guard = Guard(_or(list(dict.fromkeys(labels))))
+        if not guard.is_false:
+            out.append(Edge(src, guard, dst))
     return tuple(out)
 
 
 def _state_based(h: _Header, raw: _Raw, n: int, accepting: set[int]) -> NBA:
-    edges: dict[tuple[int, int], set[Cube]] = {}
-    for src, cubes, dst, _ in raw.edges:
-        edges.setdefault((src, dst), set()).update(cubes)
+    edges: dict[tuple[int, int], list[Formula]] = {}
+    for src, f, dst, _ in raw.edges:
+        edges.setdefault((src, dst), []).append(f)
     names = tuple(raw.names.get(q, str(q)) for q in range(n))
     return NBA(tuple(h.aps), n, frozenset(h.start), frozenset(accepting),
                _build(edges), names)
@@ -418,23 +515,24 @@ def _state_based(h: _Header, raw: _Raw, n: int, accepting: set[int]) -> NBA:
 def _split(h: _Header, raw: _Raw, n: int) -> NBA:
     """Transition-based to state-based: state ``(q, b)``, b = entered by a mark."""
     out_edges: dict[int, list] = {q: [] for q in range(n)}
-    for src, cubes, dst, marked in raw.edges:
-        out_edges[src].append((cubes, dst, marked or src in raw.marked_states))
+    for src, f, dst, marked in raw.edges:
+        out_edges[src].append((f, dst, marked or src in raw.marked_states))
     number: dict[tuple[int, bool], int] = {}
     order: list[tuple[int, bool]] = []
     for q in sorted(set(h.start)):
         number[(q, False)] = len(order)
         order.append((q, False))
-    edges: dict[tuple[int, int], set[Cube]] = {}
+    edges: dict[tuple[int, int], list[Formula]] = {}
     i = 0
     while i < len(order):
+        checkpoint()
         q, b = order[i]
-        for cubes, dst, marked in out_edges[q]:
+        for f, dst, marked in out_edges[q]:
             key = (dst, marked)
             if key not in number:
                 number[key] = len(order)
                 order.append(key)
-            edges.setdefault((i, number[key]), set()).update(cubes)
+            edges.setdefault((i, number[key]), []).append(f)
         i += 1
     names = tuple(raw.names.get(q, str(q)) + (" {0}" if b else "") for q, b in order)
     accepting = frozenset(k for k, (_, b) in enumerate(order) if b)
@@ -442,22 +540,28 @@ def _split(h: _Header, raw: _Raw, n: int) -> NBA:
                accepting, _build(edges), names)
 
 
-def read_hoa(text: str) -> NBA:
-    """Read one automaton in HOA v1 with Büchi (or t/f) acceptance as an NBA."""
-    s = _Stream(_tokens(text))
-    h = _read_header(s)
-    raw = _read_body(s, h)
-    if s.peek().kind != "eof":
-        raise s.error("expected end of input after '--END--'")
-    used = raw.seen | {d for _, _, d, _ in raw.edges} | set(h.start)
-    n = h.states if h.states is not None else (max(used) + 1 if used else 0)
-    for q in h.start:
-        if q >= n:
-            raise HoaError(f"start state {q} out of range (States: {n})")
-    if h.condition == "t":
-        return _state_based(h, raw, n, set(range(n)))
-    if h.condition == "f":
-        return _state_based(h, raw, n, set())
-    if not any(marked for *_, marked in raw.edges):
-        return _state_based(h, raw, n, raw.marked_states)
-    return _split(h, raw, n)
+def read_hoa(text: str, limits=None) -> NBA:
+    """Read one automaton in HOA v1 with Büchi (or t/f) acceptance as an NBA.
+
+    Raises :class:`~ltlsym.errors.HoaError` (with the line) for input it cannot
+    read and :class:`~ltlsym.errors.ResourceLimit` when ``limits`` (an
+    :class:`ltlsym.limits.Limits`) are reached."""
+    max_states = len(text) + MAX_EXTRA_STATES
+    with active(limits):
+        s = _Stream(_tokens(text))
+        h = _read_header(s, max_states)
+        raw = _read_body(s, h, max_states)
+        if s.peek().kind != "eof":
+            raise s.error("expected end of input after '--END--'")
+        used = raw.seen | {d for _, _, d, _ in raw.edges} | set(h.start)
+        n = h.states if h.states is not None else (max(used) + 1 if used else 0)
+        for q in h.start:
+            if q >= n:
+                raise HoaError(f"start state {q} out of range (States: {n})")
+        if h.condition == "t":
+            return _state_based(h, raw, n, set(range(n)))
+        if h.condition == "f":
+            return _state_based(h, raw, n, set())
+        if not any(marked for *_, marked in raw.edges):
+            return _state_based(h, raw, n, raw.marked_states)
+        return _split(h, raw, n)

@@ -1,9 +1,12 @@
 """Nondeterministic Büchi automata with state-based acceptance.
 
-A guard is a disjunction of cubes; a cube is a pair of disjoint proposition sets
-``(pos, neg)``: it holds on a letter (the set of true propositions) that contains
-every ``pos`` and no ``neg``. The explicit engine evaluates guards on letters; the
-symbolic engine turns each cube into a conjunction of BDD literals.
+A guard is a propositional :class:`~ltlsym.ltl.syntax.Formula` over the
+automaton's propositions (``! & |``, ``true``, ``false``): it holds on a letter
+(the set of true propositions) that satisfies the formula. Its size follows the
+formula it comes from, not its DNF: a conjunction of 200 clauses stays 200
+clauses. The engines compile ``guard.formula`` (to bitmask tests, to BDDs); a
+:class:`Cube` list is still available as ``guard.cubes``, computed on demand,
+and can be exponentially longer than the formula.
 """
 
 from __future__ import annotations
@@ -12,7 +15,10 @@ from collections.abc import Iterable
 from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, field
 
-from ..ltl.syntax import format_name
+from ..ltl import syntax as S
+from ..ltl.syntax import Formula, format_name
+
+TRUTH_TABLE_PROPS = 12  # is_true / is_false are exact up to this many propositions
 
 
 @dataclass(frozen=True, order=True)
@@ -25,62 +31,241 @@ class Cube:
     def holds(self, letter: AbstractSet[str]) -> bool:
         return self.pos <= letter and self.neg.isdisjoint(letter)
 
+    @property
+    def formula(self) -> Formula:
+        return S.And(*(S.ap(p) for p in sorted(self.pos)),
+                     *(S.Not(S.ap(p)) for p in sorted(self.neg)))
+
     def __str__(self) -> str:
         lits = [format_name(p) for p in sorted(self.pos)]
         lits += ["!" + format_name(p) for p in sorted(self.neg)]
         return " & ".join(lits) if lits else "true"
 
 
-@dataclass(frozen=True)
 class Guard:
-    """A disjunction of cubes; no cubes means ``false``."""
+    """An edge's condition on the letter read: a propositional formula.
 
-    cubes: tuple[Cube, ...] = ()
+    ``Guard(formula)``; ``Guard(cubes)`` (a sequence of :class:`Cube`) is their
+    disjunction (no cubes: ``false``). Equal formulas make equal guards.
+    """
+
+    __slots__ = ("formula", "_cubes", "_code", "_table")
+
+    def __init__(self, guard: Formula | Iterable[Cube] = S.false):
+        cubes = None
+        if not isinstance(guard, Formula):
+            cubes = tuple(guard)
+            guard = S.Or(*(c.formula for c in cubes))
+        if guard.temporal:
+            raise ValueError(f"a guard must be propositional, got {guard}")
+        object.__setattr__(self, "formula", guard)
+        object.__setattr__(self, "_cubes", cubes)
+        object.__setattr__(self, "_code", None)
+        object.__setattr__(self, "_table", None)
+
+    def __setattr__(self, key, value):
+        raise AttributeError("Guard is immutable")
 
     @staticmethod
     def true() -> Guard:
-        return Guard((Cube(),))
+        return Guard(S.true)
 
     @staticmethod
     def false() -> Guard:
-        return Guard(())
+        return Guard(S.false)
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Guard) and other.formula is self.formula
+
+    def __hash__(self) -> int:
+        return hash(self.formula)
+
+    def __repr__(self) -> str:
+        return f"Guard({str(self.formula)!r})"
+
+    def __reduce__(self):
+        return (Guard, (self.formula,))
 
     def holds(self, letter: AbstractSet[str]) -> bool:
-        return any(c.holds(letter) for c in self.cubes)
+        """Does the letter (the set of true propositions) satisfy the guard?"""
+        code = self._code
+        if code is None:
+            code = _compile(self.formula)
+            object.__setattr__(self, "_code", code)
+        return _run(code, letter)
 
     @property
     def is_true(self) -> bool:
-        return any(not c.pos and not c.neg for c in self.cubes)
+        """Does every letter satisfy the guard? (Exact for guards over at most
+        ``TRUTH_TABLE_PROPS`` propositions, and for every guard
+        :func:`ltlsym.automata.translate.translate` builds; otherwise a formula
+        other than ``true`` counts as not valid.)"""
+        if self.formula.op in (S.TRUE, S.FALSE):
+            return self.formula.op == S.TRUE
+        table = self._truth_table()
+        return table is not None and table[0] == table[1]
 
     @property
     def is_false(self) -> bool:
-        return not self.cubes
+        """Does no letter satisfy the guard? (Exact under the same conditions
+        as :attr:`is_true`.)"""
+        if self.formula.op in (S.TRUE, S.FALSE):
+            return self.formula.op == S.FALSE
+        table = self._truth_table()
+        return table is not None and table[0] == 0
 
-    @property
-    def formula(self):
-        """The guard as a propositional :class:`~ltlsym.ltl.syntax.Formula`
-        (what the engines compile: a bitmask test, a BDD)."""
-        from ..ltl.syntax import And, Not, Or, ap
+    def _truth_table(self) -> tuple[int, int] | None:
+        """``(letters satisfying the guard, all letters)`` over its own
+        propositions, or ``None`` when it has too many."""
+        if self._table is None:
+            props = S.atoms(self.formula)
+            table = None
+            if len(props) <= TRUTH_TABLE_PROPS:
+                from ._guards import Tables
 
-        return Or(*(And(*(ap(p) for p in sorted(c.pos)),
-                        *(Not(ap(p)) for p in sorted(c.neg))) for c in self.cubes))
+                alg = Tables(props)
+                table = (alg.of(self.formula), alg.true)
+            object.__setattr__(self, "_table", (table,))
+        return self._table[0]
 
     def props(self) -> frozenset[str]:
-        out: set[str] = set()
-        for c in self.cubes:
-            out |= c.pos | c.neg
-        return frozenset(out)
+        return frozenset(S.atoms(self.formula))
+
+    @property
+    def cubes(self) -> tuple[Cube, ...]:
+        """The guard as a disjunction of cubes (an irredundant cover when it has
+        at most ``TRUTH_TABLE_PROPS`` propositions, else the DNF expansion of
+        the formula). May be exponentially longer than :attr:`formula`: prefer
+        the formula."""
+        if self._cubes is None:
+            object.__setattr__(self, "_cubes", _dnf(self.formula))
+        return self._cubes
 
     def __or__(self, other: Guard) -> Guard:
-        return Guard(tuple(sorted(set(self.cubes) | set(other.cubes))))
+        return Guard(S.Or(self.formula, other.formula))
 
     def __str__(self) -> str:
-        if self.is_false:
-            return "false"
-        if len(self.cubes) == 1:
-            return str(self.cubes[0])
-        return " | ".join(f"({c})" if len(c.pos) + len(c.neg) > 1 else str(c)
-                          for c in self.cubes)
+        return str(self.formula)
+
+
+def _compile(f: Formula) -> tuple:
+    """``f`` as straight-line code: a DNF of literals as ``("dnf", cubes)``,
+    anything else as ``("code", steps)`` in children-first order."""
+    cubes = _as_cubes(f)
+    if cubes is not None:
+        return ("dnf", tuple((c.pos, c.neg) for c in cubes))
+    order = S.subformulas(f)
+    index = {g: i for i, g in enumerate(order)}
+    steps = tuple((g.op, g.name, tuple(index[a] for a in g.args)) for g in order)
+    return ("code", steps)
+
+
+def _run(code: tuple, letter: AbstractSet[str]) -> bool:
+    kind, body = code
+    if kind == "dnf":
+        return any(pos <= letter and neg.isdisjoint(letter) for pos, neg in body)
+    vals: list[bool] = []
+    for op, name, kids in body:
+        if op == S.AP:
+            v = name in letter
+        elif op == S.NOT:
+            v = not vals[kids[0]]
+        elif op == S.AND:
+            v = all(vals[k] for k in kids)
+        elif op == S.OR:
+            v = any(vals[k] for k in kids)
+        elif op == S.IMPLIES:
+            v = not vals[kids[0]] or vals[kids[1]]
+        elif op == S.EQUIV:
+            v = vals[kids[0]] == vals[kids[1]]
+        else:
+            v = op == S.TRUE
+        vals.append(v)
+    return vals[-1]
+
+
+def _literal(f: Formula) -> tuple[str, bool] | None:
+    if f.op == S.AP:
+        return f.name, True
+    if f.op == S.NOT and f.args[0].op == S.AP:
+        return f.args[0].name, False
+    return None
+
+
+def _as_cube(f: Formula) -> Cube | None:
+    """``f`` as one cube, when it is ``true``, a literal or a conjunction of them."""
+    if f.op == S.TRUE:
+        return Cube()
+    lits = f.args if f.op == S.AND else (f,)
+    pos, neg = set(), set()
+    for a in lits:
+        lit = _literal(a)
+        if lit is None:
+            return None
+        (pos if lit[1] else neg).add(lit[0])
+    if pos & neg:
+        return None
+    return Cube(frozenset(pos), frozenset(neg))
+
+
+def _as_cubes(f: Formula) -> tuple[Cube, ...] | None:
+    """``f`` as cubes, when it is syntactically a DNF of literals."""
+    if f.op == S.FALSE:
+        return ()
+    parts = f.args if f.op == S.OR else (f,)
+    out = []
+    for a in parts:
+        c = _as_cube(a)
+        if c is None:
+            return None
+        out.append(c)
+    return tuple(out)
+
+
+def _dnf(f: Formula) -> tuple[Cube, ...]:
+    """Cubes of ``f``: as written when it is a DNF, an irredundant cover for
+    few propositions, else the distributed normal form (can be exponential)."""
+    cubes = _as_cubes(f)
+    if cubes is not None:
+        return cubes
+    from ._guards import Tables, isop
+
+    props = S.atoms(f)
+    if len(props) <= TRUTH_TABLE_PROPS:
+        alg = Tables(props)
+        tt = alg.of(f)
+        return tuple(_cube_of(c, props) for c in isop(tt, tt, len(props))[0])
+    from ..ltl.nnf import nnf
+
+    return tuple(_distribute(nnf(f)))
+
+
+def _cube_of(c: tuple[int, int], props) -> Cube:
+    return Cube(frozenset(p for i, p in enumerate(props) if c[0] >> i & 1),
+                frozenset(p for i, p in enumerate(props) if c[1] >> i & 1))
+
+
+def _distribute(f: Formula) -> list[Cube]:
+    """The DNF of an NNF propositional formula, children first."""
+    memo: dict[Formula, list[Cube]] = {}
+    for g in S.subformulas(f):
+        op = g.op
+        if op == S.TRUE:
+            memo[g] = [Cube()]
+        elif op == S.FALSE:
+            memo[g] = []
+        elif op in (S.AP, S.NOT):
+            memo[g] = [_as_cube(g)]
+        elif op == S.OR:
+            memo[g] = list(dict.fromkeys(c for a in g.args for c in memo[a]))
+        else:
+            acc = [Cube()]
+            for a in g.args:
+                acc = list(dict.fromkeys(
+                    Cube(x.pos | y.pos, x.neg | y.neg) for x in acc for y in memo[a]
+                    if (x.pos | y.pos).isdisjoint(x.neg | y.neg)))
+            memo[g] = acc
+    return memo[f]
 
 
 @dataclass(frozen=True)

@@ -1,8 +1,9 @@
 """Transition-based (generalized) Büchi automata and their reductions.
 
 :class:`TA` is the translator's working automaton: states ``0..n-1``, initial
-states, and per state a list of edges ``(dst, marks, cubes)`` (``marks`` a bitmask
-of acceptance sets, ``cubes`` a DNF over indexed propositions). A state-based
+states, and per state a list of edges ``(dst, marks, guard)`` (``marks`` a bitmask
+of acceptance sets, ``guard`` a set of letters in the automaton's guard algebra,
+:mod:`._guards`: exact, so inclusion between guards is one operation). A state-based
 Büchi automaton is a TA with one set whose edges are marked exactly when their
 source is accepting. Reductions, all language-preserving:
 
@@ -17,11 +18,10 @@ source is accepting. Reductions, all language-preserving:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import lru_cache
 
-from ._cubes import LETTER_LIMIT, covers_all, letters, minimize
+from ..ltl.budget import checkpoint
 
-Edge = tuple[int, int, tuple]  # (dst, marks, cubes)
+Edge = tuple[int, int, object]  # (dst, marks, guard)
 
 
 @dataclass
@@ -33,7 +33,11 @@ class TA:
     edges: list[list[Edge]]
     names: list[str] = field(default_factory=list)
     accepting: set[int] | None = None  # set for a state-based Büchi automaton
-    nvars: int = 64  # number of propositions (guards become letter sets if few)
+    alg: object = None  # the guard algebra of the edges (see _guards.algebra)
+
+    @property
+    def nvars(self) -> int:
+        return self.alg.nvars
 
     @property
     def n(self) -> int:
@@ -44,27 +48,25 @@ class TA:
         return (1 << self.nacc) - 1
 
 
-def group_edges(raw) -> list[Edge]:
-    """Merge ``(dst, marks, cube)`` triples into one edge per ``(dst, marks)``."""
-    by: dict[tuple[int, int], list] = {}
-    for dst, marks, cubes in raw:
-        by.setdefault((dst, marks), []).extend(cubes)
-    return [(d, m, _minimized(frozenset(cs))) for (d, m), cs in sorted(by.items())]
-
-
-@lru_cache(maxsize=1 << 16)
-def _minimized(cubes: frozenset) -> tuple:
-    return tuple(minimize(cubes))
+def group_edges(alg, raw) -> list[Edge]:
+    """Merge ``(dst, marks, guard)`` triples into one edge per ``(dst, marks)``
+    (their guards joined); edges with empty guards are dropped."""
+    by: dict[tuple[int, int], object] = {}
+    for dst, marks, g in raw:
+        key = (dst, marks)
+        by[key] = (by[key] | g) if key in by else g
+    return [(d, m, g) for (d, m), g in sorted(by.items(), key=lambda it: it[0])
+            if not alg.is_false(g)]
 
 
 def restrict(ta: TA, keep: list[int]) -> TA:
     """The sub-automaton on ``keep`` (in that order), renumbered."""
     new = {q: i for i, q in enumerate(keep)}
-    edges = [[(new[d], m, cs) for d, m, cs in ta.edges[q] if d in new] for q in keep]
+    edges = [[(new[d], m, g) for d, m, g in ta.edges[q] if d in new] for q in keep]
     names = [ta.names[q] for q in keep] if ta.names else []
     acc = None if ta.accepting is None else {new[q] for q in ta.accepting if q in new}
     return TA(ta.nacc, [new[q] for q in ta.init if q in new], edges, names, acc,
-              ta.nvars)
+              ta.alg)
 
 
 def sccs(n: int, succ) -> list[int]:
@@ -216,16 +218,16 @@ def clean_marks(ta: TA, crossing: str = "keep") -> TA:
     edges = []
     for q in range(ta.n):
         raw = []
-        for d, m, cs in ta.edges[q]:
+        for d, m, g in ta.edges[q]:
             if comp[d] != comp[q]:
                 m = {"keep": m, "none": 0, "all": full}[crossing]
             elif not good[comp[q]]:
                 m = 0
             else:
                 m |= extra[comp[q]]
-            raw.append((d, m, cs))
-        edges.append(group_edges(raw))
-    return TA(ta.nacc, ta.init, edges, ta.names, ta.accepting, ta.nvars)
+            raw.append((d, m, g))
+        edges.append(group_edges(ta.alg, raw))
+    return TA(ta.nacc, ta.init, edges, ta.names, ta.accepting, ta.alg)
 
 
 def weak_accepting(ta: TA) -> TA:
@@ -240,14 +242,15 @@ def weak_accepting(ta: TA) -> TA:
         if good[c] and not all(q in acc for q in qs):
             if _acyclic_without(ta, qs, comp, c, lambda q, m: q in ta.accepting):
                 acc.update(qs)
-    return with_state_marks(TA(1, ta.init, ta.edges, ta.names, acc, ta.nvars))
+    return with_state_marks(TA(1, ta.init, ta.edges, ta.names, acc, ta.alg))
 
 
 def with_state_marks(ta: TA) -> TA:
     """State-based case: mark exactly the edges leaving accepting states."""
-    edges = [group_edges((d, int(q in ta.accepting), cs) for d, _, cs in ta.edges[q])
+    edges = [group_edges(ta.alg, ((d, int(q in ta.accepting), g)
+                                  for d, _, g in ta.edges[q]))
              for q in range(ta.n)]
-    return TA(1, ta.init, edges, ta.names, ta.accepting, ta.nvars)
+    return TA(1, ta.init, edges, ta.names, ta.accepting, ta.alg)
 
 
 def _bits(x: int):
@@ -262,15 +265,41 @@ def simulation(ta: TA) -> list[int]:
     every edge ``q -a,m-> p`` is matched by edges ``q2 -a,m2-> p2`` with ``m``
     included in ``m2`` and ``p2`` simulating ``p`` (greatest fixpoint)."""
     n = ta.n
+    alg = ta.alg
     full = (1 << n) - 1
     sim = [full] * n
     if ta.accepting is not None:  # an accepting state is simulated by accepting ones
         accmask = sum(1 << q for q in ta.accepting)
         sim = [accmask if q in ta.accepting else full for q in range(n)]
-    if ta.nvars <= LETTER_LIMIT:
-        return _simulation_letters(ta, sim)
-    included = _included(ta)
-    return _refine(sim, lambda q, q2: _simulates(ta, sim, q, q2, included))
+    out = ta.edges
+    enabled = []
+    for q in range(n):
+        u = alg.false
+        for _, _, g in out[q]:
+            u = u | g
+        enabled.append(u)
+    for q in range(n):  # q2 must read every letter q reads
+        for q2 in _bits(sim[q]):
+            if not alg.le(enabled[q], enabled[q2]):
+                sim[q] &= ~(1 << q2)
+    cache: dict[tuple[int, int, int], object] = {}
+
+    def reach(q2: int, sp: int, m: int):
+        """Letters on which ``q2`` has an edge to ``sp`` with marks above ``m``."""
+        key = (q2, sp, m)
+        u = cache.get(key)
+        if u is None:
+            u = alg.false
+            for p2, m2, g2 in out[q2]:
+                if sp >> p2 & 1 and not (m & ~m2):
+                    u = u | g2
+            cache[key] = u
+        return u
+
+    def simulates(q: int, q2: int) -> bool:
+        return all(alg.le(g, reach(q2, sim[p], m)) for p, m, g in out[q])
+
+    return _refine(sim, simulates)
 
 
 def _refine(sim: list[int], simulates) -> list[int]:
@@ -280,6 +309,7 @@ def _refine(sim: list[int], simulates) -> list[int]:
     while changed:
         changed = False
         for q, s in enumerate(sim):
+            checkpoint()
             new = s
             for q2 in _bits(s & ~(1 << q)):
                 if not simulates(q, q2):
@@ -290,65 +320,12 @@ def _refine(sim: list[int], simulates) -> list[int]:
     return sim
 
 
-def _simulation_letters(ta: TA, sim: list[int]) -> list[int]:
-    """``simulation`` with guards as letter sets (few propositions)."""
-    n = ta.n
-    nv = ta.nvars
-    out = [[(p, m, letters(cs, nv)) for p, m, cs in ta.edges[q]] for q in range(n)]
-    enabled = [0] * n
-    for q in range(n):
-        for _, _, lt in out[q]:
-            enabled[q] |= lt
-    for q in range(n):  # q2 must read every letter q reads
-        for q2 in _bits(sim[q]):
-            if enabled[q] & ~enabled[q2]:
-                sim[q] &= ~(1 << q2)
-    cache: dict[tuple[int, int, int], int] = {}
-
-    def reach(q2: int, sp: int, m: int) -> int:
-        """Letters on which ``q2`` has an edge to ``sp`` with marks above ``m``."""
-        key = (q2, sp, m)
-        u = cache.get(key)
-        if u is None:
-            u = 0
-            for p2, m2, lt2 in out[q2]:
-                if sp >> p2 & 1 and not (m & ~m2):
-                    u |= lt2
-            cache[key] = u
-        return u
-
-    def simulates(q: int, q2: int) -> bool:
-        return not any(lt & ~reach(q2, sim[p], m) for p, m, lt in out[q])
-
-    return _refine(sim, simulates)
-
-
-def _included(ta: TA):
-    """``included(cubes, pool)``: is the DNF ``cubes`` inside the union of the
-    DNFs in ``pool``? Letter sets for few propositions, else cube splitting."""
-    if ta.nvars <= LETTER_LIMIT:
-        n = ta.nvars
-
-        def included(cubes, pool):
-            u = 0
-            for cs in pool:
-                u |= letters(cs, n)
-            return not letters(cubes, n) & ~u
-    else:
-        def included(cubes, pool):
-            flat = [c for cs in pool for c in cs]
-            return bool(flat) and covers_all(flat, cubes)
-    return included
-
-
-def _simulates(ta: TA, sim: list[int], q: int, q2: int, included) -> bool:
-    out2 = ta.edges[q2]
-    for p, m, cubes in ta.edges[q]:
-        sp = sim[p]
-        pool = [cs for p2, m2, cs in out2 if not (m & ~m2) and sp >> p2 & 1]
-        if not pool or not included(cubes, pool):
-            return False
-    return True
+def _included(alg, g, pool) -> bool:
+    """Is the guard ``g`` inside the union of the guards in ``pool``?"""
+    u = alg.false
+    for h in pool:
+        u = u | h
+    return alg.le(g, u)
 
 
 def quotient(ta: TA, sim: list[int]) -> TA:
@@ -367,25 +344,25 @@ def quotient(ta: TA, sim: list[int]) -> TA:
         for q2 in _bits(sim[r]):
             csim[i] |= 1 << of[q2]
     edges = []
-    included = _included(ta)
     for r in reps:
-        grouped = group_edges((of[d], m, cs) for d, m, cs in ta.edges[r])
-        edges.append(_drop_little_brothers(grouped, csim, included))
+        checkpoint()
+        grouped = group_edges(ta.alg, ((of[d], m, g) for d, m, g in ta.edges[r]))
+        edges.append(_drop_little_brothers(ta.alg, grouped, csim))
     init = sorted({of[q] for q in ta.init})
     init = [q for q in init
             if not any(q2 != q and csim[q] >> q2 & 1 for q2 in init)]
     names = [ta.names[r] for r in reps] if ta.names else []
     acc = None if ta.accepting is None else {of[q] for q in ta.accepting}
-    return TA(ta.nacc, init, edges, names, acc, ta.nvars)
+    return TA(ta.nacc, init, edges, names, acc, ta.alg)
 
 
-def _drop_little_brothers(edges: list[Edge], csim: list[int], included) -> list[Edge]:
+def _drop_little_brothers(alg, edges: list[Edge], csim: list[int]) -> list[Edge]:
     kept = []
-    for i, (p, m, cubes) in enumerate(edges):
-        pool = [cs for j, (p2, m2, cs) in enumerate(edges)
+    for i, (p, m, g) in enumerate(edges):
+        pool = [g2 for j, (p2, m2, g2) in enumerate(edges)
                 if j != i and csim[p] >> p2 & 1 and not (m & ~m2)]
-        if not (pool and included(cubes, pool)):
-            kept.append((p, m, cubes))
+        if not (pool and _included(alg, g, pool)):
+            kept.append((p, m, g))
     return kept
 
 
@@ -407,15 +384,15 @@ def transient_states(ta: TA) -> set[int]:
 
 
 def with_accepting(ta: TA, accepting: set[int]) -> TA:
-    return with_state_marks(TA(1, ta.init, ta.edges, ta.names, accepting, ta.nvars))
+    return with_state_marks(TA(1, ta.init, ta.edges, ta.names, accepting, ta.alg))
 
 
 def merge_initial(ta: TA) -> TA:
     """One fresh initial state with the union of the initial states' edges."""
     raw = [e for q in ta.init for e in ta.edges[q]]
-    edges = ta.edges + [group_edges(raw)]
+    edges = ta.edges + [group_edges(ta.alg, raw)]
     names = ta.names + [" | ".join(ta.names[q] for q in ta.init)] if ta.names else []
-    return TA(ta.nacc, [ta.n], edges, names, set(ta.accepting), ta.nvars)
+    return TA(ta.nacc, [ta.n], edges, names, set(ta.accepting), ta.alg)
 
 
 def size_key(ta: TA) -> tuple[int, int]:

@@ -12,22 +12,29 @@ subsets): their counter is built directly, with the rest's automaton folded in
 (:mod:`._gf`). The result reads letter 0
 on its first edge from an initial state and accepts when it visits accepting
 states infinitely often.
+
+Guards are exact sets of letters all through (truth tables or BDDs, see
+:mod:`._guards`), never DNFs, and become propositional formulas only in the
+final :class:`~ltlsym.automata.nba.NBA`. ``limits`` (an
+:class:`ltlsym.limits.Limits`) are checked in every loop that can grow.
 """
 
 from __future__ import annotations
 
 import itertools
+from functools import lru_cache
 
 from ..ltl import syntax as S
+from ..ltl.budget import active, checkpoint
 from ..ltl.nnf import negate, nnf
 from ..ltl.simplify import simplify as _simplify
 from ..ltl.syntax import Formula, atoms
-from ._cubes import minimize
 from ._gba import build_gba, degeneralize
 from ._gf import counter_product, split_gf
-from ._vwaa import is_propositional
+from ._guards import algebra
+from ._vwaa import SHALLOW
 from ._wdba import minimize_wdba
-from .nba import NBA, Cube, Edge, Guard
+from .nba import NBA, Edge, Guard
 from .reduce import (
     TA,
     clean_marks,
@@ -42,42 +49,52 @@ from .reduce import (
 )
 
 
-def translate(formula: Formula, simplify: bool = True) -> NBA:
+def translate(formula: Formula, simplify: bool = True, limits=None) -> NBA:
     """The Büchi automaton (nba) of ``formula`` over the propositions it names:
     the reduced translation, or the minimal weak deterministic automaton when
-    the language is an obligation and that one is smaller."""
-    aps = atoms(formula)
-    ba = translate_ba(formula, aps, simplify)
-    if 1 < ba.n <= WDBA_LIMIT:
-        wdba = minimize_wdba(ba, lambda: translate_ba(negate(formula), aps, False),
-                             lambda cand: size_key(cand) < size_key(ba))
-        if wdba is not None:
-            ba = wdba
-    return to_nba(ba, aps)
+    the language is an obligation and that one is smaller.
+
+    Raises :class:`~ltlsym.ltl.syntax.FormulaTooDeep` (bad input) for formulas
+    nested deeper than ``MAX_DEPTH`` and :class:`~ltlsym.errors.ResourceLimit`
+    when ``limits`` are reached."""
+    S.check_depth(formula)
+    with active(limits):
+        aps = atoms(formula)
+        alg = algebra(aps)
+        ba = translate_ba(formula, aps, simplify, alg)
+        if 1 < ba.n <= WDBA_LIMIT:
+            wdba = minimize_wdba(
+                ba, lambda: translate_ba(negate(formula), aps, False, alg),
+                lambda cand: size_key(cand) < size_key(ba))
+            if wdba is not None:
+                ba = wdba
+        return to_nba(ba, aps)
 
 
 WDBA_LIMIT = 40  # try the minimal weak deterministic automaton up to this size
 
 
-def translate_ba(formula: Formula, aps: tuple[str, ...], simplify: bool) -> TA:
+def translate_ba(formula: Formula, aps: tuple[str, ...], simplify: bool,
+                 alg=None) -> TA:
     """The reduced state-based Büchi automaton of ``formula`` (before any
-    determinization), with proposition ``aps[i]`` as bit ``i``."""
+    determinization), with proposition ``aps[i]`` as variable ``i`` of the
+    guard algebra ``alg`` (by default :func:`._guards.algebra`'s)."""
+    alg = algebra(aps) if alg is None else alg
     f = formula
     if simplify:
         f = _simplify(f)
-    bit = {p: i for i, p in enumerate(aps)}
     f = normalize(nnf(f))
     if simplify:
-        folded = fold_constants(f, bit)
+        folded = fold_constants(f, alg)
         if folded is not f:
             f = normalize(nnf(_simplify(folded)))
-    conds, rest = split_gf(f, bit)
+    conds, rest = split_gf(f, alg)
     if len(conds) >= GF_DIRECT:
-        return gf_ba(in_formula_order(conds, formula, bit), rest, bit)
+        return gf_ba(in_formula_order(conds, formula, alg), rest, alg)
     if len(conds) >= GF_COMPARE:  # the counter when it is not larger
-        return min(gf_ba(in_formula_order(conds, formula, bit), rest, bit),
-                   gba_ba(f, bit), key=size_key)
-    return gba_ba(f, bit)
+        return min(gf_ba(in_formula_order(conds, formula, alg), rest, alg),
+                   gba_ba(f, alg), key=size_key)
+    return gba_ba(f, alg)
 
 
 def first_appearance(formula: Formula) -> dict[str, int]:
@@ -92,19 +109,17 @@ def first_appearance(formula: Formula) -> dict[str, int]:
     return seen
 
 
-def in_formula_order(conds, formula: Formula, bit: dict[str, int]):
+def in_formula_order(conds, formula: Formula, alg):
     """The ``G F`` conditions ordered by where their last proposition first
     appears in the user's ``formula`` (simplification may reorder conjuncts): for
     ``phi_task & phi_com`` the meeting is the counter's last level, so the
     accepting visit comes with it. Any order gives the same language."""
     where = first_appearance(formula)
-    rank = {bit[p]: i for p, i in where.items() if p in bit}
+    rank = {alg.bit[p]: i for p, i in where.items() if p in alg.bit}
 
     def key(cond) -> int:
-        bits = 0
-        for pos, neg in cond[0]:
-            bits |= pos | neg
-        return max((rank[b] for b in rank if bits >> b & 1), default=len(rank))
+        bits = alg.support(cond[0])
+        return max((rank[b] for b in _bits(bits) if b in rank), default=len(rank))
 
     return sorted(conds, key=key)
 
@@ -114,21 +129,29 @@ GF_COMPARE = 2  # from this many on, also build the counter and keep the smaller
 REDUCE_WORK = 5000  # the direct counter is reduced further up to states x edges
 
 
-def gba_ba(f: Formula, bit: dict[str, int]) -> TA:
+SPLIT_STATES = 256  # beyond this many states, rebuild deciding X (a | b) late
+
+
+def gba_ba(f: Formula, alg) -> TA:
     """The Büchi automaton of the normalized NNF ``f`` through the
-    generalized automaton (the Gastin & Oddoux pipeline)."""
-    tgba = clean_marks(reduce_sim(clean_marks(prune(build_gba(f, bit)))))
+    generalized automaton (the Gastin & Oddoux pipeline); when guessing the
+    disjuncts under ``X`` early gives more than ``SPLIT_STATES`` states, they
+    are decided late instead (see :mod:`._vwaa`)."""
+    gba = build_gba(f, alg, max_states=SPLIT_STATES)
+    if gba is None:
+        gba = build_gba(f, alg, delay=True)
+    tgba = clean_marks(reduce_sim(clean_marks(prune(gba))))
     return best_ba(tgba)
 
 
-def gf_ba(conds, rest: Formula, bit: dict[str, int]) -> TA:
+def gf_ba(conds, rest: Formula, alg) -> TA:
     """The Büchi automaton of ``G F p1 & ... & G F pk & rest``: the counter
     of the ``pj`` built directly, with the rest's automaton folded in; the
     usual reductions only while the product is small (they are quadratic)."""
-    rest_ba = None if rest is S.true else gba_ba(rest, bit)
+    rest_ba = None if rest is S.true else gba_ba(rest, alg)
     # a non-accepting initial state (level 0) unless that is larger: the
     # accepting states are then only those that completed a round
-    ba = min((prune(counter_product(conds, rest_ba, len(bit), start))
+    ba = min((prune(counter_product(conds, rest_ba, alg, start))
               for start in (False, True)), key=size_key)
     if 0 < ba.n * sum(len(e) for e in ba.edges) <= REDUCE_WORK:
         ba = min(ba, reduce_ba(ba), key=size_key)
@@ -163,6 +186,7 @@ def best_ba(tgba: TA) -> TA:
     return ba
 
 
+@lru_cache(maxsize=1 << 16)
 def is_suspendable(f: Formula) -> bool:
     """Is ``f`` prefix-independent: ``G F a``, ``F G a`` or and/or of such
     (it holds at every position or at none)."""
@@ -181,12 +205,31 @@ def _strip_next(f: Formula) -> Formula:
     return f
 
 
+_normal: dict[Formula, Formula] = {}
+
+
 def normalize(f: Formula) -> Formula:
     """Language-preserving rewrites of an NNF formula that shrink the automaton:
     ``G (a & b) = G a & G b``; for a suspendable ``s``: ``X s = F s = G s = s``,
     ``F (a & s) = F a & s``, ``G (a | s) = G a | s``, ``F (a | b) = F a | F b``
     (to expose those); ``G F (a & F b) =
-    G F a & G F b`` and ``G F X a = G F a``, ``G X F a = G F a``."""
+    G F a & G F b`` and ``G F X a = G F a``, ``G X F a = G F a``. Memoised;
+    deep formulas are normalized children first (shallow recursion)."""
+    out = _normal.get(f)
+    if out is not None:
+        return out
+    if f.depth > SHALLOW:
+        for g in S.subformulas(f):
+            if g not in _normal:
+                checkpoint()
+                is_suspendable(g)
+                _normal[g] = _normalize(g)
+        return _normal[f]
+    out = _normal[f] = _normalize(f)
+    return out
+
+
+def _normalize(f: Formula) -> Formula:
     if not f.args:
         return f
     args = tuple(normalize(a) for a in f.args)
@@ -297,33 +340,50 @@ FOLD_CHECKS = 16  # emptiness checks per formula
 FOLD_SIZE = 40  # largest subformula (in nodes) checked
 
 
-def fold_constants(f: Formula, bit: dict[str, int]) -> Formula:
+def fold_constants(f: Formula, alg) -> Formula:
     """Replace valid disjunctions by ``true`` and unsatisfiable conjunctions by
     ``false`` (proper subformulas with temporal operators, checked by the
-    emptiness of their generalized Büchi automata or their negations')."""
-    budget = [FOLD_CHECKS]
+    emptiness of their generalized Büchi automata or their negations'), top
+    down, at most ``FOLD_CHECKS`` checks; an explicit stack, so any depth."""
+    budget = FOLD_CHECKS
 
     def empty(g: Formula) -> bool:
-        return prune(build_gba(normalize(g), bit)).n == 0
+        return prune(build_gba(normalize(g), alg, delay=True)).n == 0
 
-    def visit(g: Formula, root: bool) -> Formula:
-        if not g.args or is_propositional(g):
-            return g
-        if (g.op == S.OR or not root) and g.op in (S.AND, S.OR) and budget[0] > 0 \
-                and S.size(g) <= FOLD_SIZE:
-            budget[0] -= 1
+    values: list[Formula] = []
+    work: list[tuple[bool, Formula, bool]] = [(False, f, True)]
+    while work:
+        built, g, root = work.pop()
+        if built:  # the children's results are the last values
+            k = len(g.args)
+            args = tuple(values[-k:])
+            del values[-k:]
+            values.append(_rebuilt(g, args))
+            continue
+        if not g.args or not g.temporal:
+            values.append(g)
+            continue
+        if (g.op == S.OR or not root) and g.op in (S.AND, S.OR) and budget > 0 \
+                and S.size(g, FOLD_SIZE) <= FOLD_SIZE:
+            budget -= 1
+            checkpoint()
             if g.op == S.OR and empty(negate(g)):
-                return S.true
+                values.append(S.true)
+                continue
             if g.op == S.AND and empty(g):
-                return S.false
-        args = tuple(visit(a, False) for a in g.args)
-        if all(a is b for a, b in zip(args, g.args, strict=True)):
-            return g
-        if g.op in (S.AND, S.OR):
-            return (S.And if g.op == S.AND else S.Or)(*args)
-        return Formula(g.op, args, g.name)
+                values.append(S.false)
+                continue
+        work.append((True, g, root))
+        work.extend((False, a, False) for a in reversed(g.args))
+    return values[0]
 
-    return visit(f, True)
+
+def _rebuilt(g: Formula, args: tuple[Formula, ...]) -> Formula:
+    if all(a is b for a, b in zip(args, g.args, strict=True)):
+        return g
+    if g.op in (S.AND, S.OR):
+        return (S.And if g.op == S.AND else S.Or)(*args)
+    return Formula(g.op, args, g.name)
 
 
 ORDER_LIMIT = 12  # TGBAs up to this size try several orders of their sets
@@ -352,15 +412,6 @@ def reduce_ba(ba: TA) -> TA:
     return min(tried, key=size_key)
 
 
-def _guard(cubes, aps: tuple[str, ...]) -> Guard:
-    out = []
-    for pos, neg in minimize(cubes):
-        out.append(Cube(frozenset(aps[i] for i in _bits(pos)),
-                        frozenset(aps[i] for i in _bits(neg))))
-    out.sort(key=lambda c: (len(c.pos) + len(c.neg), sorted(c.pos), sorted(c.neg)))
-    return Guard(tuple(out))
-
-
 def _bits(x: int):
     while x:
         low = x & -x
@@ -369,18 +420,22 @@ def _bits(x: int):
 
 
 def to_nba(ba: TA, aps: tuple[str, ...]) -> NBA:
-    """Number the states breadth-first from the initial ones; one edge per pair."""
+    """Number the states breadth-first from the initial ones; one edge per pair,
+    its guard the union of the TA's guards as a propositional formula."""
     if ba.n == 0 or not ba.init:  # empty language: one rejecting state
         return NBA(aps, 1, frozenset({0}), frozenset(), (), ("false",))
+    alg = ba.alg
     order = reachable(ba)
     new = {q: k for k, q in enumerate(order)}
     edges = []
     for q in order:
-        by: dict[int, list] = {}
-        for d, _, cs in ba.edges[q]:
-            by.setdefault(new[d], []).extend(cs)
+        checkpoint()
+        by: dict[int, object] = {}
+        for d, _, g in ba.edges[q]:
+            by[new[d]] = (by[new[d]] | g) if new[d] in by else g
         for d in sorted(by):
-            edges.append(Edge(new[q], _guard(by[d], aps), d))
+            if not alg.is_false(by[d]):
+                edges.append(Edge(new[q], Guard(alg.to_formula(by[d])), d))
     names = tuple(ba.names[q] for q in order) if ba.names else ()
     return NBA(aps, len(order), frozenset(new[q] for q in ba.init),
                frozenset(new[q] for q in ba.accepting), tuple(edges), names)

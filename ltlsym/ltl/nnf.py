@@ -34,14 +34,43 @@ def negate(f: Formula) -> Formula:
 
 
 def _nnf(f: Formula, neg: bool) -> Formula:
+    """The NNF of ``f`` (of ``!f`` when ``neg``): children first, with an explicit
+    stack, so any depth works; memoised per ``(formula, polarity)``."""
     key = (f, neg)
     out = _memo.get(key)
-    if out is None:
-        out = _memo[key] = _compute(f, neg)
-    return out
+    if out is not None:
+        return out
+    stack = [key]
+    while stack:
+        g, n = stack[-1]
+        if (g, n) in _memo:
+            stack.pop()
+            continue
+        missing = [k for k in _needs(g, n) if k not in _memo]
+        if missing:
+            stack.extend(missing)
+            continue
+        stack.pop()
+        _memo[(g, n)] = _compute(g, n)
+    return _memo[key]
+
+
+def _needs(f: Formula, neg: bool) -> list[tuple[Formula, bool]]:
+    """The ``(subformula, polarity)`` pairs :func:`_compute` reads."""
+    op = f.op
+    if op in (S.TRUE, S.FALSE, S.AP):
+        return []
+    if op == S.NOT:
+        return [(f.args[0], not neg)]
+    if op == S.IMPLIES:
+        return [(f.args[0], not neg), (f.args[1], neg)]
+    if op == S.EQUIV:
+        return [(a, p) for a in f.args for p in (False, True)]
+    return [(a, neg) for a in f.args]
 
 
 def _compute(f: Formula, neg: bool) -> Formula:
+    """One node, its children's normal forms already in ``_memo``."""
     op = f.op
     if op == S.TRUE:
         return S.false if neg else S.true
@@ -49,27 +78,29 @@ def _compute(f: Formula, neg: bool) -> Formula:
         return S.true if neg else S.false
     if op == S.AP:
         return S.Not(f) if neg else f
+    m = _memo
     if op == S.NOT:
-        return _nnf(f.args[0], not neg)
+        return m[(f.args[0], not neg)]
     if op == S.IMPLIES:
         a, b = f.args
         if neg:  # !(a -> b) = a & !b
-            return S.And(_nnf(a, False), _nnf(b, True))
-        return S.Or(_nnf(a, True), _nnf(b, False))
+            return S.And(m[(a, False)], m[(b, True)])
+        return S.Or(m[(a, True)], m[(b, False)])
     if op == S.EQUIV:
         a, b = f.args
-        pa, na, pb, nb = _nnf(a, False), _nnf(a, True), _nnf(b, False), _nnf(b, True)
+        pa, na, pb, nb = m[(a, False)], m[(a, True)], m[(b, False)], m[(b, True)]
         if neg:  # !(a <-> b) = (a & !b) | (!a & b)
             return S.Or(S.And(pa, nb), S.And(na, pb))
         return S.Or(S.And(pa, pb), S.And(na, nb))
     build = _BUILD[_DUAL[op] if neg else op]
-    return build(*(_nnf(a, neg) for a in f.args))
+    return build(*(m[(a, neg)] for a in f.args))
 
 
 def is_nnf(f: Formula) -> bool:
     """Is ``f`` in negation normal form (``!`` only on propositions, no -> <->)?"""
-    if f.op == S.NOT:
-        return f.args[0].op == S.AP
-    if f.op in (S.IMPLIES, S.EQUIV):
-        return False
-    return all(is_nnf(a) for a in f.args)
+    for g in S.subformulas(f):
+        if g.op == S.NOT and g.args[0].op != S.AP:
+            return False
+        if g.op in (S.IMPLIES, S.EQUIV):
+            return False
+    return True

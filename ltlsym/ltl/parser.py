@@ -2,8 +2,11 @@
 
 The grammar lives in ``grammar.lark``; lark's LALR parser with a contextual lexer
 builds the tree bottom-up through an inline transformer, so no parse tree is
-kept. Errors become :class:`ltlsym.errors.LtlSyntaxError` with the line, the
-column and a human list of what was expected there.
+kept, and chains of ``&`` / ``|`` become one n-ary node at once. Errors become
+:class:`ltlsym.errors.LtlSyntaxError` with the line, the column and a human
+list of what was expected there; a formula nested deeper than
+:data:`ltlsym.ltl.syntax.MAX_DEPTH` is refused at the operator that goes past
+it (:class:`LtlDepthError`), since everything downstream recurses on the tree.
 """
 
 from __future__ import annotations
@@ -22,8 +25,42 @@ _GRAMMAR = Path(__file__).with_name("grammar.lark")
 _ESCAPE = re.compile(r"\\(.)", re.DOTALL)
 
 
+class _TooDeep(Exception):
+    """Raised inside the transformer; :func:`parse` turns it into an error."""
+
+    def __init__(self, token, depth: int):
+        super().__init__(depth)
+        self.token, self.depth = token, depth
+
+
+class LtlDepthError(LtlSyntaxError):
+    """A formula nested more than :data:`~ltlsym.ltl.syntax.MAX_DEPTH` levels."""
+
+    def _render(self) -> str:
+        lines = self.text.splitlines() or [""]
+        shown = lines[self.line - 1] if 0 < self.line <= len(lines) else ""
+        if len(shown) > 160:  # show the neighbourhood of the column only
+            start = max(0, self.column - 80)
+            shown, column = shown[start:start + 160], self.column - start
+        else:
+            column = self.column
+        where = f"{self.source}: " if self.source else ""
+        return (f"{where}syntax error at line {self.line}, column {self.column}: "
+                f"expected {self.expected}\n  {shown}\n  {' ' * (column - 1)}^")
+
+
+def _checked(node: S.Formula, token) -> S.Formula:
+    if node.depth > S.MAX_DEPTH:
+        raise _TooDeep(token, node.depth)
+    return node
+
+
 def _binary(make):
-    return lambda self, args: make(args[0], args[2])
+    return lambda self, args: _checked(make(args[0], args[2]), args[1])
+
+
+def _nary(make):
+    return lambda self, args: _checked(make(*args[::2]), args[1])
 
 
 class _Build(Transformer):
@@ -31,24 +68,24 @@ class _Build(Transformer):
 
     equiv = _binary(S.Equiv)
     implies = _binary(S.Implies)
-    disj = _binary(S.Or)
-    conj = _binary(S.And)
+    disj = _nary(S.Or)
+    conj = _nary(S.And)
     until = _binary(S.U)
     release = _binary(S.R)
     weak_until = _binary(S.W)
     strong_release = _binary(S.M)
 
     def not_(self, args):
-        return S.Not(args[1])
+        return _checked(S.Not(args[1]), args[0])
 
     def next_(self, args):
-        return S.X(args[1])
+        return _checked(S.X(args[1]), args[0])
 
     def finally_(self, args):
-        return S.F(args[1])
+        return _checked(S.F(args[1]), args[0])
 
     def globally(self, args):
-        return S.G(args[1])
+        return _checked(S.G(args[1]), args[0])
 
     def true_(self, args):
         return S.true
@@ -138,3 +175,9 @@ def parse(text: str, source: str | None = None) -> S.Formula:
         return _parser().parse(text)
     except (UnexpectedCharacters, UnexpectedToken, UnexpectedEOF) as err:
         raise _error(text, err, source) from None
+    except _TooDeep as err:
+        tok = err.token
+        raise LtlDepthError(text, tok.line, tok.column,
+                            f"at most {S.MAX_DEPTH} levels of nested operators "
+                            "(the formula is deeper)",
+                            source) from None

@@ -19,6 +19,12 @@ Works on negation normal form, bottom-up, to a fixpoint, memoised. Rules:
   ``u w |= e`` for every finite ``u``; ``u`` is *universal* when ``u w |= f``
   implies ``w |= f``. Then ``F e = e``, ``a U e = e``, ``G u = u``, ``a R u = u``,
   and ``X s = s`` when ``s`` is both (e.g. ``X G F a = G F a``).
+
+Subformulas are simplified children first, so the recursion stays shallow at
+any depth; subsumption only compares arguments that share a proposition (two
+formulas over disjoint propositions imply each other only when one of them is
+constant), which keeps wide conjunctions near-linear. ``limits`` (an
+:class:`ltlsym.limits.Limits`) bound the time and memory spent.
 """
 
 from __future__ import annotations
@@ -26,6 +32,7 @@ from __future__ import annotations
 from functools import cache, lru_cache
 
 from . import syntax as S
+from .budget import active, checkpoint
 from .nnf import negate, nnf
 from .syntax import Formula
 
@@ -34,9 +41,21 @@ _MAX_ROUNDS = 64
 _memo: dict[Formula, Formula] = {}
 
 
-def simplify(f: Formula) -> Formula:
-    """An equivalent formula in NNF, usually smaller, with canonical ``&``/``|``."""
-    return _simp(nnf(f))
+def simplify(f: Formula, limits=None) -> Formula:
+    """An equivalent formula in NNF, usually smaller, with canonical ``&``/``|``.
+
+    Raises :class:`~ltlsym.ltl.syntax.FormulaTooDeep` for formulas deeper than
+    ``MAX_DEPTH`` and :class:`~ltlsym.errors.ResourceLimit` when ``limits``
+    are reached."""
+    S.check_depth(f)
+    with active(limits):
+        g = nnf(f)
+        for h in S.subformulas(g):  # children first: every _simp call is shallow
+            if h not in _memo:
+                checkpoint()
+                is_eventual(h), is_universal(h)
+                _simp(h)
+        return _simp(g)
 
 
 def _simp(f: Formula) -> Formula:
@@ -46,6 +65,7 @@ def _simp(f: Formula) -> Formula:
         return done
     g = f
     for _ in range(_MAX_ROUNDS):
+        checkpoint()
         g = _with_simplified_args(g)
         h = _rewrite(g)
         if h is g:
@@ -113,11 +133,16 @@ def is_suspendable(f: Formula) -> bool:
 # --- syntactic implication (Somenzi & Bloem) --------------------------------------
 
 
+IMPLIES_DEPTH = 120  # deeper pairs are only compared for identity (bounded recursion)
+
+
 @lru_cache(maxsize=1 << 16)
 def implies(x: Formula, y: Formula) -> bool:
     """A sound, incomplete check that ``x -> y`` is valid (both in NNF)."""
     if x is y or y.op == S.TRUE or x.op == S.FALSE:
         return True
+    if x.depth + y.depth > IMPLIES_DEPTH:
+        return False
     xo, yo = x.op, y.op
     if xo == S.OR and all(implies(a, y) for a in x.args):
         return True
@@ -356,24 +381,55 @@ def _rewrite_nary(f: Formula) -> Formula:
 
 
 def _drop_subsumed(op: str, args: list[Formula]) -> list[Formula] | None:
-    """Drop arguments implied by (``|``: implying) another; None if ``op`` is zero."""
+    """Drop arguments implied by (``|``: implying) another; None if ``op`` is zero.
+
+    Only pairs sharing a proposition are compared (see the module docstring),
+    in the order ``(i, j)``, ``i < j``, of the argument list."""
     n = len(args)
     if n < 2:
         return args
     keep = [True] * n
-    for i in range(n):
-        for j in range(i + 1, n):
-            x, y = args[i], args[j]
-            if op == S.AND:  # drop the weaker conjunct
-                if contradicts(x, y):
-                    return None
-                drop_i, drop_j = implies(y, x), implies(x, y)
-            else:  # drop the stronger disjunct
-                if implies(negate(x), y):  # !x -> y: x | y is valid
-                    return None
-                drop_i, drop_j = implies(x, y), implies(y, x)
-            if drop_j and keep[i]:
-                keep[j] = False
-            elif drop_i and keep[j]:
-                keep[i] = False
+    for i, j in _candidate_pairs(args):
+        x, y = args[i], args[j]
+        if op == S.AND:  # drop the weaker conjunct
+            if contradicts(x, y):
+                return None
+            drop_i, drop_j = implies(y, x), implies(x, y)
+        else:  # drop the stronger disjunct
+            if implies(negate(x), y):  # !x -> y: x | y is valid
+                return None
+            drop_i, drop_j = implies(x, y), implies(y, x)
+        if drop_j and keep[i]:
+            keep[j] = False
+        elif drop_i and keep[j]:
+            keep[i] = False
     return [g for g, k in zip(args, keep, strict=True) if k]
+
+
+def _candidate_pairs(args: list[Formula]) -> list[tuple[int, int]]:
+    """Index pairs ``i < j`` of arguments with a common proposition (arguments
+    without propositions pair with every other), sorted."""
+    n = len(args)
+    if n <= 8:
+        return [(i, j) for i in range(n) for j in range(i + 1, n)]
+    by_atom: dict[str, list[int]] = {}
+    bare = []
+    for i, g in enumerate(args):
+        names = _atom_set(g)
+        if not names:
+            bare.append(i)
+        for p in names:
+            by_atom.setdefault(p, []).append(i)
+    pairs: set[tuple[int, int]] = set()
+    for idx in by_atom.values():
+        if len(idx) > 1:
+            checkpoint()
+            pairs.update((a, b) for k, a in enumerate(idx) for b in idx[k + 1:])
+    for i in bare:
+        pairs.update((min(i, j), max(i, j)) for j in range(n) if j != i)
+    return sorted(pairs)
+
+
+@lru_cache(maxsize=1 << 16)
+def _atom_set(f: Formula) -> frozenset[str]:
+    return frozenset(S.atoms(f))

@@ -4,12 +4,20 @@ Equal subformulas are one object (``f is g`` iff ``f == g``), so memo tables key
 by formulas are cheap and the translator's state sets are sets of node ids.
 Constructors only flatten nested ``&`` / ``|``; every rewriting lives in
 :mod:`ltlsym.ltl.simplify`, so ``parse(str(f)) is f`` holds for every ``f``.
+
+Every node knows its ``depth`` (1 for a leaf) and whether it holds a temporal
+operator (``temporal``). The rewriting and translation code recurses on the
+syntax tree, so formulas deeper than :data:`MAX_DEPTH` are refused up front
+(:func:`check_depth`; the parser reports the column); printing, sizes and
+subformula lists are iterative and take any depth.
 """
 
 from __future__ import annotations
 
 import re
 import threading
+
+from ..errors import InputError
 
 TRUE, FALSE, AP = "true", "false", "ap"
 NOT, AND, OR, IMPLIES, EQUIV = "!", "&", "|", "->", "<->"
@@ -21,6 +29,15 @@ TEMPORAL_BINARY = (UNTIL, RELEASE, WEAK_UNTIL, STRONG_RELEASE)
 BINARY = (IMPLIES, EQUIV) + TEMPORAL_BINARY
 NARY = (AND, OR)
 
+_TEMPORAL_OPS = frozenset((NEXT, FINALLY, GLOBALLY) + TEMPORAL_BINARY)
+
+MAX_DEPTH = 200  # deepest formula the rewriting and translation accept
+
+
+class FormulaTooDeep(InputError):
+    """A formula nested more than :data:`MAX_DEPTH` levels deep."""
+
+
 _PLAIN_NAME = re.compile(r"[a-z_][A-Za-z0-9_]*(@[A-Za-z0-9_]+)?\Z")
 _KEYWORDS = {"true", "false", "X", "F", "G", "U", "R", "W", "M"}
 
@@ -28,7 +45,7 @@ _KEYWORDS = {"true", "false", "X", "F", "G", "U", "R", "W", "M"}
 class Formula:
     """An LTL formula node: ``op``, child tuple ``args``, ``name`` for propositions."""
 
-    __slots__ = ("op", "args", "name", "_hash")
+    __slots__ = ("op", "args", "name", "_hash", "depth", "temporal")
     _table: dict[tuple, Formula] = {}
     _lock = threading.Lock()
 
@@ -44,6 +61,10 @@ class Formula:
                     object.__setattr__(node, "args", args)
                     object.__setattr__(node, "name", name)
                     object.__setattr__(node, "_hash", hash(key))
+                    object.__setattr__(node, "depth",
+                                       1 + max((a.depth for a in args), default=0))
+                    object.__setattr__(node, "temporal", op in _TEMPORAL_OPS
+                                       or any(a.temporal for a in args))
                     cls._table[key] = node
         return node
 
@@ -168,21 +189,40 @@ def atoms(f: Formula) -> tuple[str, ...]:
 def subformulas(f: Formula) -> tuple[Formula, ...]:
     """Every distinct subformula of ``f``, children before parents."""
     order: dict[Formula, None] = {}
-
-    def visit(g: Formula) -> None:
+    stack: list[tuple[Formula, bool]] = [(f, False)]
+    while stack:
+        g, expanded = stack.pop()
         if g in order:
-            return
-        for a in g.args:
-            visit(a)
-        order[g] = None
-
-    visit(f)
+            continue
+        if expanded or not g.args:
+            order[g] = None
+            continue
+        stack.append((g, True))
+        stack.extend((a, False) for a in reversed(g.args) if a not in order)
     return tuple(order)
 
 
-def size(f: Formula) -> int:
-    """Number of nodes of the tree (shared subformulas counted each time)."""
-    return 1 + sum(size(a) for a in f.args)
+def size(f: Formula, limit: int | None = None) -> int:
+    """Number of nodes of the tree (shared subformulas counted each time); with
+    ``limit``, counting stops past it (the result is then ``limit + 1``)."""
+    count = 0
+    stack = [f]
+    while stack:
+        g = stack.pop()
+        count += 1
+        if limit is not None and count > limit:
+            return limit + 1
+        stack.extend(g.args)
+    return count
+
+
+def check_depth(f: Formula, what: str = "formula") -> Formula:
+    """``f`` itself, or :class:`FormulaTooDeep` when it is nested deeper than
+    :data:`MAX_DEPTH` levels."""
+    if f.depth > MAX_DEPTH:
+        raise FormulaTooDeep(f"{what} nested {f.depth} levels deep; at most "
+                             f"{MAX_DEPTH} are supported")
+    return f
 
 
 # --- printing --------------------------------------------------------------
@@ -204,24 +244,47 @@ def format_name(name: str) -> str:
     return '"' + name.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
-def to_string(f: Formula) -> str:
-    """Print ``f`` in the syntax of docs/semantics.md with the fewest parentheses."""
+def to_string(f: Formula, limit: int | None = None) -> str:
+    """Print ``f`` in the syntax of docs/semantics.md with the fewest parentheses;
+    with ``limit``, the text is cut after about ``limit`` characters and ends
+    with ``...``. Iterative, so any depth prints."""
+    out: list[str] = []
+    length = 0
+    stack: list = [f]  # formulas to print and literal strings to emit
+    while stack:
+        item = stack.pop()
+        if isinstance(item, str):
+            out.append(item)
+            length += len(item)
+        else:
+            stack.extend(reversed(_pieces(item)))
+        if limit is not None and length > limit:
+            return "".join(out)[:limit] + "..."
+    return "".join(out)
+
+
+def _pieces(f: Formula) -> list:
+    """``f`` one level down: strings and child formulas, in print order."""
     if f.op in (TRUE, FALSE):
-        return f.op
+        return [f.op]
     if f.op == AP:
-        return format_name(f.name)
+        return [format_name(f.name)]
     level = _level(f)
 
-    def wrap(g: Formula, strict: bool) -> str:
-        s = to_string(g)
+    def wrap(g: Formula, strict: bool) -> list:
         lg = _level(g)
-        return f"({s})" if (lg < level or (strict and lg == level)) else s
+        return ["(", g, ")"] if (lg < level or (strict and lg == level)) else [g]
 
     if f.op in UNARY:
         sep = "" if f.op == NOT else " "
-        return f"{f.op}{sep}{wrap(f.args[0], False)}"
+        return [f"{f.op}{sep}", *wrap(f.args[0], False)]
     if f.op in NARY:
-        return f" {f.op} ".join(wrap(a, True) for a in f.args)
+        out: list = []
+        for i, a in enumerate(f.args):
+            if i:
+                out.append(f" {f.op} ")
+            out.extend(wrap(a, True))
+        return out
     left, right = f.args
     right_strict = f.op == EQUIV  # every other binary operator is right-assoc
-    return f"{wrap(left, True)} {f.op} {wrap(right, right_strict)}"
+    return [*wrap(left, True), f" {f.op} ", *wrap(right, right_strict)]
