@@ -33,11 +33,11 @@ def translate(formula, **options):
     return _translate(f, **options)
 
 
-def read_hoa(text: str):
+def read_hoa(text: str, limits=None):
     """Read a one-acceptance-set Büchi automaton in HOA v1 (as Spot prints it)."""
     from .automata.hoa import read_hoa as _read_hoa
 
-    return _read_hoa(text)
+    return _read_hoa(text, limits=limits)
 
 
 def load_spec(path):
@@ -71,7 +71,7 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     limits = Limits(timeout, max_memory)
     started = time.perf_counter()
     t0 = time.perf_counter()
-    nba = translate(problem.formula) if nba is None else nba
+    nba = translate(problem.formula, limits=limits) if nba is None else nba
     translate_s = time.perf_counter() - t0
     eng = engine_module(engine)
     try:

@@ -45,3 +45,16 @@ def lasso_words(props=("a", "b", "c"), max_prefix=4, max_cycle=4):
     letter = letters(props)
     return st.tuples(st.lists(letter, max_size=max_prefix),
                      st.lists(letter, min_size=1, max_size=max_cycle))
+
+
+def propositional(props=("a", "b", "c"), max_leaves=8):
+    """Random propositional formulas (``! & | -> <->``, constants) over ``props``."""
+    leaves = atoms_and_constants(props)
+    ops = (S.And, S.Or, S.Implies, S.Equiv)
+    return st.recursive(
+        leaves, lambda sub: st.one_of(
+            st.builds(S.Not, sub),
+            st.builds(lambda op, a, b: op(a, b), st.sampled_from(ops), sub, sub),
+            st.builds(lambda op, xs: op(*xs), st.sampled_from((S.And, S.Or)),
+                      st.lists(sub, min_size=2, max_size=4))),
+        max_leaves=max_leaves)

@@ -6,13 +6,15 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from profiles import examples
-from strategies import lasso_words
+from strategies import lasso_words, propositional
 
 from ltlsym.automata.dot import to_dot
-from ltlsym.automata.hoa import read_hoa, to_hoa
+from ltlsym.automata.hoa import label, read_hoa, to_hoa
 from ltlsym.automata.nba import NBA, Cube, Edge, Guard
+from ltlsym.automata.translate import translate
 from ltlsym.automata.words import accepts_lasso
-from ltlsym.errors import HoaError, InputError
+from ltlsym.errors import HoaError, InputError, ResourceLimit
+from ltlsym.limits import Limits
 from ltlsym.ltl.parser import parse
 from ltlsym.ltl.semantics import holds
 
@@ -272,6 +274,65 @@ def nbas(draw, aps=("a", "b")):
     return NBA(aps, n, initial, accepting, edges, names)
 
 
+@st.composite
+def expression_nbas(draw, aps=("a", "b", "c")):
+    """Random NBAs whose guards are arbitrary propositional formulas."""
+    n = draw(st.integers(1, 3))
+    states = st.integers(0, n - 1)
+    pairs = draw(st.lists(st.tuples(states, states), unique=True, max_size=6))
+    edges = tuple(Edge(s, Guard(draw(propositional(aps, max_leaves=8))), d)
+                  for s, d in sorted(pairs))
+    return NBA(aps, n, draw(st.frozensets(states, min_size=1)),
+               draw(st.frozensets(states)), edges)
+
+
+def _all_letters(aps):
+    return [frozenset(p for i, p in enumerate(aps) if k >> i & 1)
+            for k in range(1 << len(aps))]
+
+
+@settings(max_examples=examples(150))
+@given(expression_nbas())
+def test_expression_labels_round_trip(nba):
+    """Guards written as expressions (``->`` and ``<->`` spelt with ``! & |``)
+    read back as equivalent guards on the same state pairs."""
+    back = read_hoa(to_hoa(nba))
+    assert back.num_states == nba.num_states and back.initial == nba.initial
+    letters = _all_letters(nba.aps)
+    for q in nba.states:
+        for letter in letters:
+            assert sorted(back.post(q, letter)) == sorted(nba.post(q, letter))
+
+
+@settings(max_examples=examples(200))
+@given(propositional(("a", "b", "c"), max_leaves=12), st.randoms())
+def test_label_text_reads_back(f, rng):
+    """A label printed with redundant parentheses and spaces, or as written by
+    :func:`label`, reads as an equivalent guard."""
+    index = {"a": 0, "b": 1, "c": 2}
+    tight = label(f, index)
+    loose = "".join(f"( {c} )" if c.isdigit() and rng.random() < 0.3 else c
+                    for c in tight)
+    for text in (tight, loose):
+        hoa = SPOT_TGBA_G_A.replace('AP: 1 "a"', 'AP: 3 "a" "b" "c"').replace(
+            "[0] 0", f"[{text}] 0")
+        nba = read_hoa(hoa)
+        for letter in _all_letters(("a", "b", "c")):
+            assert bool(nba.post(0, letter)) == holds(f, [], [letter]), text
+
+
+def test_labels_are_not_expanded():
+    """The automaton of 60 two-literal clauses (a DNF of 2^60 cubes) is written
+    with a label of 60 clauses, and read back with it."""
+    clauses = [f"(p{2 * i} | !p{2 * i + 1})" for i in range(60)]
+    nba = translate(parse("G (" + " & ".join(clauses) + ")"))
+    text = to_hoa(nba)
+    (line,) = [x for x in text.splitlines() if x.startswith("[")]
+    assert line.count("|") == 60 and len(line) < 60 * 16
+    back = read_hoa(text)
+    assert back.edges[0].guard.formula is nba.edges[0].guard.formula
+
+
 @settings(max_examples=examples(150))
 @given(nbas(), st.lists(lasso_words(("a", "b")), min_size=4, max_size=4))
 def test_write_read_round_trip(nba, words):
@@ -345,3 +406,74 @@ def test_dot_output():
     assert '0 [label="0", shape=circle];' in dot
     assert '0 -> 1 [label="a"];' in dot and '0 -> 0 [label="true"];' in dot
     assert nba.to_dot() == dot
+
+
+# --- hostile input: bounded work, a clear error with the line ----------------------
+
+HOSTILE_BASE = SPOT_TGBA_GF_A.replace("[0] 0 {0}", "[LABEL] 0 {0}")
+
+
+@pytest.mark.parametrize("text, message", [
+    (HOSTILE_BASE.replace("States: 1", "States: 1000000000000").replace(
+        "LABEL", "0"), "line 3: States: 1000000000000 is more than an input of "
+     "this length can describe"),
+    (HOSTILE_BASE.replace("States: 1\n", "").replace("LABEL", "0").replace(
+        "[!0] 0", "[!0] 99999999999"), "line 12: state 99999999999 is more than"),
+    (HOSTILE_BASE.replace("LABEL", "(0 & (!0 | " * 3000 + "0" + "))" * 3000),
+     "line 12: label nested more than"),
+    (HOSTILE_BASE.replace("LABEL", "1" * 5000), "line 12: number 1111"),
+    (HOSTILE_BASE.replace("LABEL", "(" * 10 + "0"), "line 12: expected ')'"),
+    (HOSTILE_BASE.replace("LABEL", "0").replace('AP: 1 "a"', "AP: 99999999999"),
+     "line 6: expected a quoted AP name"),
+])
+def test_hostile_input_is_refused_with_the_line(text, message):
+    with pytest.raises(HoaError) as info:
+        read_hoa(text)
+    assert message in str(info.value)
+
+
+def test_nested_parentheses_and_negations_read():
+    """5000 nested parentheses or ``!`` are fine: no recursion, and they add no
+    depth to the guard."""
+    for lab in ("(" * 5000 + "0" + ")" * 5000, "!" * 5001 + "0"):
+        nba = read_hoa(HOSTILE_BASE.replace("LABEL", lab))
+        assert accepts_lasso(nba, [], [frozenset()]) == (lab[0] == "!")
+
+
+def test_read_hoa_honours_limits():
+    with pytest.raises(ResourceLimit):
+        read_hoa(SPOT_TGBA_GF_A, limits=Limits(max_memory=1))
+
+
+HOSTILE_CALL = """
+import sys
+import ltlsym
+from ltlsym.errors import LtlsymError
+try:
+    ltlsym.read_hoa(open(sys.argv[1]).read())
+except LtlsymError as err:
+    print(err, file=sys.stderr)
+    sys.exit(err.exit_code)
+"""
+
+
+@pytest.mark.parametrize("name, text", [
+    ("huge header", HOSTILE_BASE.replace("States: 1", "States: 1000000000000")
+     .replace("LABEL", "0")),
+    ("5000 nested parentheses", HOSTILE_BASE.replace(
+        "LABEL", "(" * 5000 + "0 & (!0 | " * 2500 + "0" + ")" * 7500)),
+    ("a million states named", HOSTILE_BASE.replace("States: 1\n", "").replace(
+        "LABEL", "0").replace("[!0] 0", "[!0] 999999")),
+])
+def test_hostile_input_in_bounded_time_and_memory(tmp_path, name, text):
+    """``ltlsym.read_hoa`` on hostile text, in a child under limits: exit 2
+    (bad input) with a one-line error, within 10 s and 300 MB."""
+    from test_ltl_hostile import run_limited
+
+    path = tmp_path / "hostile.hoa"
+    path.write_text(text)
+    code, _, err, seconds, rss = run_limited(["-c", HOSTILE_CALL, str(path)],
+                                             wall=10, memory=1024 << 20)
+    assert code == 2, (name, err)
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert seconds < 10 and rss < 300 << 20

@@ -4,19 +4,22 @@ from __future__ import annotations
 
 import csv
 import importlib
+import pickle
+import random
 from pathlib import Path
 
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from profiles import examples
-from strategies import atoms_and_constants, formulas, lasso_words
+from strategies import formulas, lasso_words, propositional
 
 from ltlsym.automata import _gf as gf_mod
 from ltlsym.automata import _guards as guards_mod
 from ltlsym.automata._gf import split_gf
 from ltlsym.automata._guards import algebra, cube_letters, isop
 from ltlsym.automata._wdba import minimize_wdba
+from ltlsym.automata.nba import Cube, Guard
 from ltlsym.automata.translate import normalize, to_nba, translate, translate_ba
 from ltlsym.ltl import syntax as S
 from ltlsym.ltl.nnf import negate, nnf
@@ -240,14 +243,7 @@ def test_isop_covers_exactly(nv, data):
 
 
 def _propositional(props):
-    """Random propositional formulas (``! & | -> <->``) over ``props``."""
-    leaves = atoms_and_constants(props)
-    ops = (S.And, S.Or, S.Implies, S.Equiv)
-    return st.recursive(
-        leaves, lambda sub: st.one_of(
-            st.builds(S.Not, sub),
-            st.builds(lambda op, a, b: op(a, b), st.sampled_from(ops), sub, sub)),
-        max_leaves=5)
+    return propositional(props, max_leaves=5)
 
 
 # (fast path from this many G F conjuncts, reduction budget, wait on !p)
@@ -355,3 +351,160 @@ def test_gf_counter_examples(text, monkeypatch):
     words = [([x], [y, z]) for x in ls for y in ls for z in ls[::3]]
     words += [([], [y]) for y in ls]
     _check(parse(text), words)
+
+
+# --- guards: exact letter sets inside, propositional formulas outside --------------
+
+
+def _truth(f, props):
+    """The letters (as sets) satisfying the propositional ``f``, by the semantics."""
+    return {x for x in _letters(props) if holds(f, [], [x])}
+
+
+def _algebras(props):
+    return [guards_mod.Tables(props), guards_mod.Bdds(props)]
+
+
+@settings(max_examples=examples(200))
+@given(propositional(("a", "b", "c", "d", "e"), max_leaves=10))
+def test_guards_match_the_semantics(f):
+    """Both algebras hold exactly the letters that satisfy ``f``; the formula a
+    guard turns back into, its ``Guard`` (holds, cubes, is_true, is_false)
+    and its letter table say the same."""
+    props = ("a", "b", "c", "d", "e")
+    expected = _truth(f, props)
+    for alg in _algebras(props):
+        g = alg.of(f)
+        table = alg.letters(g)
+        got = {frozenset(p for i, p in enumerate(props) if k >> i & 1)
+               for k in range(1 << len(props)) if table >> k & 1}
+        assert got == expected, (alg.kind, str(f))
+        back = alg.to_formula(g)
+        assert not back.temporal and set(S.atoms(back)) <= set(props)
+        guard = Guard(back)
+        for letter in _letters(props):
+            assert guard.holds(letter) == (letter in expected), (alg.kind, str(f))
+            assert any(c.holds(letter) for c in guard.cubes) == (letter in expected)
+        assert guard.is_true == (len(expected) == 1 << len(props))
+        assert guard.is_false == (not expected)
+        assert alg.of(back) == g  # the formula denotes the same guard
+
+
+@settings(max_examples=examples(100))
+@given(propositional(tuple(f"p{i}" for i in range(16)), max_leaves=24))
+def test_bdd_factoring_is_exact(f):
+    """Guards over many propositions (BDDs) turn into equivalent formulas."""
+    props = tuple(f"p{i}" for i in range(16))
+    alg = guards_mod.Bdds(props)
+    g = alg.of(f)
+    back = alg.to_formula(g)
+    assert alg.of(back) == g, str(f)
+
+
+def test_guard_size_follows_the_formula():
+    """A conjunction of 60 two-literal clauses (a DNF of 2^60 cubes) comes back
+    as 60 clauses; so does its negation as 60 cubes."""
+    props = tuple(f"p{i}" for i in range(120))
+    f = S.And(*(S.Or(S.ap(props[2 * i]), S.Not(S.ap(props[2 * i + 1])))
+                for i in range(60)))
+    for alg in (guards_mod.Bdds(props),):
+        back = alg.to_formula(alg.of(f))
+        assert back is f  # clauses in variable order: the same formula
+        neg = alg.to_formula(alg.neg(alg.of(f)))
+        assert neg.op == S.OR and len(neg.args) == 60
+        assert S.size(neg) == 1 + 60 * 4  # or, and, literal, negated literal
+
+
+def test_guard_objects():
+    """Guard(formula) and, for compatibility, Guard(cubes); equality, hashing,
+    pickling, constants, propositions; temporal formulas are refused."""
+    a, b = S.ap("a"), S.ap("b")
+    g = Guard(S.Or(S.And(a, S.Not(b)), b))
+    assert g == Guard(S.Or(S.And(a, S.Not(b)), b)) and hash(g) == hash(Guard(g.formula))
+    assert pickle.loads(pickle.dumps(g)) == g
+    assert g.props() == {"a", "b"} and str(g) == "a & !b | b"
+    cubes = (Cube(frozenset({"a"}), frozenset({"b"})), Cube(frozenset({"b"})))
+    old = Guard(cubes)
+    assert old.cubes == cubes
+    assert all(old.holds(x) == g.holds(x) for x in _letters(("a", "b")))
+    assert Guard.true().is_true and Guard.false().is_false and Guard(()).is_false
+    assert Guard(S.Or(a, S.Not(a))).is_true and Guard(S.And(a, S.Not(a))).is_false
+    equiv = Guard(S.Equiv(a, b))
+    assert equiv.holds(frozenset()) and not equiv.holds({"a"})
+    with pytest.raises(ValueError):
+        Guard(S.F(a))
+
+
+# --- the families of large safety constraints ----------------------------------------
+
+
+def _collisions(robots, cells, meet=()):
+    parts = [f"G !(r{i}@{k} & r{j}@{k})" for k in range(1, cells + 1) if k not in meet
+             for i in range(1, robots + 1) for j in range(i + 1, robots + 1)]
+    text = " & ".join(parts)
+    if meet:
+        places = [" & ".join(f"r{i}@{c}" for i in range(1, robots + 1)) for c in meet]
+        text += " & (" + " | ".join(f"G F ({x})" for x in places) + ")"
+    return parse(text), len(parts)
+
+
+def _nested_next(k):
+    text = "!p0"
+    for _ in range(k):
+        text = f"!p0 | X ({text})"
+    return parse(f"G ({text})")
+
+
+def _random_letter(rng, props, density):
+    return frozenset(p for p in props if rng.random() < density)
+
+
+def test_collision_avoidance_by_hand():
+    """200 conjuncts ``G !(ri@k & rj@k)``: one state, a guard no larger than
+    the formula (a conjunction per cell, not its DNF of ``6^20`` cubes); with
+    the team meeting at two exempt
+    cells, two states. Lassos of random letters agree with the semantics."""
+    rng = random.Random(7)
+    f, n = _collisions(5, 20)
+    assert n == 200
+    nba = translate(f)
+    assert nba.num_states == 1 and len(nba.edges) == 1
+    assert S.size(nba.edges[0].guard.formula) <= S.size(f)  # follows the formula
+    g, _ = _collisions(5, 22, meet=(21, 22))
+    nba_meet = translate(g)
+    assert nba_meet.num_states == 2
+    for formula, automaton in ((f, nba), (g, nba_meet)):
+        props = S.atoms(formula)
+        for _ in range(30):
+            density = rng.choice([0.02, 0.05, 0.1])
+            prefix = [_random_letter(rng, props, density)
+                      for _ in range(rng.randint(0, 2))]
+            cycle = [_random_letter(rng, props, density)
+                     for _ in range(rng.randint(1, 3))]
+            if rng.random() < 0.5:  # the team meets in the cycle
+                cycle.append(frozenset(f"r{i}@21" for i in range(1, 6)))
+            assert _accepts(automaton, prefix, cycle) == holds(formula, prefix, cycle)
+
+
+@pytest.mark.parametrize("k", [3, 9, 12, 20])
+def test_nested_next_safety(k):
+    """``G (!p0 | X (!p0 | ... X !p0))`` with ``k`` nested X: no p0 at k + 1
+    consecutive steps, k + 1 states; every lasso of up to 2 + k + 2 letters
+    is decided as the semantics says."""
+    f = _nested_next(k)
+    nba = translate(f)
+    assert nba.num_states == k + 1
+    on, off = frozenset({"p0"}), frozenset()
+    for run in range(k - 1, k + 3):
+        for tail in ([off], [on, off], [on]):
+            prefix = [off] + [on] * run
+            assert _accepts(nba, prefix, tail) == holds(f, prefix, tail), (run, tail)
+
+
+@settings(max_examples=examples(60))
+@given(formulas(tuple(f"p{i}" for i in range(14)), max_depth=4),
+       st.lists(lasso_words(tuple(f"p{i}" for i in range(14))), min_size=4,
+                max_size=4))
+def test_language_many_props(f, words):
+    """Formulas over 14 propositions: BDD guards without forcing."""
+    _check(f, words)

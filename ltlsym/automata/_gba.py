@@ -42,6 +42,7 @@ def _product(alg, ts: list[GTrans], us, fresh) -> list[GTrans]:
     gives the sets missed because the target ``e`` newly enters final states."""
     out = []
     for ga, ea, ma in ts:
+        checkpoint()
         for gb, eb, mb in us:
             g = ga & gb
             if not alg.is_false(g):

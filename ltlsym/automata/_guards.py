@@ -405,7 +405,12 @@ class _Factor:
         if done is not None:
             return done
         checkpoint()
-        if self.depth > FACTOR_DEPTH:
+        lv, lo, hi = alg.branches(u)
+        if lo == alg.false and hi == alg.true:  # a literal
+            out = S.ap(alg.aps[lv])
+        elif lo == alg.true and hi == alg.false:
+            out = S.Not(S.ap(alg.aps[lv]))
+        elif self.depth > FACTOR_DEPTH:
             out = self._shannon_dag(u)
         else:
             self.depth += 1
@@ -418,6 +423,10 @@ class _Factor:
 
     def _factor(self, u) -> Formula:
         alg = self.alg
+        for dead, build in ((alg.false, S.And), (alg.true, S.Or)):
+            lits = self._chain(u, dead)
+            if lits is not None:
+                return build(*lits)  # a cube, a clause
         nodes = self._nodes(u)
         levels = sorted({lv for lv, _, _ in nodes.values()})
         if len(levels) <= SOP_VARS:
@@ -433,6 +442,26 @@ class _Factor:
         lv, lo, hi = alg.branches(u)
         x = S.ap(alg.aps[lv])
         return S.Or(S.And(x, self.formula(hi)), S.And(S.Not(x), self.formula(lo)))
+
+    def _chain(self, u, dead) -> list[Formula] | None:
+        """When every node of ``u`` has ``dead`` as a child (``u`` is a cube for
+        ``dead = false``, a clause for ``dead = true``), the literals along its
+        one path that avoids ``dead``; else ``None``."""
+        alg = self.alg
+        cube = dead == alg.false
+        lits = []
+        while u != alg.true and u != alg.false:
+            lv, lo, hi = alg.branches(u)
+            x = S.ap(alg.aps[lv])
+            if lo == dead:  # the variable must be true (cube) / may be (clause)
+                lits.append(x if cube else S.Not(x))
+                u = hi
+            elif hi == dead:
+                lits.append(S.Not(x) if cube else x)
+                u = lo
+            else:
+                return None
+        return lits
 
     def _nodes(self, u) -> dict:
         """Every non-constant node below ``u``: ``node -> (level, low, high)``."""

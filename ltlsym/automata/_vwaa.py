@@ -73,7 +73,9 @@ def reduce_keyed(alg, ts) -> list[tuple[object, int, int]]:
         return [(g, e, m) for (e, m), g in by.items()]
     order = sorted(by, key=lambda k: (k[0].bit_count() + k[1].bit_count(), k))
     kept: list[tuple[object, int, int]] = []
-    for e, m in order:
+    for k, (e, m) in enumerate(order):
+        if k % 32 == 31:
+            checkpoint()
         g = by[(e, m)]
         cover = alg.false
         for g2, e2, m2 in kept:
@@ -94,6 +96,7 @@ def product(alg, t1: list[Trans], t2: list[Trans]) -> list[Trans]:
     """Conjunction of two transition sets (pairwise guard meet, target union)."""
     out = []
     for ga, ea in t1:
+        checkpoint()
         for gb, eb in t2:
             out.append((ga & gb, ea | eb))
     return reduce_trans(alg, out)

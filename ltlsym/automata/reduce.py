@@ -211,6 +211,7 @@ def clean_marks(ta: TA, crossing: str = "keep") -> TA:
         if not good[c]:
             continue
         for j in range(ta.nacc):
+            checkpoint()
             bit = 1 << j
             if _acyclic_without(ta, qs, comp, c, lambda q, m, b=bit: bool(m & b)):
                 extra[c] |= bit
@@ -279,6 +280,7 @@ def simulation(ta: TA) -> list[int]:
             u = u | g
         enabled.append(u)
     for q in range(n):  # q2 must read every letter q reads
+        checkpoint()
         for q2 in _bits(sim[q]):
             if not alg.le(enabled[q], enabled[q2]):
                 sim[q] &= ~(1 << q2)
@@ -334,6 +336,7 @@ def quotient(ta: TA, sim: list[int]) -> TA:
     n = ta.n
     rep = []
     for q in range(n):
+        checkpoint()
         eq = [q2 for q2 in _bits(sim[q]) if sim[q2] >> q & 1]
         rep.append(min(eq))
     reps = sorted(set(rep))
@@ -341,6 +344,7 @@ def quotient(ta: TA, sim: list[int]) -> TA:
     of = [cls[rep[q]] for q in range(n)]
     csim = [0] * len(reps)
     for i, r in enumerate(reps):
+        checkpoint()
         for q2 in _bits(sim[r]):
             csim[i] |= 1 << of[q2]
     edges = []

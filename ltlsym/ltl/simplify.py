@@ -29,6 +29,7 @@ constant), which keeps wide conjunctions near-linear. ``limits`` (an
 
 from __future__ import annotations
 
+import hashlib
 from functools import cache, lru_cache
 
 from . import syntax as S
@@ -192,9 +193,40 @@ def contradicts(x: Formula, y: Formula) -> bool:
 # --- rewriting at one node ------------------------------------------------------
 
 
+KEY_CHARS = 256  # arguments are ordered by their text, cut this long
+
+
 @lru_cache(maxsize=1 << 16)
-def _key(f: Formula) -> str:
-    return str(f)
+def _key(f: Formula) -> tuple[str, bytes]:
+    """The canonical order of ``&``/``|`` arguments: by their printed text (at
+    most ``KEY_CHARS`` characters: printing a formula DAG in full can take
+    exponential time), ties broken by a structural digest (the same in every
+    process, unlike ``hash``)."""
+    return S.to_string(f, KEY_CHARS), _digest(f)
+
+
+_digests: dict[Formula, bytes] = {}
+
+
+def _digest(f: Formula) -> bytes:
+    """A digest of the syntax tree of ``f``, children first (any depth)."""
+    stack = [f]
+    while stack:
+        g = stack[-1]
+        if g in _digests:
+            stack.pop()
+            continue
+        todo = [a for a in g.args if a not in _digests]
+        if todo:
+            stack.extend(todo)
+            continue
+        stack.pop()
+        h = hashlib.blake2b(digest_size=12)
+        h.update(f"{g.op}\0{g.name or ''}\0".encode())
+        for a in g.args:
+            h.update(_digests[a])
+        _digests[g] = h.digest()
+    return _digests[f]
 
 
 def _rewrite(f: Formula) -> Formula:
