@@ -21,6 +21,7 @@ from ltlsym.automata._guards import algebra, cube_letters, isop
 from ltlsym.automata._wdba import minimize_wdba
 from ltlsym.automata.nba import Cube, Guard
 from ltlsym.automata.translate import normalize, to_nba, translate, translate_ba
+from ltlsym.errors import ResourceLimit
 from ltlsym.ltl import syntax as S
 from ltlsym.ltl.nnf import negate, nnf
 from ltlsym.ltl.parser import parse
@@ -433,6 +434,10 @@ def test_guard_objects():
     assert equiv.holds(frozenset()) and not equiv.holds({"a"})
     with pytest.raises(ValueError):
         Guard(S.F(a))
+    wide = Guard(S.And(*(S.Or(S.ap(f"a{i}"), S.ap(f"b{i}")) for i in range(20))))
+    with pytest.raises(ResourceLimit):  # 2^20 cubes: refused, not computed
+        wide.cubes
+    assert wide.holds({f"a{i}" for i in range(20)})
 
 
 # --- the families of large safety constraints ----------------------------------------

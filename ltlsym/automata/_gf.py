@@ -61,7 +61,7 @@ def counter_product(conds, rest: TA | None, alg,
     good = accepting_sccs(rest, info)
     mixed = [False] * len(good)
     for q in range(rest.n):
-        if q not in rest.accepting:
+        if q not in rest.acc:
             mixed[comp[q]] = True
     top = [len(conds) + int(m) if g else 0 for g, m in zip(good, mixed, strict=True)]
     index: dict[tuple[int, int], int] = {}
@@ -105,7 +105,7 @@ def _level_edges(q, lvl, conds, rest: TA, comp, top, state, mark: int):
         if comp[d] != c or top[c] == 0:  # a new SCC, or no counter here
             raw.append((state(d, top[comp[d]]), mark, g))
             continue
-        raw.extend(_climb(rest.alg, d, j, g, conds, q in rest.accepting, top[c],
+        raw.extend(_climb(rest.alg, d, j, g, conds, q in rest.acc, top[c],
                           state, mark))
     return raw
 

@@ -37,7 +37,7 @@ SOP_CUBES = 8  # ... when it has at most this many cubes
 FACTOR_DEPTH = 200  # deeper factorings fall back to a plain Shannon DAG
 
 try:  # the CUDD backend ships compiled in dd's wheels
-    import dd.cudd as _cudd
+    import dd.cudd as _cudd  # type: ignore[import-not-found, unused-ignore]
 except ImportError:  # pragma: no cover - depends on the dd build
     _cudd = None
 

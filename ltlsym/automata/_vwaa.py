@@ -31,6 +31,8 @@ reduced on the fly (see :mod:`._gba`).
 
 from __future__ import annotations
 
+from typing import Any
+
 from ..ltl import syntax as S
 from ..ltl.budget import checkpoint
 from ..ltl.syntax import Formula
@@ -38,8 +40,8 @@ from ..ltl.syntax import Formula
 SHALLOW = 40  # deeper formulas are expanded children first (shallow recursion)
 SPLIT_LIMIT = 64  # at most this many initial configurations (else one)
 
-Trans = tuple[object, int]  # (guard, targets)
-STrans = tuple[object, int, int]  # (guard, targets, missed sets)
+Trans = tuple[Any, int]  # (guard, targets)
+STrans = tuple[Any, int, int]  # (guard, targets, missed sets)
 
 _STATE_OPS = {S.AP, S.NOT, S.NEXT, S.UNTIL, S.RELEASE, S.FINALLY, S.GLOBALLY,
               S.WEAK_UNTIL, S.STRONG_RELEASE}
@@ -58,12 +60,12 @@ def is_gf(f: Formula) -> bool:
             and not f.args[0].args[0].temporal)
 
 
-def reduce_keyed(alg, ts) -> list[tuple[object, int, int]]:
+def reduce_keyed(alg, ts) -> list[tuple[Any, int, int]]:
     """``(guard, targets, marks)`` triples merged per ``(targets, marks)``, each
     guard without the letters that a dominating triple reads (subset of the
     targets and of the marks); empty ones dropped. Marks are missed
     acceptance sets, so fewer is better."""
-    by: dict[tuple[int, int], object] = {}
+    by: dict[tuple[int, int], Any] = {}
     for g, e, m in ts:
         if alg.is_false(g):
             continue
@@ -72,7 +74,7 @@ def reduce_keyed(alg, ts) -> list[tuple[object, int, int]]:
     if len(by) <= 1:
         return [(g, e, m) for (e, m), g in by.items()]
     order = sorted(by, key=lambda k: (k[0].bit_count() + k[1].bit_count(), k))
-    kept: list[tuple[object, int, int]] = []
+    kept: list[tuple[Any, int, int]] = []
     for k, (e, m) in enumerate(order):
         if k % 32 == 31:
             checkpoint()
@@ -138,7 +140,7 @@ class Vwaa:
             self._dnf[f] = out
         return out
 
-    def _compute_dnf(self, f: Formula) -> list[int]:
+    def _compute_dnf(self, f: Formula) -> list[int] | None:
         if f.op == S.TRUE:
             return [0]
         if f.op == S.FALSE:

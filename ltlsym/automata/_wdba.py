@@ -90,7 +90,7 @@ def accepting_subset_sccs(ta: TA, sets, sout, comp) -> set[int]:
     index = {v: k for k, v in enumerate(nodes)}
     succ = []
     for q, i in nodes:
-        out = set()
+        out: set[int] = set()
         for j, lts in sout[i]:
             if comp[j] == comp[i]:
                 out.update(index[(d, j)] for d, m in lt[q] if m & lts)
@@ -98,7 +98,7 @@ def accepting_subset_sccs(ta: TA, sets, sout, comp) -> set[int]:
     pc = sccs(len(nodes), lambda v: succ[v])
     good = _nontrivial(pc, lambda v: succ[v])
     return {comp[nodes[v][1]] for v in range(len(nodes))
-            if pc[v] in good and nodes[v][0] in ta.accepting}
+            if pc[v] in good and nodes[v][0] in ta.acc}
 
 
 def colouring(ncomp: int, comp_succ, nontrivial: set[int], accepting: set[int]
@@ -169,7 +169,7 @@ def included_in_dba(ta: TA, d_out, d_final: list[bool]) -> bool:
     stay = [[w for w in out if not d_final[nodes[w][1]]] if not d_final[b] else []
             for (_, b), out in zip(nodes, succ, strict=True)]
     return not _product_has_cycle(stay, len(nodes),
-                                  lambda v: nodes[v][0] in ta.accepting)
+                                  lambda v: nodes[v][0] in ta.acc)
 
 
 def disjoint(d_out, d_final: list[bool], neg: TA) -> bool:
@@ -178,7 +178,7 @@ def disjoint(d_out, d_final: list[bool], neg: TA) -> bool:
     comp = sccs(len(nodes), lambda v: succ[v])
     nt = _nontrivial(comp, lambda v: succ[v])
     fin = {comp[v] for v in range(len(nodes)) if d_final[nodes[v][0]]}
-    acc = {comp[v] for v in range(len(nodes)) if nodes[v][1] in neg.accepting}
+    acc = {comp[v] for v in range(len(nodes)) if nodes[v][1] in neg.acc}
     return not (nt & fin & acc)
 
 

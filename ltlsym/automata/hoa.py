@@ -20,7 +20,7 @@ operators. Every refusal is an :class:`~ltlsym.errors.HoaError` naming the line.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ..errors import HoaError
 from ..ltl import syntax as S
@@ -62,7 +62,7 @@ def _label_pieces(f: Formula, index: dict[str, int]) -> list:
     if op == S.FALSE:
         return ["f"]
     if op == S.AP:
-        return [str(index[f.name])]
+        return [str(index[str(f.name)])]
     if op == S.IMPLIES:
         return _label_pieces(S.Or(S.Not(f.args[0]), f.args[1]), index)
     if op == S.EQUIV:
@@ -160,7 +160,7 @@ def _tokens(text: str):
             count += 1
             if count % 4096 == 0:
                 checkpoint()
-            yield _Tok(kind, m.group(), line)
+            yield _Tok(str(kind), m.group(), line)
         line += m.group().count("\n")
         pos = m.end()
     yield _Tok("eof", "", line)
@@ -329,9 +329,9 @@ class _LabelParser:
 @dataclass
 class _Header:
     states: int | None = None
-    start: list[int] | None = None
-    aps: list[str] | None = None
-    aliases: dict[str, Formula] | None = None
+    start: list[int] = field(default_factory=list)
+    aps: list[str] = field(default_factory=list)
+    aliases: dict[str, Formula] = field(default_factory=dict)
     num_sets: int = 0
     condition: str = "t"  # "t", "f" or "inf": Inf(mark)
     mark: int | None = None
@@ -347,7 +347,7 @@ def _read_header(s: _Stream, max_states: int) -> _Header:
     version = s.next()
     if version.text != "v1":
         raise HoaError(f"line {first.line}: only HOA v1 is supported")
-    h = _Header(start=[], aliases={})
+    h = _Header()
     while s.peek().kind == "header":
         tok = s.next()
         key = tok.text
@@ -369,7 +369,7 @@ def _read_header(s: _Stream, max_states: int) -> _Header:
                 h.aps.append(_unquote(s.expect("string", what="a quoted AP name")))
         elif key == "Alias:":
             alias = s.expect("alias", what="an @alias name").text
-            h.aliases[alias] = _LabelParser(s, h.aps or [], h.aliases).parse()
+            h.aliases[alias] = _LabelParser(s, h.aps, h.aliases).parse()
         elif key == "Acceptance:":
             _read_acceptance(s, h)
         elif key == "name:":
@@ -379,8 +379,6 @@ def _read_header(s: _Stream, max_states: int) -> _Header:
         else:  # acc-name, tool, properties and other lower-case headers: ignored
             while s.peek().kind not in ("header", "sep", "eof"):
                 s.next()
-    if h.aps is None:
-        h.aps = []
     return h
 
 

@@ -19,6 +19,7 @@ from ..ltl import syntax as S
 from ..ltl.syntax import Formula, format_name
 
 TRUTH_TABLE_PROPS = 12  # is_true / is_false are exact up to this many propositions
+MAX_CUBES = 1 << 16  # guard.cubes refuses to expand a formula into more cubes
 
 
 @dataclass(frozen=True, order=True)
@@ -50,6 +51,10 @@ class Guard:
     """
 
     __slots__ = ("formula", "_cubes", "_code", "_table")
+    formula: Formula
+    _cubes: tuple[Cube, ...] | None
+    _code: tuple | None
+    _table: tuple | None
 
     def __init__(self, guard: Formula | Iterable[Cube] = S.false):
         cubes = None
@@ -126,6 +131,7 @@ class Guard:
                 alg = Tables(props)
                 table = (alg.of(self.formula), alg.true)
             object.__setattr__(self, "_table", (table,))
+        assert self._table is not None
         return self._table[0]
 
     def props(self) -> frozenset[str]:
@@ -133,13 +139,16 @@ class Guard:
 
     @property
     def cubes(self) -> tuple[Cube, ...]:
-        """The guard as a disjunction of cubes (an irredundant cover when it has
-        at most ``TRUTH_TABLE_PROPS`` propositions, else the DNF expansion of
-        the formula). May be exponentially longer than :attr:`formula`: prefer
-        the formula."""
-        if self._cubes is None:
-            object.__setattr__(self, "_cubes", _dnf(self.formula))
-        return self._cubes
+        """The guard as a disjunction of cubes (as written when the formula is
+        a DNF, an irredundant cover when it has at most ``TRUTH_TABLE_PROPS``
+        propositions, else the DNF expansion of the formula). May be
+        exponentially longer than :attr:`formula` (prefer the formula): past
+        ``MAX_CUBES`` cubes, :class:`~ltlsym.errors.ResourceLimit`."""
+        cubes = self._cubes
+        if cubes is None:
+            cubes = _dnf(self.formula)
+            object.__setattr__(self, "_cubes", cubes)
+        return cubes
 
     def __or__(self, other: Guard) -> Guard:
         return Guard(S.Or(self.formula, other.formula))
@@ -186,9 +195,9 @@ def _run(code: tuple, letter: AbstractSet[str]) -> bool:
 
 def _literal(f: Formula) -> tuple[str, bool] | None:
     if f.op == S.AP:
-        return f.name, True
+        return str(f.name), True
     if f.op == S.NOT and f.args[0].op == S.AP:
-        return f.args[0].name, False
+        return str(f.args[0].name), False
     return None
 
 
@@ -197,7 +206,8 @@ def _as_cube(f: Formula) -> Cube | None:
     if f.op == S.TRUE:
         return Cube()
     lits = f.args if f.op == S.AND else (f,)
-    pos, neg = set(), set()
+    pos: set[str] = set()
+    neg: set[str] = set()
     for a in lits:
         lit = _literal(a)
         if lit is None:
@@ -247,6 +257,8 @@ def _cube_of(c: tuple[int, int], props) -> Cube:
 
 def _distribute(f: Formula) -> list[Cube]:
     """The DNF of an NNF propositional formula, children first."""
+    from ..errors import ResourceLimit
+
     memo: dict[Formula, list[Cube]] = {}
     for g in S.subformulas(f):
         op = g.op
@@ -255,16 +267,24 @@ def _distribute(f: Formula) -> list[Cube]:
         elif op == S.FALSE:
             memo[g] = []
         elif op in (S.AP, S.NOT):
-            memo[g] = [_as_cube(g)]
+            memo[g] = [_as_cube(g) or Cube()]  # a literal: always a cube
         elif op == S.OR:
             memo[g] = list(dict.fromkeys(c for a in g.args for c in memo[a]))
         else:
             acc = [Cube()]
             for a in g.args:
+                if len(acc) * len(memo[a]) > MAX_CUBES:
+                    raise ResourceLimit(
+                        f"resource limit reached: the guard {S.to_string(f, 80)} "
+                        f"has more than {MAX_CUBES} cubes (use guard.formula)")
                 acc = list(dict.fromkeys(
                     Cube(x.pos | y.pos, x.neg | y.neg) for x in acc for y in memo[a]
                     if (x.pos | y.pos).isdisjoint(x.neg | y.neg)))
             memo[g] = acc
+        if len(memo[g]) > MAX_CUBES:
+            raise ResourceLimit(f"resource limit reached: the guard "
+                                f"{S.to_string(f, 80)} has more than {MAX_CUBES} "
+                                "cubes (use guard.formula)")
     return memo[f]
 
 

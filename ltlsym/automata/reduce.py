@@ -18,10 +18,11 @@ source is accepting. Reductions, all language-preserving:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 from ..ltl.budget import checkpoint
 
-Edge = tuple[int, int, object]  # (dst, marks, guard)
+Edge = tuple[int, int, Any]  # (dst, marks, guard)
 
 
 @dataclass
@@ -33,11 +34,16 @@ class TA:
     edges: list[list[Edge]]
     names: list[str] = field(default_factory=list)
     accepting: set[int] | None = None  # set for a state-based Büchi automaton
-    alg: object = None  # the guard algebra of the edges (see _guards.algebra)
+    alg: Any = None  # the guard algebra of the edges (see _guards.algebra)
 
     @property
     def nvars(self) -> int:
         return self.alg.nvars
+
+    @property
+    def acc(self) -> set[int]:
+        """The accepting states (state-based case; empty for a TGBA)."""
+        return self.accepting if self.accepting is not None else set()
 
     @property
     def n(self) -> int:
@@ -51,7 +57,7 @@ class TA:
 def group_edges(alg, raw) -> list[Edge]:
     """Merge ``(dst, marks, guard)`` triples into one edge per ``(dst, marks)``
     (their guards joined); edges with empty guards are dropped."""
-    by: dict[tuple[int, int], object] = {}
+    by: dict[tuple[int, int], Any] = {}
     for dst, marks, g in raw:
         key = (dst, marks)
         by[key] = (by[key] | g) if key in by else g
@@ -238,17 +244,17 @@ def weak_accepting(ta: TA) -> TA:
     comp = info[0]
     good = accepting_sccs(ta, info)
     members = scc_members(ta.n, comp)
-    acc = set(ta.accepting)
+    acc = set(ta.acc)
     for c, qs in members.items():
         if good[c] and not all(q in acc for q in qs):
-            if _acyclic_without(ta, qs, comp, c, lambda q, m: q in ta.accepting):
+            if _acyclic_without(ta, qs, comp, c, lambda q, m: q in ta.acc):
                 acc.update(qs)
     return with_state_marks(TA(1, ta.init, ta.edges, ta.names, acc, ta.alg))
 
 
 def with_state_marks(ta: TA) -> TA:
     """State-based case: mark exactly the edges leaving accepting states."""
-    edges = [group_edges(ta.alg, ((d, int(q in ta.accepting), g)
+    edges = [group_edges(ta.alg, ((d, int(q in ta.acc), g)
                                   for d, _, g in ta.edges[q]))
              for q in range(ta.n)]
     return TA(1, ta.init, edges, ta.names, ta.accepting, ta.alg)
@@ -284,7 +290,7 @@ def simulation(ta: TA) -> list[int]:
         for q2 in _bits(sim[q]):
             if not alg.le(enabled[q], enabled[q2]):
                 sim[q] &= ~(1 << q2)
-    cache: dict[tuple[int, int, int], object] = {}
+    cache: dict[tuple[int, int, int], Any] = {}
 
     def reach(q2: int, sp: int, m: int):
         """Letters on which ``q2`` has an edge to ``sp`` with marks above ``m``."""
@@ -396,7 +402,7 @@ def merge_initial(ta: TA) -> TA:
     raw = [e for q in ta.init for e in ta.edges[q]]
     edges = ta.edges + [group_edges(ta.alg, raw)]
     names = ta.names + [" | ".join(ta.names[q] for q in ta.init)] if ta.names else []
-    return TA(ta.nacc, [ta.n], edges, names, set(ta.accepting), ta.alg)
+    return TA(ta.nacc, [ta.n], edges, names, set(ta.acc), ta.alg)
 
 
 def size_key(ta: TA) -> tuple[int, int]:

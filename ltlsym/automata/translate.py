@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import itertools
 from functools import lru_cache
+from typing import Any
 
 from ..ltl import syntax as S
 from ..ltl.budget import active, checkpoint
@@ -104,7 +105,7 @@ def first_appearance(formula: Formula) -> dict[str, int]:
     while stack:
         g = stack.pop()
         if g.op == S.AP:
-            seen.setdefault(g.name, len(seen))
+            seen.setdefault(str(g.name), len(seen))
         stack.extend(reversed(g.args))
     return seen
 
@@ -140,6 +141,7 @@ def gba_ba(f: Formula, alg) -> TA:
     gba = build_gba(f, alg, max_states=SPLIT_STATES)
     if gba is None:
         gba = build_gba(f, alg, delay=True)
+    assert gba is not None  # no state bound: always built
     tgba = clean_marks(reduce_sim(clean_marks(prune(gba))))
     return best_ba(tgba)
 
@@ -179,7 +181,7 @@ def best_ba(tgba: TA) -> TA:
         for start in (True, False):
             raw = degeneralize(tgba, order, start_accepting=start)
             key = (tuple(raw.init), tuple(map(tuple, raw.edges)),
-                   frozenset(raw.accepting))
+                   frozenset(raw.acc))
             if key not in seen:
                 seen.add(key)
                 ba = min(ba, reduce_ba(raw), key=size_key)
@@ -299,13 +301,14 @@ def _absorb(op: str, f: Formula) -> Formula:
     args = []
     for a in f.args:
         if a.op == dual:
-            parts = []
+            parts: list[Formula] | None = []
             for d in a.args:
                 if d in siblings:  # a & (a | c) = a
                     parts = None
                     break
                 if d.op == op:
                     d = build(*(c for c in d.args if c not in siblings))
+                assert parts is not None
                 parts.append(d)
             if parts is None:
                 continue
@@ -348,7 +351,8 @@ def fold_constants(f: Formula, alg) -> Formula:
     budget = FOLD_CHECKS
 
     def empty(g: Formula) -> bool:
-        return prune(build_gba(normalize(g), alg, delay=True)).n == 0
+        gba = build_gba(normalize(g), alg, delay=True)
+        return gba is not None and prune(gba).n == 0
 
     values: list[Formula] = []
     work: list[tuple[bool, Formula, bool]] = [(False, f, True)]
@@ -406,7 +410,7 @@ def reduce_ba(ba: TA) -> TA:
     for cand in list(tried):
         free = transient_states(cand)
         if free:
-            for acc in (cand.accepting | free, cand.accepting - free):
+            for acc in (cand.acc | free, cand.acc - free):
                 if acc != cand.accepting:
                     tried.append(reduce_sim(weak_accepting(with_accepting(cand, acc))))
     return min(tried, key=size_key)
@@ -430,7 +434,7 @@ def to_nba(ba: TA, aps: tuple[str, ...]) -> NBA:
     edges = []
     for q in order:
         checkpoint()
-        by: dict[int, object] = {}
+        by: dict[int, Any] = {}
         for d, _, g in ba.edges[q]:
             by[new[d]] = (by[new[d]] | g) if new[d] in by else g
         for d in sorted(by):
@@ -438,4 +442,4 @@ def to_nba(ba: TA, aps: tuple[str, ...]) -> NBA:
                 edges.append(Edge(new[q], Guard(alg.to_formula(by[d])), d))
     names = tuple(ba.names[q] for q in order) if ba.names else ()
     return NBA(aps, len(order), frozenset(new[q] for q in ba.init),
-               frozenset(new[q] for q in ba.accepting), tuple(edges), names)
+               frozenset(new[q] for q in ba.acc), tuple(edges), names)

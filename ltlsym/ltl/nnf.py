@@ -7,6 +7,8 @@ into ``U``/``R``) so the simplifier and translator can exploit them. Dualities:
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from . import syntax as S
 from .syntax import Formula
 
@@ -15,7 +17,7 @@ _DUAL = {
     S.GLOBALLY: S.FINALLY, S.UNTIL: S.RELEASE, S.RELEASE: S.UNTIL,
     S.WEAK_UNTIL: S.STRONG_RELEASE, S.STRONG_RELEASE: S.WEAK_UNTIL,
 }
-_BUILD = {
+_BUILD: dict[str, Callable[..., Formula]] = {
     S.AND: S.And, S.OR: S.Or, S.NEXT: S.X, S.FINALLY: S.F, S.GLOBALLY: S.G,
     S.UNTIL: S.U, S.RELEASE: S.R, S.WEAK_UNTIL: S.W, S.STRONG_RELEASE: S.M,
 }

@@ -154,7 +154,8 @@ def _error(text: str, err: Exception, source: str | None) -> LtlSyntaxError:
     """The LtlSyntaxError for a lark error: where, what was expected, what was found."""
     expected = describe_expected(_acceptable(err)) or "a formula"
     if isinstance(err, UnexpectedCharacters):
-        char = text[err.pos_in_stream] if err.pos_in_stream < len(text) else ""
+        pos = err.pos_in_stream or 0
+        char = text[pos] if pos < len(text) else ""
         return LtlSyntaxError(text, err.line, err.column,
                               f"{expected}, found {char!r}", source)
     token = getattr(err, "token", None)
@@ -172,7 +173,7 @@ def parse(text: str, source: str | None = None) -> S.Formula:
     ``source`` (a file name or key path) prefixes error messages.
     """
     try:
-        return _parser().parse(text)
+        return _parser().parse(text)  # type: ignore[return-value]  # built inline
     except (UnexpectedCharacters, UnexpectedToken, UnexpectedEOF) as err:
         raise _error(text, err, source) from None
     except _TooDeep as err:

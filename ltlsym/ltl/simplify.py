@@ -404,9 +404,10 @@ def _rewrite_nary(f: Formula) -> Formula:
         seen.add(g)
         args.append(g)
     args = _merge_groups(op, args)
-    args = _drop_subsumed(op, args)
-    if args is None:
+    kept = _drop_subsumed(op, args)
+    if kept is None:
         return zero
+    args = kept
     args = sorted(set(args), key=_key)
     out = build(*args)
     return f if out is f else out

@@ -46,6 +46,12 @@ class Formula:
     """An LTL formula node: ``op``, child tuple ``args``, ``name`` for propositions."""
 
     __slots__ = ("op", "args", "name", "_hash", "depth", "temporal")
+    op: str
+    args: tuple[Formula, ...]
+    name: str | None
+    depth: int
+    temporal: bool
+    _hash: int
     _table: dict[tuple, Formula] = {}
     _lock = threading.Lock()
 
@@ -180,7 +186,7 @@ def atoms(f: Formula) -> tuple[str, ...]:
     while stack:
         g = stack.pop()
         if g.op == AP:
-            seen.setdefault(g.name, None)
+            seen.setdefault(str(g.name), None)
         else:
             stack.extend(reversed(g.args))
     return tuple(seen)
@@ -268,7 +274,7 @@ def _pieces(f: Formula) -> list:
     if f.op in (TRUE, FALSE):
         return [f.op]
     if f.op == AP:
-        return [format_name(f.name)]
+        return [format_name(str(f.name))]
     level = _level(f)
 
     def wrap(g: Formula, strict: bool) -> list:
