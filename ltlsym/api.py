@@ -71,7 +71,13 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     limits = Limits(timeout, max_memory)
     started = time.perf_counter()
     t0 = time.perf_counter()
-    nba = translate(problem.formula, limits=limits) if nba is None else nba
+    try:
+        nba = translate(problem.formula, limits=limits) if nba is None else nba
+    except ResourceLimit as exc:  # the translation reached the limit: no automaton
+        stats = {"seconds": time.perf_counter() - started,
+                 "seconds_translate": time.perf_counter() - t0}
+        return Result(problem.name, None, engine, prune, alpha, None, stats,
+                      status="resource limit", message=str(exc))
     translate_s = time.perf_counter() - t0
     eng = engine_module(engine)
     try:

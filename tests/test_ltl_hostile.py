@@ -206,10 +206,11 @@ def test_forty_untils_stop_at_the_timeout(tmp_path):
           r: {{start: 81}}
         task: "{task}"
         """))
-    code, _, err, seconds, rss = _cli("plan", str(spec), "--timeout", "5",
-                                      wall=60, memory=2048 * MB)
+    code, out, err, seconds, rss = _cli("plan", str(spec), "--timeout", "5",
+                                        wall=60, memory=2048 * MB)
     assert code == 3, err
-    assert "resource limit reached: time limit of 5 s" in _one_error(err)
+    assert "Traceback" not in err
+    assert "resource limit reached: time limit of 5 s" in out
     assert seconds < 12 and rss < 500 * MB
 
 

@@ -8,6 +8,7 @@ import pickle
 import random
 from pathlib import Path
 
+import dd.autoref
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -363,7 +364,10 @@ def _truth(f, props):
 
 
 def _algebras(props):
-    return [guards_mod.Tables(props), guards_mod.Bdds(props)]
+    """Truth tables, BDDs of the default backend, and BDDs of dd.autoref (the
+    fallback without CUDD: its complement edges are read the same way)."""
+    return [guards_mod.Tables(props), guards_mod.Bdds(props),
+            guards_mod.Bdds(props, dd.autoref.BDD())]
 
 
 @settings(max_examples=examples(200))
@@ -396,10 +400,10 @@ def test_guards_match_the_semantics(f):
 def test_bdd_factoring_is_exact(f):
     """Guards over many propositions (BDDs) turn into equivalent formulas."""
     props = tuple(f"p{i}" for i in range(16))
-    alg = guards_mod.Bdds(props)
-    g = alg.of(f)
-    back = alg.to_formula(g)
-    assert alg.of(back) == g, str(f)
+    for alg in (guards_mod.Bdds(props), guards_mod.Bdds(props, dd.autoref.BDD())):
+        g = alg.of(f)
+        back = alg.to_formula(g)
+        assert alg.of(back) == g, str(f)
 
 
 def test_guard_size_follows_the_formula():
@@ -436,7 +440,7 @@ def test_guard_objects():
         Guard(S.F(a))
     wide = Guard(S.And(*(S.Or(S.ap(f"a{i}"), S.ap(f"b{i}")) for i in range(20))))
     with pytest.raises(ResourceLimit):  # 2^20 cubes: refused, not computed
-        wide.cubes
+        len(wide.cubes)
     assert wide.holds({f"a{i}" for i in range(20)})
 
 

@@ -237,6 +237,14 @@ class Bdds:
         self._index = {v: i for i, v in enumerate(names)}
         self.true, self.false = self.bdd.true, self.bdd.false
         self._formulas: dict = {}  # guard -> formula, shared by to_formula calls
+        self._atoms: list[Formula | None] = [None] * self.nvars
+
+    def atom(self, i: int) -> Formula:
+        """The proposition of variable ``i`` as a formula (made once)."""
+        a = self._atoms[i]
+        if a is None:
+            a = self._atoms[i] = S.ap(self.aps[i])
+        return a
 
     def var(self, i: int, positive: bool = True):
         return self._vars[i] if positive else ~self._vars[i]
@@ -407,9 +415,9 @@ class _Factor:
         checkpoint()
         lv, lo, hi = alg.branches(u)
         if lo == alg.false and hi == alg.true:  # a literal
-            out = S.ap(alg.aps[lv])
+            out = alg.atom(lv)
         elif lo == alg.true and hi == alg.false:
-            out = S.Not(S.ap(alg.aps[lv]))
+            out = S.Not(alg.atom(lv))
         elif self.depth > FACTOR_DEPTH:
             out = self._shannon_dag(u)
         else:
@@ -440,7 +448,7 @@ class _Factor:
                 parts = self._parts(u, cuts, nodes, through)
                 return build(*(self.formula(p) for p in parts))
         lv, lo, hi = alg.branches(u)
-        x = S.ap(alg.aps[lv])
+        x = alg.atom(lv)
         return S.Or(S.And(x, self.formula(hi)), S.And(S.Not(x), self.formula(lo)))
 
     def _chain(self, u, dead) -> list[Formula] | None:
@@ -452,7 +460,7 @@ class _Factor:
         lits = []
         while u != alg.true and u != alg.false:
             lv, lo, hi = alg.branches(u)
-            x = S.ap(alg.aps[lv])
+            x = alg.atom(lv)
             if lo == dead:  # the variable must be true (cube) / may be (clause)
                 lits.append(x if cube else S.Not(x))
                 u = hi
@@ -547,7 +555,7 @@ class _Factor:
                 stack.extend(todo)
                 continue
             stack.pop()
-            x = S.ap(alg.aps[lv])
+            x = alg.atom(lv)
             memo[v] = _ite(x, memo[hi], memo[lo])
         return memo[u]
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import re
 from functools import lru_cache
 from pathlib import Path
+from typing import cast
 
 from lark import Lark, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedToken
@@ -173,7 +174,7 @@ def parse(text: str, source: str | None = None) -> S.Formula:
     ``source`` (a file name or key path) prefixes error messages.
     """
     try:
-        return _parser().parse(text)  # type: ignore[return-value]  # built inline
+        return cast(S.Formula, _parser().parse(text))  # built by the transformer
     except (UnexpectedCharacters, UnexpectedToken, UnexpectedEOF) as err:
         raise _error(text, err, source) from None
     except _TooDeep as err:

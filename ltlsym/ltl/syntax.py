@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import re
 import threading
+from typing import Any
 
 from ..errors import InputError
 
@@ -48,7 +49,7 @@ class Formula:
     __slots__ = ("op", "args", "name", "_hash", "depth", "temporal")
     op: str
     args: tuple[Formula, ...]
-    name: str | None
+    name: Any  # the name (a str) of a proposition, None for every other node
     depth: int
     temporal: bool
     _hash: int
