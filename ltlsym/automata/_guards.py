@@ -357,6 +357,7 @@ def _of_formula(alg, f: Formula):
             stack.extend(todo)
             continue
         stack.pop()
+        checkpoint()
         memo[g] = _node_guard(alg, g, [memo[a] for a in g.args])
     return memo[f]
 

@@ -124,6 +124,7 @@ def moore(final: list[bool], out) -> list[int]:
     set)``) under language equivalence."""
     cls = [int(f) for f in final]
     while True:
+        checkpoint()
         keys: dict[tuple, int] = {}
         new = [keys.setdefault((cls[i], tuple(sorted(by_class(row, cls).items()))),
                                len(keys))
@@ -147,6 +148,7 @@ def _graph(a_out, b_out, a_start, b_start):
     succ = []
     k = 0
     while k < len(nodes):
+        checkpoint()
         a, b = nodes[k]
         out = set()
         for da, la in a_out[a]:

@@ -422,7 +422,9 @@ def _drop_subsumed(op: str, args: list[Formula]) -> list[Formula] | None:
     if n < 2:
         return args
     keep = [True] * n
-    for i, j in _candidate_pairs(args):
+    for k, (i, j) in enumerate(_candidate_pairs(args)):
+        if k % 256 == 255:
+            checkpoint()
         x, y = args[i], args[j]
         if op == S.AND:  # drop the weaker conjunct
             if contradicts(x, y):
