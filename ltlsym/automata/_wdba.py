@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from ._cubes import letters
+from ..ltl.budget import checkpoint
 from .reduce import TA, group_edges, prune, sccs
 
 WDBA_LETTERS = 7  # at most this many propositions
@@ -32,7 +32,7 @@ def _bits(x: int):
 
 def letter_edges(ta: TA) -> list[list[tuple[int, int]]]:
     """Per state, its edges as ``(dst, letter set)``."""
-    return [[(d, letters(cs, ta.nvars)) for d, _, cs in ta.edges[q]]
+    return [[(d, ta.alg.letters(g)) for d, _, g in ta.edges[q]]
             for q in range(ta.n)]
 
 
@@ -46,6 +46,7 @@ def subsets(ta: TA, limit: int):
     sets, index, out = [start], {start: 0}, []
     i = 0
     while i < len(sets):
+        checkpoint()
         blocks = {0: full}  # successor set -> letters leading there
         for q in _bits(sets[i]):
             for d, m in lt[q]:
@@ -89,7 +90,7 @@ def accepting_subset_sccs(ta: TA, sets, sout, comp) -> set[int]:
     index = {v: k for k, v in enumerate(nodes)}
     succ = []
     for q, i in nodes:
-        out = set()
+        out: set[int] = set()
         for j, lts in sout[i]:
             if comp[j] == comp[i]:
                 out.update(index[(d, j)] for d, m in lt[q] if m & lts)
@@ -97,7 +98,7 @@ def accepting_subset_sccs(ta: TA, sets, sout, comp) -> set[int]:
     pc = sccs(len(nodes), lambda v: succ[v])
     good = _nontrivial(pc, lambda v: succ[v])
     return {comp[nodes[v][1]] for v in range(len(nodes))
-            if pc[v] in good and nodes[v][0] in ta.accepting}
+            if pc[v] in good and nodes[v][0] in ta.acc}
 
 
 def colouring(ncomp: int, comp_succ, nontrivial: set[int], accepting: set[int]
@@ -123,6 +124,7 @@ def moore(final: list[bool], out) -> list[int]:
     set)``) under language equivalence."""
     cls = [int(f) for f in final]
     while True:
+        checkpoint()
         keys: dict[tuple, int] = {}
         new = [keys.setdefault((cls[i], tuple(sorted(by_class(row, cls).items()))),
                                len(keys))
@@ -130,25 +132,6 @@ def moore(final: list[bool], out) -> list[int]:
         if len(keys) == len(set(cls)):
             return new
         cls = new
-
-
-def isop(lo: int, up: int, nv: int) -> tuple[list[tuple[int, int]], int]:
-    """Minato-Morreale irredundant cover: cubes ``(pos, neg)`` of a function ``f``
-    with ``lo <= f <= up`` (truth tables over ``nv`` variables), and ``f``."""
-    if lo == 0:
-        return [], 0
-    full = (1 << (1 << nv)) - 1
-    if up == full:
-        return [(0, 0)], full
-    v = nv - 1
-    half = 1 << v
-    m = (1 << half) - 1
-    lo0, lo1, up0, up1 = lo & m, lo >> half, up & m, up >> half
-    c0, f0 = isop(lo0 & ~up1, up0, v)
-    c1, f1 = isop(lo1 & ~up0, up1, v)
-    cs, fs = isop((lo0 & ~f0) | (lo1 & ~f1), up0 & up1, v)
-    cubes = [(p, n | 1 << v) for p, n in c0] + [(p | 1 << v, n) for p, n in c1] + cs
-    return cubes, (f0 | fs) | ((f1 | fs) << half)
 
 
 def _product_has_cycle(succ, n: int, good_node: Callable[[int], bool]) -> bool:
@@ -165,6 +148,7 @@ def _graph(a_out, b_out, a_start, b_start):
     succ = []
     k = 0
     while k < len(nodes):
+        checkpoint()
         a, b = nodes[k]
         out = set()
         for da, la in a_out[a]:
@@ -187,7 +171,7 @@ def included_in_dba(ta: TA, d_out, d_final: list[bool]) -> bool:
     stay = [[w for w in out if not d_final[nodes[w][1]]] if not d_final[b] else []
             for (_, b), out in zip(nodes, succ, strict=True)]
     return not _product_has_cycle(stay, len(nodes),
-                                  lambda v: nodes[v][0] in ta.accepting)
+                                  lambda v: nodes[v][0] in ta.acc)
 
 
 def disjoint(d_out, d_final: list[bool], neg: TA) -> bool:
@@ -196,7 +180,7 @@ def disjoint(d_out, d_final: list[bool], neg: TA) -> bool:
     comp = sccs(len(nodes), lambda v: succ[v])
     nt = _nontrivial(comp, lambda v: succ[v])
     fin = {comp[v] for v in range(len(nodes)) if d_final[nodes[v][0]]}
-    acc = {comp[v] for v in range(len(nodes)) if nodes[v][1] in neg.accepting}
+    acc = {comp[v] for v in range(len(nodes)) if nodes[v][1] in neg.acc}
     return not (nt & fin & acc)
 
 
@@ -226,12 +210,12 @@ def minimize_wdba(ta: TA, negation: Callable[[], TA],
     reps = [cls.index(c) for c in range(k)]
     d_final = [colour[comp[r]] % 2 == 0 for r in reps]
     d_out = [list(by_class(sout[r], cls).items()) for r in reps]
-    nv = ta.nvars
-    edges = [group_edges((d, int(d_final[c]), isop(lt, lt, nv)[0])
-                         for d, lt in d_out[c]) for c in range(k)]
+    alg = ta.alg
+    edges = [group_edges(alg, ((d, int(d_final[c]), alg.from_letters(lt))
+                               for d, lt in d_out[c])) for c in range(k)]
     names = [" | ".join(ta.names[q] for q in _bits(sets[r])) if ta.names else str(r)
              for r in reps]
-    out = prune(TA(1, [0], edges, names, {c for c in range(k) if d_final[c]}, nv))
+    out = prune(TA(1, [0], edges, names, {c for c in range(k) if d_final[c]}, alg))
     if not worth(out) or not included_in_dba(ta, d_out, d_final):
         return None
     if not disjoint(d_out, d_final, negation()):
