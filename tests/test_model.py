@@ -245,3 +245,73 @@ def test_hypothesis_problems_are_valid_specs(p):
 def test_tiny_problems_are_tiny(p):
     assert p.nominal_regions <= 60
     assert all(len(p.wts[r]) >= 2 for r in p.robots)
+
+
+def reference_grid_moves(rows, cols, moves, blocked):
+    """Grid moves by the definition: free cells, one step in a direction, a
+    diagonal only past two free orthogonal cells; sorted by (src, dst)."""
+    free = {r * cols + c + 1 for r in range(rows) for c in range(cols)} - blocked
+    out = []
+    for q in sorted(free):
+        r, c = grid_cell(cols, q)
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                rr, cc = r + dr, c + dc
+                if (dr, dc) == (0, 0) or not (0 <= rr < rows and 0 <= cc < cols):
+                    continue
+                diagonal = dr != 0 and dc != 0
+                d = grid_region(cols, rr, cc)
+                if d not in free or (diagonal and moves == 4):
+                    continue
+                if diagonal and not {grid_region(cols, rr, c),
+                                     grid_region(cols, r, cc)} <= free:
+                    continue
+                out.append((q, d, math.sqrt(2) if diagonal else 1))
+    return out
+
+
+@pytest.mark.parametrize("rows, cols, moves, blocked", [
+    (1, 1, 4, set()), (1, 5, 8, {3}), (4, 1, 4, set()), (5, 5, 8, {7, 8, 12}),
+    (6, 4, 8, {2, 6, 11, 24}), (3, 7, 4, {1, 21}),
+])
+def test_grid_moves_match_the_definition(rows, cols, moves, blocked):
+    from ltlsym.model.builders import grid_moves
+
+    assert grid_moves(rows, cols, moves, blocked) == \
+        reference_grid_moves(rows, cols, moves, blocked)
+    start = min(set(range(1, rows * cols + 1)) - blocked)
+    w = grid_wts(rows, cols, start, moves=moves, obstacles=blocked,
+                 move_cost="euclidean", stay=False)
+    assert list(w.moves) == reference_grid_moves(rows, cols, moves, blocked)
+
+
+def test_builders_check_the_limits_as_they_go():
+    from ltlsym.errors import ResourceLimit
+    from ltlsym.limits import Limits
+
+    with pytest.raises(ResourceLimit, match="time limit"):
+        grid_wts(300, 300, 1, limits=Limits(timeout=0))
+    edges = [[k, k + 1] for k in range(9999)]
+    with pytest.raises(ResourceLimit, match="time limit"):
+        graph_wts(range(10000), edges, 0, limits=Limits(timeout=0))
+    assert len(grid_wts(30, 30, 1, limits=Limits(timeout=60))) == 900
+
+
+def test_a_huge_integer_cost_is_refused_not_overflowed():
+    with pytest.raises(ValueError, match="finite and >= 0, got an integer of about "
+                       "401 digits"):
+        grid_wts(2, 2, 1, move_cost=10**400)
+    with pytest.raises(ValueError, match="finite"):
+        graph_wts([1, 2], [[1, 2, 10**400]], 1)
+
+
+def test_with_initial_shares_the_wts_but_moves_the_start():
+    from ltlsym.model.builders import with_initial
+
+    w = grid_wts(3, 3, 1, labels={5: "dock"})
+    v = with_initial(w, 5)
+    assert (v.initial, w.initial) == (5, 1)
+    assert v.regions is w.regions and v.moves is w.moves and v.index is w.index
+    assert v.post(5) == w.post(5) and v.regions_of("dock") == frozenset({5})
+    with pytest.raises(ValueError, match="not a region"):
+        with_initial(w, 10)

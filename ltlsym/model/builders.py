@@ -11,19 +11,29 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping, Sequence
 
+from ..limits import Limits, Ticker
 from .wts import WTS, Region
 
 Cost = int | float
 
 ORTHOGONAL = ((-1, 0), (1, 0), (0, -1), (0, 1))
 DIAGONAL = ((-1, -1), (-1, 1), (1, -1), (1, 1))
+STEPS = {4: tuple(sorted(ORTHOGONAL)), 8: tuple(sorted(ORTHOGONAL + DIAGONAL))}
+"""Steps ``(dr, dc)`` in the order of the regions they lead to (row-major ids)."""
+_TABLES = ("index", "_post", "_pre", "_cost", "_places", "_regions_of")
 
 
 def _check_cost(value, what: str) -> None:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ValueError(f"{what} must be a number, got {value!r}")
-    if not math.isfinite(value) or value < 0:
-        raise ValueError(f"{what} must be finite and >= 0, got {value!r}")
+    try:
+        finite = math.isfinite(value)
+    except OverflowError:  # an int beyond the floats
+        finite = False
+    if not finite or value < 0:
+        shown = value if isinstance(value, float) or abs(value) < 10**20 else \
+            f"an integer of about {int(math.log10(abs(value))) + 1} digits"
+        raise ValueError(f"{what} must be finite and >= 0, got {shown}")
 
 
 def _label_sets(labels: Mapping[Region, Iterable[str] | str]) -> dict:
@@ -42,44 +52,56 @@ def grid_region(cols: int, row: int, col: int) -> int:
     return row * cols + col + 1
 
 
-def grid_moves(rows: int, cols: int, moves: int = 4,
-               obstacles: Iterable[int] = ()) -> list[tuple[int, int, float]]:
-    """Moves ``(src, dst, length)`` between free cells; length 1 or sqrt(2)."""
+def grid_moves(rows: int, cols: int, moves: int = 4, obstacles: Iterable[int] = (),
+               limits: Limits | None = None) -> list[tuple[int, int, float]]:
+    """Moves ``(src, dst, length)`` between free cells; length 1 or sqrt(2).
+
+    Sources in region order, and the moves of one source in the order of
+    their destinations. ``limits`` are checked once a row.
+    """
+    return [(src, dst, length)
+            for src, out in _grid_rows(rows, cols, moves, set(obstacles), limits)
+            for dst, length in out]
+
+
+def _grid_rows(rows: int, cols: int, moves: int, blocked: set, limits):
+    """``(region, [(dst, length), ...])`` per free cell, row by row."""
     if moves not in (4, 8):
         raise ValueError(f"moves must be 4 or 8, got {moves!r}")
-    blocked = set(obstacles)
+    check = Ticker(limits, 1)
+    diagonal_length = math.sqrt(2)
 
     def free(r: int, c: int) -> bool:
-        inside = 0 <= r < rows and 0 <= c < cols
-        return inside and grid_region(cols, r, c) not in blocked
+        return 0 <= r < rows and 0 <= c < cols and r * cols + c + 1 not in blocked
 
-    out = []
-    steps = ORTHOGONAL + (DIAGONAL if moves == 8 else ())
     for r in range(rows):
+        check()
         for c in range(cols):
             if not free(r, c):
                 continue
-            src = grid_region(cols, r, c)
-            for dr, dc in steps:
+            out = []
+            for dr, dc in STEPS[moves]:
                 if not free(r + dr, c + dc):
                     continue
-                diagonal = dr != 0 and dc != 0
-                if diagonal and not (free(r + dr, c) and free(r, c + dc)):
-                    continue
-                out.append((src, grid_region(cols, r + dr, c + dc),
-                            math.sqrt(2) if diagonal else 1))
-    return out
+                if dr and dc:
+                    if free(r + dr, c) and free(r, c + dc):
+                        out.append(((r + dr) * cols + c + dc + 1, diagonal_length))
+                else:
+                    out.append(((r + dr) * cols + c + dc + 1, 1))
+            yield r * cols + c + 1, out
 
 
 def grid_wts(rows: int, cols: int, start: int, moves: int = 4,
              obstacles: Iterable[int] = (), move_cost: Cost | str = 1,
              stay: bool = True, stay_cost: Cost | None = None,
-             labels: Mapping[int, Iterable[str] | str] | None = None) -> WTS:
+             labels: Mapping[int, Iterable[str] | str] | None = None,
+             limits: Limits | None = None) -> WTS:
     """The wTS of a robot on a ``rows x cols`` grid.
 
     ``move_cost`` is a number (every move) or ``"euclidean"`` (1 orthogonal,
     sqrt(2) diagonal). ``stay`` adds a stay move at every free cell, costing
-    ``stay_cost`` (default: the move cost; 1 for euclidean costs).
+    ``stay_cost`` (default: the move cost; 1 for euclidean costs). ``limits``
+    are checked once a row.
     """
     if rows < 1 or cols < 1:
         raise ValueError(f"a grid needs rows, cols >= 1, got {rows}x{cols}")
@@ -94,36 +116,42 @@ def grid_wts(rows: int, cols: int, start: int, moves: int = 4,
         stay_cost = 1 if euclidean else move_cost
     _check_cost(stay_cost, "stay_cost")
     blocked = set(obstacles)
-    regions = tuple(q for q in range(1, rows * cols + 1) if q not in blocked)
-    if start not in regions:
+
+    def free(q) -> bool:
+        return isinstance(q, int) and 1 <= q <= rows * cols and q not in blocked
+
+    if not free(start):
         raise ValueError(f"start {start!r} is not a free cell of the grid")
-    out = []
-    by_src: dict[int, list] = {q: [] for q in regions}
-    for s, d, length in grid_moves(rows, cols, moves, obstacles):
-        by_src[s].append((d, length if euclidean else move_cost))
-    for q in regions:
-        if stay:
-            out.append((q, q, stay_cost))
-        out.extend((q, d, c) for d, c in sorted(by_src[q]))
     labels = _label_sets(labels or {})
     for q in labels:
-        if q not in by_src:
+        if not free(q):
             raise ValueError(f"label on {q!r}, which is not a free cell")
+    regions, out = [], []
+    for q, post in _grid_rows(rows, cols, moves, blocked, limits):
+        regions.append(q)
+        if stay:
+            out.append((q, q, stay_cost))
+        if euclidean:
+            out.extend((q, d, length) for d, length in post)
+        else:
+            out.extend((q, d, move_cost) for d, _ in post)
     layout = {"kind": "grid", "rows": rows, "cols": cols, "obstacles": tuple(obstacles),
               "moves": moves}
-    return WTS(regions, start, tuple(out), labels, layout)
+    return WTS(tuple(regions), start, tuple(out), labels, layout)
 
 
 def graph_wts(regions: Sequence[Region], edges: Iterable[Sequence], start: Region,
               directed: bool = False, move_cost: Cost = 1, stay: bool = True,
               stay_cost: Cost | None = None,
               labels: Mapping[Region, Iterable[str] | str] | None = None,
-              coords: Mapping[Region, Sequence[float]] | None = None) -> WTS:
+              coords: Mapping[Region, Sequence[float]] | None = None,
+              limits: Limits | None = None) -> WTS:
     """The wTS of a robot on an explicit graph.
 
     ``edges`` are ``[a, b]`` (cost ``move_cost``) or ``[a, b, cost]``; undirected
     unless ``directed``. A self-loop edge ``[a, a, c]`` is ``a``'s stay move and
-    overrides ``stay_cost`` there (default: ``move_cost``).
+    overrides ``stay_cost`` there (default: ``move_cost``). ``limits`` are
+    checked every few thousand edges.
     """
     regions = tuple(regions)
     if len(set(regions)) != len(regions):
@@ -135,7 +163,9 @@ def graph_wts(regions: Sequence[Region], edges: Iterable[Sequence], start: Regio
     stay_cost = move_cost if stay_cost is None else stay_cost
     _check_cost(stay_cost, "stay_cost")
     cost: dict[tuple[Region, Region], Cost] = {}
+    check = Ticker(limits, 4096)
     for e in edges:
+        check()
         if len(e) not in (2, 3):
             raise ValueError(f"an edge is [a, b] or [a, b, cost], got {e!r}")
         a, b = e[0], e[1]
@@ -166,3 +196,16 @@ def graph_wts(regions: Sequence[Region], edges: Iterable[Sequence], start: Regio
     xy = None if coords is None else {q: tuple(p) for q, p in coords.items()}
     layout = {"kind": "graph", "coords": xy}
     return WTS(regions, start, moves, labels, layout)
+
+
+def with_initial(w: WTS, start: Region) -> WTS:
+    """``w`` with the initial region ``start``: the same regions, moves and
+    labels, sharing ``w``'s lookup tables (none depends on the initial region),
+    so robots on one workspace cost one wTS."""
+    if start not in w.index:
+        raise ValueError(f"start {start!r} is not a region")
+    for name in _TABLES:  # computed once, on w, then shared
+        getattr(w, name)
+    out = WTS(w.regions, start, w.moves, w.labels, w.layout)
+    out.__dict__.update({name: w.__dict__[name] for name in _TABLES})
+    return out
