@@ -2,16 +2,19 @@
 validation rule (each bad spec names the file and the exact key path)."""
 
 import itertools
+import os
 from pathlib import Path
 
 import pytest
 import yaml
 
-from ltlsym.errors import InputError, SpecError, SpecErrors
+from ltlsym.errors import InputError, ResourceLimit, SpecError, SpecErrors
+from ltlsym.limits import Limits
 from ltlsym.ltl.parser import parse
 from ltlsym.ltl.semantics import holds
 from ltlsym.model import Group, load_spec, problem_from_dict
-from ltlsym.model.spec import problem_to_dict
+from ltlsym.model.spec import CAPS, Caps, problem_to_dict, validate_problem
+from ltlsym.model.wts import Collisions, Problem
 
 SPECS = Path(__file__).resolve().parent.parent / "specs"
 SPEC_FILES = sorted(SPECS.glob("*.yaml"))
@@ -529,3 +532,286 @@ def test_all_problems_are_reported_together(tmp_path):
                                              "workspace.move_cost"]
     lines = str(SpecErrors(errs)).splitlines()
     assert len(lines) == 4
+
+
+# ---------------------------------------------------------------- numbers and ids
+
+
+@pytest.mark.parametrize("text, words", [
+    ("1e308", ["got a string '1e308'", "YAML 1.1 reads 1e308 as text", "1.0e+308"]),
+    ("1.5e3", ["1.5e+3"]),
+    ("2e-3", ["2.0e-3"]),
+    ("'12'", ["a quoted number is text: write 12 without quotes"]),
+    ("9" * 400, ["must be at most 1e+15", "an integer of 400 digits"]),
+    ("2.0e+15", ["must be at most 1e+15", "got 2e+15"]),
+])
+def test_costs_that_are_not_usable_numbers_get_a_hint(tmp_path, text, words):
+    one_error(tmp_path, BASE.replace("move_cost: 1", f"move_cost: {text}"),
+              "workspace.move_cost", *words)
+
+
+def test_a_cost_of_one_e_fifteen_is_fine_and_a_plain_float_too(tmp_path):
+    for cost in ("1.0e+15", "0.5", "1000000000000000"):
+        (tmp_path / "ok.yaml").write_text(BASE.replace("move_cost: 1",
+                                                       f"move_cost: {cost}"))
+        assert load_spec(tmp_path / "ok.yaml").wts["r"].cost(1, 2) == float(cost)
+
+
+def test_alpha_and_edge_costs_are_capped_and_expect_cost_only_finite(tmp_path):
+    one_error(tmp_path, BASE + "alpha: 1.0e+16\n", "alpha", "at most 1e+15")
+    one_error(tmp_path, GRAPH.replace("[b, c, 2]", "[b, c, 1e9]"),
+              "workspace.edges[1][2]", "1.0e+9")
+    (tmp_path / "ok.yaml").write_text(BASE + "expect: {cost: 1.0e+300}\n")
+    assert load_spec(tmp_path / "ok.yaml").expect.cost == 1e300
+    one_error(tmp_path, BASE + f"expect: {{cost: {'9' * 400}}}\n", "expect.cost",
+              "finite", "400 digits")
+
+
+@pytest.mark.parametrize("old, new, path", [
+    ("[a, b, c, 4]", "[a, b, c, '4']", "workspace.regions[3]"),
+    ("[[a, b]", "[[a, '4']", "workspace.edges[0][1]"),
+    ("start: a", "start: '4'", "robots.r.start"),
+])
+def test_a_quoted_number_is_not_a_region_id(tmp_path, old, new, path):
+    errs = spec_errors(tmp_path, GRAPH.replace("[a, b, c]", "[a, b, c, 4]")
+                       .replace(old, new))
+    assert path in [e.path for e in errs]
+    e = next(e for e in errs if e.path == path)
+    assert "a quoted number is not a region id: write 4 without quotes" in e.reason
+
+
+def test_quoted_numbers_in_grids_meeting_regions_and_labels(tmp_path):
+    one_error(tmp_path, BASE.replace("r: {start: 1}", "r: {start: '1'}"),
+              "robots.r.start", "outside the grid", "write 1 without quotes")
+    one_error(tmp_path, BASE.replace("meet_at: [17]", "meet_at: ['17']"),
+              "groups[0].meet_at[0]", "write 17 without quotes")
+    one_error(tmp_path, BASE.replace("move_cost: 1", "move_cost: 1\n  labels: "
+                                     "{'13': dock}"),
+              "workspace.labels.13", "write 13 without quotes")
+
+
+# ---------------------------------------------------------------- caps
+
+
+def test_workspace_robot_and_formula_caps_name_the_key_and_the_cap(tmp_path):
+    def refused(text, caps, path, *words):
+        (tmp_path / "c.yaml").write_text(text)
+        with pytest.raises(SpecErrors) as info:
+            load_spec(tmp_path / "c.yaml", caps=caps)
+        (e,) = info.value.errors
+        assert e.path == path and all(w in e.reason for w in words), e.reason
+
+    refused(BASE, Caps(regions=24), "workspace.grid",
+            "a 5x5 grid has 25 regions, more than the cap of 24 regions per workspace")
+    refused(GRAPH, Caps(regions=2), "workspace.regions",
+            "3 regions, more than the cap of 2")
+    refused(BASE, Caps(robots=1), "robots", "2 robots, more than the cap of 1")
+    refused(BASE, Caps(task_chars=10), "task", "19 characters, more than the cap "
+            "of 10")
+    refused(BASE, Caps(formula_depth=2), "task", "3 operators deep, more than the "
+            "cap of 2")
+    assert load_spec(tmp_path / "c.yaml", caps=Caps(formula_depth=3))
+    refused(BASE.replace("move_cost: 1", "move_cost: 2"), Caps(cost=1.5),
+            "workspace.move_cost", "at most 1.5")
+    own = BASE.replace("g: {start: 5}", "g:\n    start: 5\n    workspace: {grid: "
+                       "{rows: 3, cols: 3}}").replace("meet_at: [17]", "meet_at: [5]") \
+        .replace("g@14", "g@4")
+    refused(own, Caps(total_regions=30), "robots.g.workspace",
+            "31 regions together with this one, more than the cap of 30 regions")
+    assert load_spec(tmp_path / "c.yaml", caps=Caps(total_regions=31))
+
+
+def test_yaml_caps(tmp_path):
+    def refused(text, caps, *words):
+        (tmp_path / "y.yaml").write_text(text)
+        with pytest.raises(SpecErrors) as info:
+            load_spec(tmp_path / "y.yaml", caps=caps)
+        (e,) = info.value.errors
+        assert e.path == "" and all(w in e.reason for w in words), e.reason
+
+    refused(BASE, Caps(file_bytes=100), "is larger than the cap of 100 bytes")
+    refused(BASE, Caps(yaml_depth=2), "YAML nested deeper than the cap of 2 levels",
+            "(line 2)")
+    refused(BASE, Caps(yaml_nodes=10), "more YAML nodes than the cap of 10")
+    anchored = "ws: &ws " + "{regions: [a, b], edges: [[a, b]]}\n" \
+        "robots:\n" + "".join(f"  r{i}: {{start: a, workspace: *ws}}\n"
+                              for i in range(5))
+    refused(anchored, Caps(alias_nodes=20), "YAML aliases expand the",
+            "more than the cap of 20 nodes added by aliases")
+    refused("a: &x {b: *x}\n", CAPS, "a YAML alias used inside its own anchor")
+
+
+def test_an_aliased_workspace_is_checked_and_built_once(tmp_path):
+    text = ("shared: &ws {regions: [a, b, c], edges: [[a, b], [b, c]]}\n"
+            "robots:\n  r: {start: a, workspace: *ws}\n"
+            "  s: {start: c, workspace: *ws}\ntask: G F r@c\n")
+    errs = spec_errors(tmp_path, text)  # the anchor's key is not a spec key
+    assert [e.path for e in errs] == ["shared"]
+    text = text.replace("shared: &ws {", "workspace: &ws {")
+    (tmp_path / "a.yaml").write_text(text)
+    p = load_spec(tmp_path / "a.yaml")
+    assert p.wts["r"].moves is p.wts["s"].moves
+    assert (p.wts["r"].initial, p.wts["s"].initial) == ("a", "c")
+    bad = text.replace("[b, c]]", "[b, d]]")
+    errs = spec_errors(tmp_path, bad)
+    assert [e.path for e in errs] == ["workspace.edges[1][1]"]  # once, not per robot
+
+
+def test_yaml_merge_keys_override_without_a_duplicate(tmp_path):
+    text = ("workspace: &ws {regions: [a, b], edges: [[a, b]], stay: true}\n"
+            "robots:\n  r: {start: a}\n"
+            "  s: {start: a, workspace: {<<: *ws, stay: false}}\ntask: G F r@b\n")
+    (tmp_path / "m.yaml").write_text(text)
+    p = load_spec(tmp_path / "m.yaml")
+    assert p.wts["r"].cost("a", "a") == 1 and p.wts["s"].cost("a", "a") is None
+
+
+def test_many_errors_are_counted_beyond_the_first_hundred(tmp_path):
+    text = BASE.replace("obstacles: [7, 8, 12]",
+                        "obstacles: [" + ", ".join(["x"] * 250) + "]")
+    errs = spec_errors(tmp_path, text)
+    assert len(errs) == 101
+    assert errs[-1].path == "" and "and 150 more problems" in errs[-1].reason
+
+
+def test_not_a_regular_file(tmp_path):
+    fifo = tmp_path / "pipe.yaml"
+    os.mkfifo(fifo)
+    with pytest.raises(SpecErrors, match="is a named pipe"):
+        load_spec(fifo)
+    with pytest.raises(SpecErrors, match="is a directory"):
+        load_spec(tmp_path)
+    (tmp_path / "latin1.yaml").write_bytes(b"name: caf\xe9\n")
+    with pytest.raises(SpecErrors, match="not UTF-8 text"):
+        load_spec(tmp_path / "latin1.yaml")
+
+
+def test_loading_checks_the_limits(tmp_path):
+    (tmp_path / "big.yaml").write_text(BASE.replace("rows: 5, cols: 5",
+                                                    "rows: 400, cols: 400"))
+    with pytest.raises(ResourceLimit, match="time limit of 0 s"):
+        load_spec(tmp_path / "big.yaml", limits=Limits(timeout=0))
+
+
+# ---------------------------------------------------------------- collisions
+
+COLLIDE = BASE.replace("  g: {start: 5}", "  g: {start: 5}\n  b: {start: 21}") \
+    .replace("robots: [r, g]\n    meet_at: [17]",
+             "robots: [r, g]\n    meet_at: [17]\n  - robots: [g, b]\n"
+             "    meet_at: [19, 13]")
+
+
+def load_text(tmp_path, text, name="ok.yaml"):
+    (tmp_path / name).write_text(text)
+    return load_spec(tmp_path / name)
+
+
+def test_no_collisions_key_means_no_collision_rule(tmp_path):
+    assert load_text(tmp_path, COLLIDE).collisions == ()
+
+
+def test_top_level_collisions_cover_every_robot_and_exempt_every_meeting_region(
+        tmp_path):
+    p = load_text(tmp_path, COLLIDE + "collisions: {}\n")
+    assert p.collisions == (Collisions(("r", "g", "b"), True, True,
+                                       frozenset({17, 19, 13})),)
+    p = load_text(tmp_path, COLLIDE + "collisions: {swap: false, except: []}\n")
+    assert p.collisions == (Collisions(("r", "g", "b"), True, False, frozenset()),)
+
+
+def test_group_collisions_cover_the_group_and_exempt_its_meeting_regions(tmp_path):
+    text = COLLIDE.replace("    meet_at: [19, 13]",
+                           "    meet_at: [19, 13]\n    collisions: {vertex: false}")
+    text = text.replace("    meet_at: [17]\n",
+                        "    meet_at: [17]\n    collisions: {except: [3, 17]}\n")
+    p = load_text(tmp_path, text + "collisions: {except: [1]}\n")
+    assert p.collisions == (
+        Collisions(("r", "g", "b"), True, True, frozenset({1})),
+        Collisions(("r", "g"), True, True, frozenset({3, 17})),
+        Collisions(("g", "b"), False, True, frozenset({19, 13})))
+
+
+@pytest.mark.parametrize("rule, path, words", [
+    ("[vertex]", "collisions", ["must be a mapping"]),
+    ("{vertex: true, edges: true}", "collisions.edges", ["unknown key 'edges'",
+                                                         "vertex, swap, except"]),
+    ("{vertex: maybe}", "collisions.vertex", ["true or false"]),
+    ("{swap: 1}", "collisions.swap", ["true or false"]),
+    ("{except: 17}", "collisions.except", ["must be a list"]),
+    ("{except: [17, 17]}", "collisions.except[1]", ["twice"]),
+    ("{except: [99]}", "collisions.except[0]", ["not a region of the workspace of "
+                                               "any of r, g, b"]),
+    ("{except: [7]}", "collisions.except[0]", ["(an obstacle)"]),
+    ("{except: [dock]}", "collisions.except[0]", ["(a label: except takes region "
+                                                 "ids)"]),
+    ("{except: ['17']}", "collisions.except[0]", ["write 17 without quotes"]),
+])
+def test_bad_collision_rules(tmp_path, rule, path, words):
+    text = COLLIDE.replace("move_cost: 1", "move_cost: 1\n  labels: {3: dock}")
+    one_error(tmp_path, text + f"collisions: {rule}\n", path, *words)
+
+
+def test_a_group_rule_is_checked_too(tmp_path):
+    text = COLLIDE.replace("    meet_at: [17]\n",
+                           "    meet_at: [17]\n    collisions: {except: [x]}\n")
+    one_error(tmp_path, text, "groups[0].collisions.except[0]", "'x'", "of any of r, g")
+
+
+def test_robots_may_not_start_together_where_a_vertex_rule_forbids_it(tmp_path):
+    text = COLLIDE.replace("b: {start: 21}", "b: {start: 5}")
+    e = one_error(tmp_path, text + "collisions: {}\n", "robots.b.start",
+                  "b starts in region 5 with g", "collisions forbids",
+                  "exempt: 13, 17, 19")
+    assert e.line == 7
+    assert load_text(tmp_path, text + "collisions: {vertex: false}\n").collisions
+    assert load_text(tmp_path, text + "collisions: {except: [5]}\n").collisions
+    group = text.replace("    meet_at: [19, 13]",
+                         "    meet_at: [19, 13]\n    collisions: {}")
+    one_error(tmp_path, group, "robots.b.start", "groups[1].collisions forbids")
+    assert load_text(tmp_path, group.replace("[19, 13]", "[19, 13, 5]")).collisions
+
+
+def test_collisions_round_trip_through_problem_to_dict(tmp_path):
+    text = COLLIDE.replace("    meet_at: [19, 13]",
+                           "    meet_at: [19, 13]\n    collisions: {swap: false}")
+    p = load_text(tmp_path, text + "collisions: {except: [1, 13]}\n")
+    data = problem_to_dict(p)
+    assert data["collisions"] == {"vertex": True, "swap": True, "except": [1, 13]}
+    assert data["groups"][1]["collisions"] == {"vertex": True, "swap": False,
+                                               "except": [13, 19]}
+    assert "collisions" not in data["groups"][0]
+    q = load_text(tmp_path, yaml.safe_dump(data, sort_keys=False), "back.yaml")
+    assert q.collisions == p.collisions
+    validate_problem(p)
+
+
+def test_a_rule_no_spec_can_state_is_refused_by_validate_problem(tmp_path):
+    p = load_text(tmp_path, COLLIDE)
+    odd = Problem(p.robots, p.wts, p.task, p.groups, collisions=(
+        Collisions(("r", "b")),))
+    with pytest.raises(ValueError, match="collisions among r, b"):
+        problem_to_dict(odd)
+    with pytest.raises(SpecErrors) as info:
+        validate_problem(odd)
+    assert [e.path for e in info.value.errors] == ["collisions"]
+    same_set = Problem(p.robots, p.wts, p.task, p.groups, collisions=(
+        Collisions(("b", "g"), swap=False, exempt=frozenset({19})),))
+    back = problem_from_dict(problem_to_dict(same_set))
+    assert back.collisions == (Collisions(("g", "b"), True, False, frozenset({19})),)
+
+
+def test_the_pure_python_yaml_reader_has_the_same_caps(tmp_path, monkeypatch):
+    import ltlsym.model.spec as spec
+
+    monkeypatch.setattr(spec, "_Loader", spec._PyLoader)
+    (tmp_path / "ok.yaml").write_text(BASE)
+    assert load_spec(tmp_path / "ok.yaml").robots == ("r", "g")
+    bomb = "a: &a [x, x, x, x]\n" + "".join(
+        f"a{k}: &a{k} [{', '.join([f'*a{k - 1}' if k > 1 else '*a'] * 4)}]\n"
+        for k in range(1, 12))
+    for text, words in ((bomb, "YAML aliases expand"),
+                        ("a: " + "[" * 40 + "]" * 40, "nested deeper than the cap"),
+                        ("a: &a [*a]\n", "inside its own anchor")):
+        (tmp_path / "bad.yaml").write_text(text)
+        with pytest.raises(SpecErrors, match=words):
+            load_spec(tmp_path / "bad.yaml")
