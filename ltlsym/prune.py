@@ -31,6 +31,7 @@ import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
+from .limits import Limits, Ticker, out_of_memory
 from .ltl import syntax as S
 from .ltl.nnf import nnf
 from .ltl.syntax import Formula
@@ -229,14 +230,15 @@ def _in_order(wts: WTS, regions: Iterable[Region]) -> list[Region]:
 
 
 def shortest_path(wts: WTS, sources: Mapping[Region, float], targets: frozenset,
-                  avoid: frozenset = frozenset(),
-                  kept: frozenset = frozenset()) -> tuple[list[Region], float] | None:
+                  avoid: frozenset = frozenset(), kept: frozenset = frozenset(),
+                  limits: Limits | None = None) -> tuple[list[Region], float] | None:
     """Dijkstra from ``sources`` (region -> initial cost) to the nearest target.
 
     Never enters ``avoid``. Among paths of equal cost the one entering fewest
     regions outside ``kept`` wins (then the lower region index), so consecutive
     paths share regions and ``|Q~_i|`` stays small. Returns ``(path, cost)``.
     """
+    check = Ticker(limits, 1024)
     index = wts.index
     heap = []
     tick = itertools.count()  # keeps heap entries comparable (regions may not be)
@@ -246,6 +248,7 @@ def shortest_path(wts: WTS, sources: Mapping[Region, float], targets: frozenset,
     parent: dict[Region, Region | None] = {}
     while heap:
         key, _, q, prev = heapq.heappop(heap)
+        check()
         if q in parent:
             continue
         parent[q] = prev
@@ -278,7 +281,8 @@ class Chain:
         self.regions.extend(q for q in path if q not in seen and not seen.add(q))
 
 
-def chain_domain(wts: WTS, targets: Sequence[frozenset], avoid: frozenset) -> Chain:
+def chain_domain(wts: WTS, targets: Sequence[frozenset], avoid: frozenset,
+                 limits: Limits | None = None) -> Chain:
     """``Q~_i``: shortest paths between consecutive targets, the first the start.
 
     A target unreachable from the previous one is reached from any kept region,
@@ -290,10 +294,10 @@ def chain_domain(wts: WTS, targets: Sequence[frozenset], avoid: frozenset) -> Ch
     chain = Chain([start])
     here, reached = start, []
     for target in targets[1:]:
-        step = shortest_path(wts, {here: 0}, target, avoid, chain.kept)
+        step = shortest_path(wts, {here: 0}, target, avoid, chain.kept, limits)
         if step is None:
             step = shortest_path(wts, dict.fromkeys(chain.regions, 0), target, avoid,
-                                 chain.kept)
+                                 chain.kept, limits)
         if step is None:
             continue
         path, cost = step
@@ -303,7 +307,8 @@ def chain_domain(wts: WTS, targets: Sequence[frozenset], avoid: frozenset) -> Ch
         reached.append(here)
     if reached and not _cycle_within(wts, reached[-1], reached[0], chain.kept):
         sources = {q: c for q, c in wts.post(reached[-1]) if q not in avoid}
-        step = shortest_path(wts, sources, frozenset({reached[0]}), avoid, chain.kept)
+        step = shortest_path(wts, sources, frozenset({reached[0]}), avoid, chain.kept,
+                             limits)
         if step is not None:
             chain.add(step[0])
             chain.cost += step[1]
@@ -325,7 +330,8 @@ def _cycle_within(wts: WTS, src: Region, dst: Region, keep: frozenset) -> bool:
     return False
 
 
-def initial_domain(wts: WTS, props: RobotProps, order: str = "min") -> list[Region]:
+def initial_domain(wts: WTS, props: RobotProps, order: str = "min",
+                   limits: Limits | None = None) -> list[Region]:
     """The initial ``Q~_i`` (footnote 2: targets as given, or ordered to minimise it).
 
     ``order="min"`` tries every order of the targets after the start when that
@@ -337,26 +343,27 @@ def initial_domain(wts: WTS, props: RobotProps, order: str = "min") -> list[Regi
         raise ValueError(f"order must be one of {ORDERS}, not {order!r}")
     targets, avoid = props.targets, props.avoid
     if order == "given" or len(targets) <= 2:
-        return chain_domain(wts, targets, avoid).regions
+        return chain_domain(wts, targets, avoid, limits).regions
     rest = targets[1:]
     work = math.factorial(len(rest)) * len(rest) * max(1, len(wts))
     if work <= EXHAUSTIVE_ORDER_BUDGET:
-        candidates = (chain_domain(wts, (targets[0], *p), avoid)
+        candidates = (chain_domain(wts, (targets[0], *p), avoid, limits)
                       for p in itertools.permutations(rest))
         return min(candidates, key=lambda c: (len(c.regions), c.cost)).regions
-    return _greedy_order(wts, targets, avoid).regions
+    return _greedy_order(wts, targets, avoid, limits).regions
 
 
-def _greedy_order(wts: WTS, targets: Sequence[frozenset], avoid: frozenset) -> Chain:
+def _greedy_order(wts: WTS, targets: Sequence[frozenset], avoid: frozenset,
+                  limits: Limits | None = None) -> Chain:
     chosen = [targets[0]]
     rest = list(targets[1:])
     while rest:
         def score(k):
-            c = chain_domain(wts, (*chosen, rest[k]), avoid)
+            c = chain_domain(wts, (*chosen, rest[k]), avoid, limits)
             return (len(c.regions), c.cost, k)
         k = min(range(len(rest)), key=score)
         chosen.append(rest.pop(k))
-    return chain_domain(wts, chosen, avoid)
+    return chain_domain(wts, chosen, avoid, limits)
 
 
 # --- Algorithm 1: the growth loop -------------------------------------------
@@ -372,17 +379,50 @@ def neighbours(wts: WTS, q: Region) -> list[Region]:
 
 def hop_distances(wts: WTS, src: Region) -> dict[Region, int]:
     """Hop distance from ``src`` to every region of its (weak) component of ``G_i``."""
-    dist = {src: 0}
-    frontier = [src]
-    while frontier:
-        nxt = []
-        for q in frontier:
-            for q2 in neighbours(wts, q):
-                if q2 not in dist:
-                    dist[q2] = dist[q] + 1
-                    nxt.append(q2)
-        frontier = nxt
-    return dist
+    ball = Ball(wts, src)
+    ball.grow_to(len(wts))
+    return ball.dist
+
+
+class Ball:
+    """Hop distances from a seed in ``G_i``, found layer by layer as far as asked
+    (the n-hop neighbourhoods of Algorithm 1 are small while ``n`` is)."""
+
+    def __init__(self, wts: WTS, seed: Region, adjacent=None, limits=None):
+        self.wts = wts
+        self.adjacent = adjacent or (lambda q: neighbours(wts, q))
+        self.dist: dict[Region, int] = {seed: 0}
+        self.layers: list[list[Region]] = [[seed]]
+        self.tick = Ticker(limits, 256)
+
+    @property
+    def complete(self) -> bool:
+        """Every region of the seed's component is in :attr:`dist`."""
+        return not self.layers[-1]
+
+    @property
+    def radius(self) -> int:
+        return len(self.layers) - 1
+
+    def grow_to(self, n: int) -> None:
+        """Find every region within ``n`` hops."""
+        while self.radius < n and not self.complete:
+            nxt = []
+            d = len(self.layers)
+            for q in self.layers[-1]:
+                self.tick()
+                for q2 in self.adjacent(q):
+                    if q2 not in self.dist:
+                        self.dist[q2] = d
+                        nxt.append(q2)
+            self.layers.append(nxt)
+
+    def within(self, n: int) -> int:
+        """How many regions lie within ``n`` hops (as far as found)."""
+        return sum(len(layer) for layer in self.layers[:n + 1])
+
+    def regions(self, n: int):
+        return (q for layer in self.layers[:n + 1] for q in layer)
 
 
 def seed_set(domain: Sequence[Region], negative: frozenset) -> list[Region]:
@@ -418,20 +458,38 @@ def choose(rule: str, wts: WTS, candidates: list[Region], domain: set,
 
 @dataclass
 class Growth:
-    """One robot's state in Algorithm 1: ``Q~_i``, ``S_i``, ``k`` and ``n``."""
+    """One robot's state in Algorithm 1: ``Q~_i``, ``S_i``, ``k`` and ``n``.
+
+    Kept incrementally: the frontier (regions not kept that touch ``Q~_i``) and,
+    per seed, its hop distances only as far as ``n`` has reached (a
+    :class:`Ball`); so a step costs about the frontier, not ``|Q_i|``.
+    """
 
     wts: WTS
     domain: list[Region]
     seeds: list[Region]
     k: int = 0
     n: int = 1
-    hops: dict = field(init=False, default_factory=dict)
+    limits: Limits | None = None
     added: int = field(init=False, default=0)
 
     def __post_init__(self):
         self._set = set(self.domain)
-        self.hops = {s: hop_distances(self.wts, s) for s in self.seeds}
-        self._component = set().union(*self.hops.values()) if self.hops else set()
+        self._adjacent: dict[Region, tuple[Region, ...]] = {}
+        self._balls: dict[Region, Ball] = {}
+        self._spent: set[Region] = set()  # seeds whose whole component is kept
+        self._frontier: set[Region] = set()
+        tick = Ticker(self.limits, 256)
+        for q in self.domain:
+            tick()
+            self._frontier.update(p for p in self.adjacent(q) if p not in self._set)
+
+    def adjacent(self, q: Region) -> tuple[Region, ...]:
+        """:func:`neighbours`, remembered."""
+        out = self._adjacent.get(q)
+        if out is None:
+            out = self._adjacent[q] = tuple(neighbours(self.wts, q))
+        return out
 
     @property
     def exhausted(self) -> bool:
@@ -448,16 +506,9 @@ class Growth:
         """
         if self.exhausted:
             return None
-        if self._component <= self._set:
-            self.fill()
-            return None
-        while True:
+        while self._frontier and len(self._spent) < len(set(self.seeds)):
             seed = self.seeds[self.k]
-            dist = self.hops[seed]
-            candidates = sorted(
-                (q for q, d in dist.items() if d <= self.n and q not in self._set
-                 and any(p in self._set for p in neighbours(self.wts, q))),
-                key=lambda q: (dist[q], self.wts.index[q]))
+            candidates = self._candidates(seed)
             self.k += 1
             if self.k >= len(self.seeds):
                 self.k, self.n = 0, self.n + 1
@@ -465,16 +516,42 @@ class Growth:
                 q = choose(rule, self.wts, candidates, self._set, rng)
                 self._take([q])
                 return q
+        self.fill()
+        return None
+
+    def _candidates(self, seed: Region) -> list[Region]:
+        """Frontier regions within ``n`` hops of ``seed``, nearest first."""
+        ball = self._balls.get(seed)
+        if ball is None:
+            ball = self._balls[seed] = Ball(self.wts, seed, self.adjacent,
+                                            self.limits)
+        ball.grow_to(self.n)
+        if ball.within(self.n) < len(self._frontier):
+            found = [q for q in ball.regions(self.n) if q in self._frontier]
+        else:
+            far = self.n + 1
+            found = [q for q in self._frontier if ball.dist.get(q, far) <= self.n]
+        if not found and ball.complete:
+            self._spent.add(seed)
+        index = self.wts.index
+        return sorted(found, key=lambda q: (ball.dist[q], index[q]))
 
     def fill(self) -> None:
         """``Q~_i := Q_i``."""
         self._take([q for q in self.wts.regions if q not in self._set])
 
     def _take(self, regions: Iterable[Region]) -> None:
+        regions = list(regions)
         for q in regions:
             self._set.add(q)
             self.domain.append(q)
             self.added += 1
+            self._frontier.discard(q)
+        if len(self._set) == len(self.wts):
+            self._frontier.clear()
+            return
+        for q in regions:
+            self._frontier.update(p for p in self.adjacent(q) if p not in self._set)
 
 
 # --- the pruned planner ------------------------------------------------------
@@ -482,7 +559,7 @@ class Growth:
 
 def initial_domains(problem: Problem, *, order: str = "min", labels: str = "all",
                     disjuncts: str = "choose", f: Formula | None = None,
-                    ) -> list[dict[str, list[Region]]]:
+                    limits: Limits | None = None) -> list[dict[str, list[Region]]]:
     """The initial reduced wTSs to try, in turn, before Algorithm 1 grows them.
 
     ``disjuncts="all"``: the paper's construction from every positive
@@ -497,7 +574,7 @@ def initial_domains(problem: Problem, *, order: str = "min", labels: str = "all"
 
     def domains(positive, how=order):
         props = robot_props(problem, f, labels, positive)
-        return {r: initial_domain(problem.wts[r], props[r], how)
+        return {r: initial_domain(problem.wts[r], props[r], how, limits)
                 for r in problem.robots}
 
     paper = domains(None)
@@ -559,7 +636,7 @@ def reduce(problem: Problem, nba, oracle: Oracle, *, choice: str = "lowest_degre
     if choice not in CHOICES:
         raise ValueError(f"choice must be one of {CHOICES}, not {choice!r}")
     candidates = initial_domains(problem, order=order, labels=labels,
-                                 disjuncts=disjuncts)
+                                 disjuncts=disjuncts, limits=limits)
     stage = 0
     sizes = {r: len(d) for r, d in candidates[0].items()}
     for domains in candidates[:-1]:
@@ -569,7 +646,8 @@ def reduce(problem: Problem, nba, oracle: Oracle, *, choice: str = "lowest_degre
             return Reduction(domains, sizes, 0, True, reachable, stage)
     stage += 1
     negative = robot_props(problem, labels=labels)
-    growth = {r: Growth(problem.wts[r], list(d), seed_set(d, negative[r].negative))
+    growth = {r: Growth(problem.wts[r], list(d), seed_set(d, negative[r].negative),
+                        limits=limits)
               for r, d in candidates[-1].items()}
     iterations = 0
     rng = random.Random(seed)
@@ -628,9 +706,12 @@ def solve_pruned(problem: Problem, nba, engine, *, alpha, limits,
     def full_oracle():
         return oracle(problem)[0]
 
-    red = reduce(problem, nba, oracle, choice=choice, order=order, seed=seed,
-                 labels=labels, disjuncts=disjuncts, limits=limits,
-                 full_oracle=full_oracle if full_check else None)
+    try:
+        red = reduce(problem, nba, oracle, choice=choice, order=order, seed=seed,
+                     labels=labels, disjuncts=disjuncts, limits=limits,
+                     full_oracle=full_oracle if full_check else None)
+    except MemoryError:  # the engines' own are theirs to report
+        raise out_of_memory(limits) from None
     prune_s = time.perf_counter() - started
     t0 = time.perf_counter()
     outcome = engine.solve(problem.restrict(red.domains), nba, alpha=alpha,

@@ -202,6 +202,59 @@ def test_growth_adds_one_touching_region_until_full(problem, choice, seed):
     assert g.grow(choice, rng) is None
 
 
+def reference_growth(w, domain, seeds, rule, rng):
+    """Lines 9-15 of Algorithm 1 written directly: full hop distances per seed,
+    the candidates recomputed over every region at each step."""
+    dist = {s: P.hop_distances(w, s) for s in seeds}
+    component = set().union(*dist.values())
+    kept, k, n = set(domain), 0, 1
+    while len(kept) < len(w):
+        if component <= kept:
+            yield None
+            return
+        while True:
+            d = dist[seeds[k]]
+            cands = sorted((q for q, h in d.items() if h <= n and q not in kept
+                            and any(p in kept for p in P.neighbours(w, q))),
+                           key=lambda q: (d[q], w.index[q]))
+            k += 1
+            if k >= len(seeds):
+                k, n = 0, n + 1
+            if cands:
+                q = P.choose(rule, w, cands, kept, rng)
+                kept.add(q)
+                yield q
+                break
+
+
+@settings(max_examples=examples(60))
+@given(problems(max_product=400), st.sampled_from(P.CHOICES), st.integers(0, 5))
+def test_growth_takes_the_steps_of_the_direct_algorithm(problem, choice, seed):
+    r = problem.robots[0]
+    w = problem.wts[r]
+    props = P.robot_props(problem)[r]
+    dom = P.initial_domain(w, props)
+    seeds = P.seed_set(dom, props.negative)
+    g = P.Growth(w, list(dom), seeds)
+    fast_rng, ref_rng = random.Random(seed), random.Random(seed)
+    expected = list(reference_growth(w, dom, seeds, choice, ref_rng))
+    got = [g.grow(choice, fast_rng) for _ in expected]
+    assert got == expected
+    if expected[-1:] == [None]:
+        assert g.exhausted
+
+
+def test_growth_on_a_large_grid_looks_only_at_the_balls_it_needs(monkeypatch):
+    w = grid_wts(300, 300, 1)
+    calls = []
+    real = P.neighbours
+    monkeypatch.setattr(P, "neighbours", lambda w, q: calls.append(q) or real(w, q))
+    g = P.Growth(w, [1, 2, 3], [1, 2, 3])
+    picks = [g.grow("lowest_degree", random.Random(0)) for _ in range(3)]
+    assert set(picks) <= {4, 301, 302, 303, 304}
+    assert len(set(calls)) < 30  # not one BFS over the 90,000 regions
+
+
 def test_choice_rules_pick_by_degree_and_weight():
     # a star centre 1 with leaves 2, 3 and a path 1 - 4 - 5 - 6
     w = graph_wts([1, 2, 3, 4, 5, 6],
