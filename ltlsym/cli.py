@@ -28,6 +28,7 @@ from typing import NoReturn
 
 from . import api, report
 from .errors import InputError, LtlsymError
+from .limits import Limits, enforced
 
 log = logging.getLogger(__name__)
 
@@ -307,13 +308,14 @@ def cmd_plan(args) -> int:
     _check_pictures(args)
     if args.waypoints:
         check_writable(args.waypoints, "--waypoints", replace=True)
-    problem = api.load_spec(args.spec)
-    _check_waypoints(problem, args.waypoints)
-    t0 = time.perf_counter()
-    result = api.solve(problem, engine=args.engine, prune=args.prune,
-                       alpha=args.alpha, timeout=args.timeout,
-                       explain=args.explain, compare_full=args.compare_full,
-                       **_engine_options(args))
+    with enforced(Limits.for_process(args.timeout, args.max_memory)):
+        problem = api.load_spec(args.spec)
+        _check_waypoints(problem, args.waypoints)
+        t0 = time.perf_counter()
+        result = api.solve(problem, engine=args.engine, prune=args.prune,
+                           alpha=args.alpha, timeout=args.timeout,
+                           explain=args.explain, compare_full=args.compare_full,
+                           **_engine_options(args))
     log.info("solve: %.3f s (%s)", time.perf_counter() - t0,
              _phase_seconds(result.stats))
     print(_plan_json(problem, result) if args.json else report.render_plan(result))

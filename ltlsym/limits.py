@@ -44,6 +44,8 @@ ALARM_GRACE = 0.3
 """Seconds after the deadline before ``SIGALRM`` interrupts a phase that has
 not checked its limits."""
 ALARM_REPEAT = 0.25
+MAX_ALARM = 1e8
+"""Timeouts above this many seconds (three years) set no alarm."""
 FRESH_PROCESS = 5.0
 HEADROOM = 24 * 2**20
 """Data the process may allocate beyond the memory cap under :func:`enforced`:
@@ -296,8 +298,8 @@ def _cap_data(max_memory: int | None):
 
 
 def _arm_alarm(limits: Limits):
-    if limits.deadline is None or threading.current_thread() is not \
-            threading.main_thread():
+    if limits.deadline is None or limits.timeout > MAX_ALARM \
+            or threading.current_thread() is not threading.main_thread():
         return _nothing
 
     def on_alarm(signum, frame):

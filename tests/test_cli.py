@@ -163,7 +163,7 @@ def test_usage_errors_exit_2(args):
 def test_plan_resource_limit_exits_3(capsys):
     assert main(["plan", str(SPECS / "paper.yaml"), *EXPLICIT,
                  "--timeout", "0.000001"]) == 3
-    assert "resource limit" in capsys.readouterr().out
+    assert "resource limit" in "".join(capsys.readouterr())  # loading is limited too
 
 
 # --- hardening: every error path is one line and an exit code -------------------

@@ -1,0 +1,383 @@
+"""Hostile and oversized input: refused quickly, or stopped by the limits.
+
+Each case runs ``python -m ltlsym.cli ...`` in a child process under resource
+limits (an address-space and CPU cap, so that a regression fails the test
+instead of exhausting the machine) and checks the exit code, the one-line
+message, the wall-clock time and the child's peak resident set. The time
+bounds are generous (the machine may be loaded); the acceptance targets are
+``--timeout T`` ending within T + 1 s and ``--max-memory M`` keeping the peak
+resident set within M + 50 MB. Also here: the limits machinery itself
+(``ltlsym.limits``), in process.
+"""
+
+from __future__ import annotations
+
+import os
+import resource
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+from ltlsym.errors import ResourceLimit
+from ltlsym.limits import (
+    NO_LIMITS,
+    Limits,
+    enforced,
+    format_size,
+    memory_room,
+    parse_size,
+)
+
+ROOT = Path(__file__).resolve().parent.parent
+MB = 2**20
+CHILD_ADDRESS_SPACE = 3 * 2**30
+CHILD_CPU_SECONDS = 120
+
+
+@dataclass
+class Run:
+    code: int
+    out: str
+    err: str
+    seconds: float
+    peak_mb: float
+
+    @property
+    def text(self) -> str:
+        return self.out + self.err
+
+
+def run_cli(args, tmp_path, wall: float = 60.0) -> Run:
+    """``python -m ltlsym.cli ARGS`` under limits; its exit code, output, wall
+    time and peak resident set (from ``wait4``)."""
+    def limit():
+        os.setsid()
+        resource.setrlimit(resource.RLIMIT_AS, (CHILD_ADDRESS_SPACE,) * 2)
+        resource.setrlimit(resource.RLIMIT_CPU, (CHILD_CPU_SECONDS,) * 2)
+
+    out, err = tmp_path / "child.out", tmp_path / "child.err"
+    with open(out, "wb") as fo, open(err, "wb") as fe:
+        started = time.monotonic()
+        child = subprocess.Popen([sys.executable, "-m", "ltlsym.cli", *map(str, args)],
+                                 stdout=fo, stderr=fe, stdin=subprocess.DEVNULL,
+                                 cwd=ROOT, preexec_fn=limit)
+        status = usage = None
+        while status is None:
+            pid, st, ru = os.wait4(child.pid, os.WNOHANG)
+            if pid:
+                status, usage = st, ru
+            elif time.monotonic() - started > wall:
+                os.killpg(child.pid, signal.SIGKILL)
+                _, status, usage = os.wait4(child.pid, 0)
+                pytest.fail(f"{args} still running after {wall} s")
+            else:
+                time.sleep(0.01)
+        seconds = time.monotonic() - started
+    child.returncode = os.waitstatus_to_exitcode(status)  # reaped here, not by Popen
+    return Run(child.returncode, out.read_text(), err.read_text(), seconds,
+               usage.ru_maxrss / 1024)
+
+
+def spec(tmp_path, text: str, name: str = "spec.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def grid_spec(tmp_path, rows: int, cols: int, robots: int = 1) -> Path:
+    starts = "\n".join(f"  r{i}: {{start: {i + 1}}}" for i in range(robots))
+    return spec(tmp_path, f"workspace:\n  grid: {{rows: {rows}, cols: {cols}}}\n"
+                f"robots:\n{starts}\ntask: G F r0@{rows * cols} & G F r0@1\n")
+
+
+def alias_bomb(levels: int = 9, width: int = 9) -> str:
+    lines = [f"a0: &a0 [{', '.join(['x'] * width)}]"]
+    for k in range(1, levels):
+        lines.append(f"a{k}: &a{k} [{', '.join([f'*a{k - 1}'] * width)}]")
+    return "\n".join(lines) + f"\nrobots: *a{levels - 1}\n"
+
+
+def merge_bomb(levels: int = 9, width: int = 9) -> str:
+    lines = ["m0: &m0 {k: 1}"]
+    for k in range(1, levels):
+        merged = ", ".join([f"*m{k - 1}"] * width)
+        lines.append(f"m{k}: &m{k} {{<<: [{merged}], k{k}: 1}}")
+    return "\n".join(lines) + f"\nrobots: *m{levels - 1}\n"
+
+
+GRAPH = """\
+workspace:
+  regions: [a, b]
+  edges: [[a, b]]
+  move_cost: {cost}
+robots:
+  r: {{start: a}}
+task: G F r@b
+"""
+
+
+def deep_task(formula: str) -> str:
+    return GRAPH.format(cost=1).replace("task: G F r@b", f"task: '{formula}'")
+
+
+# --- refused at once: exit 2, one line, < 2 s and < 200 MB ---------------------
+
+
+REFUSED = {
+    "alias bomb": (alias_bomb(), "YAML aliases expand the 29 nodes written to"),
+    "merge-key bomb": (merge_bomb(), "YAML aliases expand"),
+    "recursive alias": ("a: &a [*a]\nrobots: *a\n",
+                        "a YAML alias used inside its own anchor"),
+    "deep nesting": ("robots: " + "[" * 500 + "]" * 500 + "\n",
+                     "YAML nested deeper than the cap of 32 levels"),
+    "1e9 x 1e9 grid": ("workspace:\n  grid: {rows: 1000000000, cols: 1000000000}\n"
+                       "robots:\n  r: {start: 1}\n",
+                       "workspace.grid: a 1,000,000,000x1,000,000,000 grid has "
+                       "about 10^18 regions, more than the cap of 250,000 regions "
+                       "per workspace"),
+    "2000 x 2000 grid": ("workspace:\n  grid: {rows: 2000, cols: 2000}\n"
+                         "robots:\n  r: {start: 1}\n",
+                         "a 2,000x2,000 grid has 4,000,000 regions, more than "
+                         "the cap of 250,000"),
+    "10,000 robots": ("workspace:\n  grid: {rows: 100, cols: 100}\nrobots:\n"
+                      + "".join(f"  r{i}: {{start: {i + 1}}}\n" for i in range(10000)),
+                      "robots: 10,000 robots, more than the cap of 1,024 robots"),
+    "400-digit move_cost": (GRAPH.format(cost="9" * 400),
+                            "workspace.move_cost: move_cost must be at most 1e+15 "
+                            "(the cap: larger numbers lose all precision in sums), "
+                            "got an integer of 400 digits"),
+    "5000-digit integer": (GRAPH.format(cost="9" * 5000),
+                           "a YAML value cannot be read: Exceeds the limit"),
+    "1e308 read as text": (GRAPH.format(cost="1e308"),
+                           "move_cost must be a number, got a string '1e308' "
+                           "(YAML 1.1 reads 1e308 as text: a number with an "
+                           "exponent needs a dot and a signed exponent, 1.0e+308)"),
+    "X nested 400 deep": (deep_task("X " * 400 + "r@b"),
+                          "task: the task nests 400 operators deep, more than the "
+                          "cap of 200"),
+    "500-long U chain": (deep_task(" U ".join(["r@a"] * 500)), "operators deep"),
+    "5000 negations": (deep_task("!" * 5000 + "r@b"), "operators deep"),
+    "240,000-character task": (deep_task(" & ".join(["F r@b"] * 30000)),
+                               "the task has 239,997 characters, more than the cap "
+                               "of 100,000"),
+    "quoted region id": (GRAPH.format(cost=1).replace("[a, b]\n", "[a, \"13\"]\n"),
+                         "workspace.regions[1]: a region id is an integer or a "
+                         "name [a-z_][A-Za-z0-9_]*, got a string '13' (a quoted "
+                         "number is not a region id: write 13 without quotes)"),
+}
+
+
+@pytest.mark.parametrize("case", list(REFUSED))
+def test_hostile_spec_is_refused_fast_with_one_clear_line(case, tmp_path):
+    text, message = REFUSED[case]
+    path = spec(tmp_path, text)
+    run = run_cli(["plan", path, "--timeout", "30"], tmp_path)
+    assert run.code == 2, run.text
+    assert message in run.err, run.err
+    assert run.err.startswith(f"ltlsym: {path}: ")
+    assert "Traceback" not in run.err and run.out == ""
+    assert run.seconds < 2 + 1, run.seconds  # < 2 s asked; 1 s for a loaded host
+    assert run.peak_mb < 200, run.peak_mb
+
+
+def test_dev_zero_is_refused_without_reading_it(tmp_path):
+    run = run_cli(["plan", "/dev/zero"], tmp_path)
+    assert (run.code, run.err.strip()) == (
+        2, "ltlsym: /dev/zero: is a character device, not a regular file: a spec "
+        "is read from a file")
+    assert run.seconds < 3 and run.peak_mb < 200
+
+
+def test_a_fifo_is_refused_without_blocking(tmp_path):
+    fifo = tmp_path / "spec.yaml"
+    os.mkfifo(fifo)
+    run = run_cli(["plan", fifo], tmp_path, wall=20)
+    assert run.code == 2
+    assert run.err.strip() == (f"ltlsym: {fifo}: is a named pipe (FIFO), not a "
+                               "regular file: a spec is read from a file")
+    assert run.seconds < 3
+
+
+def test_a_file_over_the_size_cap_is_refused_unread(tmp_path):
+    path = tmp_path / "huge.yaml"
+    with open(path, "wb") as fh:
+        fh.truncate(9 * MB)  # sparse: nothing to write, 9 MiB to read
+    run = run_cli(["plan", path], tmp_path)
+    assert run.code == 2
+    assert run.err.strip() == (f"ltlsym: {path}: is larger than the cap of 8 MiB "
+                               "for a spec file")
+    assert run.seconds < 3 and run.peak_mb < 200
+
+
+def test_sixty_four_robots_on_ten_by_ten_are_accepted(tmp_path):
+    path = grid_spec(tmp_path, 10, 10, robots=64)
+    from ltlsym.model.spec import load_spec
+
+    assert len(load_spec(path).robots) == 64
+
+
+# --- stopped by the limits: exit 3 within T + 1 s, M + 50 MB ---------------------
+
+
+def big_graph_spec(tmp_path, regions: int = 240_000) -> Path:
+    """A graph workspace of ``regions`` regions in a line (about 7 MB of YAML)."""
+    names = ", ".join(f"q{i}" for i in range(regions))
+    edges = "".join(f"    - [q{i}, q{i + 1}]\n" for i in range(regions - 1))
+    return spec(tmp_path, f"workspace:\n  regions: [{names}]\n  edges:\n{edges}"
+                "robots:\n  r: {start: q0}\ntask: G F r@q1\n", "big.yaml")
+
+
+@pytest.mark.parametrize("what, make, timeout", [
+    ("a 450x450 grid", lambda tmp: grid_spec(tmp, 450, 450), 2),
+    ("a 200x200 grid", lambda tmp: grid_spec(tmp, 200, 200), 3),
+    ("1,000 robots", lambda tmp: grid_spec(tmp, 40, 40, robots=1000), 2),
+    ("a 7 MB spec", big_graph_spec, 1),
+])
+def test_timeout_holds_in_every_phase(what, make, timeout, tmp_path):
+    run = run_cli(["plan", make(tmp_path), "--timeout", timeout], tmp_path)
+    assert run.code == 3, run.text
+    assert f"resource limit reached: time limit of {timeout} s" in run.text
+    assert "Traceback" not in run.err
+    assert run.seconds < timeout + 1 + 1, run.seconds  # T + 1, and 1 s of slack
+
+
+@pytest.mark.parametrize("what, make, cap", [
+    ("a 400x400 grid", lambda tmp: grid_spec(tmp, 400, 400), 300),
+    ("a 200x200 grid", lambda tmp: grid_spec(tmp, 200, 200), 150),
+    ("a 7 MB spec", big_graph_spec, 200),
+])
+def test_max_memory_holds_in_every_phase(what, make, cap, tmp_path):
+    run = run_cli(["plan", make(tmp_path), "--max-memory", f"{cap}M"], tmp_path)
+    assert run.code == 3, run.text
+    assert f"resource limit reached: memory limit of {cap} MiB" in run.text
+    assert "Traceback" not in run.err
+    assert run.peak_mb <= cap + 50, run.peak_mb
+
+
+def test_a_spec_within_the_limits_still_solves(tmp_path):
+    run = run_cli(["plan", ROOT / "specs" / "paper.yaml", "--timeout", "60",
+                   "--max-memory", "400M"], tmp_path)
+    assert run.code == 0, run.text
+    assert "cost 27" in run.out
+
+
+# --- ltlsym.limits, in process ---------------------------------------------------
+
+
+@pytest.mark.parametrize("text, size", [
+    ("200MB", 200 * MB), ("200M", 200 * MB), ("200MiB", 200 * MB),
+    ("200mb", 200 * MB), ("2G", 2 * 2**30), ("1.5GiB", 3 * 2**29),
+    ("512k", 512 * 2**10), ("4096", 4096), ("4096B", 4096), (" 1T ", 2**40),
+])
+def test_parse_size_takes_k_m_g_t_with_or_without_b_and_ib(text, size):
+    assert parse_size(text) == size
+
+
+@pytest.mark.parametrize("text", ["", "MB", "-5M", "0", "2X", "1e3M", "12 MBs",
+                                  "1..5G"])
+def test_parse_size_refuses_what_is_not_a_size(text):
+    with pytest.raises(ValueError, match="not a memory size"):
+        parse_size(text)
+
+
+def test_format_size():
+    assert format_size(300 * MB) == "300 MiB"
+    assert format_size(3 * 2**29) == "1.5 GiB"
+    assert format_size(100) == "100 bytes"
+
+
+def test_limits_refuse_nonsense():
+    with pytest.raises(ValueError):
+        Limits(timeout=-1)
+    with pytest.raises(ValueError):
+        Limits(timeout=float("nan"))
+    with pytest.raises(ValueError):
+        Limits(max_memory=0)
+
+
+def test_every_limits_object_checks_the_enforced_ones_too():
+    outer = Limits(timeout=0.05)
+    with enforced(outer):
+        inner = Limits(timeout=100)
+        time.sleep(0.06)
+        with pytest.raises(ResourceLimit, match="time limit of 0.05 s"):
+            inner.check()
+        with pytest.raises(ResourceLimit):
+            NO_LIMITS.check()
+        assert inner.remaining() == 0
+    NO_LIMITS.check()  # the block is over
+    assert Limits(timeout=100).remaining() > 99
+
+
+def test_the_alarm_stops_code_that_never_checks():
+    started = time.monotonic()
+    with pytest.raises(ResourceLimit, match="time limit of 0.2 s"):
+        with enforced(Limits(timeout=0.2)):
+            while True:  # pure Python: the alarm lands here
+                pass
+    assert time.monotonic() - started < 0.2 + 0.3 + 0.5
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+
+
+def test_an_enclosing_alarm_is_rearmed():
+    with enforced(Limits(timeout=30)):
+        with enforced(Limits(timeout=10)):
+            pass
+        left, _ = signal.getitimer(signal.ITIMER_REAL)
+        assert 29 < left <= 30.3
+
+
+# The memory cap is a process-wide setting: these run in a child of their own.
+MEMORY_CHILD = r"""
+import numpy, dd.cudd, sys
+from ltlsym.errors import ResourceLimit
+from ltlsym.limits import Limits, enforced, memory_room, rss_bytes
+cap = 60 * 2**20 + rss_bytes()
+with enforced(Limits(max_memory=cap)):
+    small = numpy.ones(10**6).sum()            # numpy works under the cap
+    bdd = dd.cudd.BDD()                         # and CUDD does
+    bdd.declare("x", "y")
+    assert (bdd.var("x") & bdd.var("y")) != bdd.false
+    try:
+        numpy.ones(10**9)                       # 8 GB at once
+    except MemoryError:
+        print("numpy: MemoryError")
+    bdd.configure(reordering=False, max_memory=memory_room())
+    xs = [f"a{i}" for i in range(60)] + [f"b{i}" for i in range(60)]
+    bdd.declare(*xs)
+    f = bdd.true
+    try:                                        # exponential: a_i <-> b_i, a's first
+        for i in range(60):
+            f &= bdd.apply("<=>", bdd.var(f"a{i}"), bdd.var(f"b{i}"))
+    except (ValueError, RuntimeError) as err:
+        print("cudd: refused at its max_memory")
+    del f
+try:
+    with enforced(Limits(max_memory=cap)):
+        [0] * (10**9)                           # 8 GB of list at once
+except ResourceLimit as err:
+    print(err)
+print("peak", rss_bytes() <= cap + 50 * 2**20)
+"""
+
+
+def test_cudd_and_numpy_work_under_the_memory_cap_and_fail_cleanly(tmp_path):
+    child = subprocess.run([sys.executable, "-c", MEMORY_CHILD], cwd=ROOT,
+                           capture_output=True, text=True, timeout=120)
+    assert child.returncode == 0, child.stderr
+    assert child.stdout.splitlines() == [
+        "numpy: MemoryError", "cudd: refused at its max_memory",
+        child.stdout.splitlines()[2], "peak True"]
+    assert child.stdout.splitlines()[2].startswith(
+        "resource limit reached: memory limit of ")
+
+
+def test_memory_room_is_what_is_left_under_the_tightest_cap():
+    assert memory_room() is None
+    assert memory_room(Limits(max_memory=10**15)) > 10**14
+    assert memory_room(Limits(max_memory=1)) == 0
