@@ -35,7 +35,10 @@ class LtlSyntaxError(InputError):
 
 
 class SpecError(InputError):
-    """A spec refused before anything runs: file, key path, reason."""
+    """A spec refused before anything runs: file, key path, reason (and the
+    1-based YAML ``line`` where known)."""
+
+    line: int | None = None
 
     def __init__(self, file: str | None, path: str, reason: str):
         self.file, self.path, self.reason = file, path, reason

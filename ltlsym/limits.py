@@ -151,7 +151,7 @@ class Limits:
 
     timeout: float | None = None
     max_memory: int | None = None
-    started: float | None = None  # time.monotonic() the timeout counts from
+    started: float = field(default_factory=time.monotonic)  # the timeout's zero
     _next_poll: float = field(default=0.0, init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -162,8 +162,6 @@ class Limits:
         if self.max_memory is not None and self.max_memory <= 0:
             raise ValueError(f"a memory cap is a number of bytes > 0, "
                              f"got {self.max_memory!r}")
-        if self.started is None:
-            self.started = time.monotonic()
 
     @classmethod
     def for_process(cls, timeout: float | None = None,
@@ -287,7 +285,7 @@ def _cap_data(max_memory: int | None):
         if bound != resource.RLIM_INFINITY:
             new = min(new, bound)
     resource.setrlimit(resource.RLIMIT_DATA, (new, hard))
-    done = []
+    done: list[bool] = []
 
     def undo() -> None:
         if not done:

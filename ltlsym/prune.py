@@ -240,7 +240,7 @@ def shortest_path(wts: WTS, sources: Mapping[Region, float], targets: frozenset,
     """
     check = Ticker(limits, 1024)
     index = wts.index
-    heap = []
+    heap: list = []
     tick = itertools.count()  # keeps heap entries comparable (regions may not be)
     for q, c in sources.items():
         key = (c, 0 if q in kept else 1, index[q])
@@ -278,7 +278,10 @@ class Chain:
 
     def add(self, path: Iterable[Region]) -> None:
         seen = set(self.regions)
-        self.regions.extend(q for q in path if q not in seen and not seen.add(q))
+        for q in path:
+            if q not in seen:
+                seen.add(q)
+                self.regions.append(q)
 
 
 def chain_domain(wts: WTS, targets: Sequence[frozenset], avoid: frozenset,

@@ -36,7 +36,7 @@ def _check_cost(value, what: str) -> None:
         raise ValueError(f"{what} must be finite and >= 0, got {shown}")
 
 
-def _label_sets(labels: Mapping[Region, Iterable[str] | str]) -> dict:
+def _label_sets(labels: Mapping) -> dict:
     """``{q: "dock"}`` or ``{q: ["dock", ...]}`` -> ``{q: frozenset(...)}``."""
     return {q: frozenset([ls] if isinstance(ls, str) else ls)
             for q, ls in labels.items()}
@@ -110,11 +110,11 @@ def grid_wts(rows: int, cols: int, start: int, moves: int = 4,
         if not 1 <= o <= rows * cols:
             raise ValueError(f"obstacle {o} is outside the {rows}x{cols} grid")
     euclidean = move_cost == "euclidean"
+    step: Cost = 1 if isinstance(move_cost, str) else move_cost
     if not euclidean:
         _check_cost(move_cost, "move_cost")
-    if stay_cost is None:
-        stay_cost = 1 if euclidean else move_cost
-    _check_cost(stay_cost, "stay_cost")
+    stay_at: Cost = step if stay_cost is None else stay_cost
+    _check_cost(stay_at, "stay_cost")
     blocked = set(obstacles)
 
     def free(q) -> bool:
@@ -122,22 +122,23 @@ def grid_wts(rows: int, cols: int, start: int, moves: int = 4,
 
     if not free(start):
         raise ValueError(f"start {start!r} is not a free cell of the grid")
-    labels = _label_sets(labels or {})
-    for q in labels:
+    sets = _label_sets(labels or {})
+    for q in sets:
         if not free(q):
             raise ValueError(f"label on {q!r}, which is not a free cell")
-    regions, out = [], []
+    regions: list[Region] = []
+    out: list[tuple[Region, Region, float]] = []
     for q, post in _grid_rows(rows, cols, moves, blocked, limits):
         regions.append(q)
         if stay:
-            out.append((q, q, stay_cost))
+            out.append((q, q, stay_at))
         if euclidean:
             out.extend((q, d, length) for d, length in post)
         else:
-            out.extend((q, d, move_cost) for d, _ in post)
+            out.extend((q, d, step) for d, _ in post)
     layout = {"kind": "grid", "rows": rows, "cols": cols, "obstacles": tuple(obstacles),
               "moves": moves}
-    return WTS(tuple(regions), start, tuple(out), labels, layout)
+    return WTS(tuple(regions), start, tuple(out), sets, layout)
 
 
 def graph_wts(regions: Sequence[Region], edges: Iterable[Sequence], start: Region,

@@ -551,6 +551,7 @@ class _Workspace:
 
     def build(self, start: Region) -> WTS:
         if self._wts is None:
+            assert self.make is not None, "a workspace with errors is never built"
             self._wts = self.make(start)
             return self._wts
         return with_initial(self._wts, start)
@@ -645,7 +646,7 @@ def _check_grid(chk: _Checker, ws: Mapping, path: str) -> _Workspace:
     space.labels = frozenset().union(*labels.values())
     limits = chk.limits
 
-    def make(start: Region) -> WTS:
+    def make(start) -> WTS:  # an int: region() of a grid gives ints
         return grid_wts(rows, cols, start, moves=moves, obstacles=obstacles,
                         move_cost=move_cost, stay=stay, stay_cost=stay_cost,
                         labels=labels, limits=limits)
@@ -807,7 +808,7 @@ def _check_robots(chk: _Checker, data: Mapping, shared: _Workspace | None):
     """``{robot: (workspace, start)}`` (start ``None`` when invalid); ``None``
     when ``robots`` is not a mapping (or too large), so later checks do not
     cascade."""
-    raw = data.get("robots")
+    raw = data["robots"]
     out: dict[str, tuple[_Workspace, Region | None]] = {}
     if not chk.mapping(raw, "robots", "robots"):
         return None
@@ -1183,7 +1184,7 @@ def _check_expect(chk: _Checker, data: Mapping) -> Expect | None:
     return Expect(sat, cost)
 
 
-def _check_top_collisions(chk: _Checker, data: Mapping, robots: dict,
+def _check_top_collisions(chk: _Checker, data: Mapping, robots: dict | None,
                           groups: list[Group]) -> Collisions | None:
     """Top-level ``collisions``: among every robot; ``except`` defaults to
     every group's meeting regions."""
@@ -1232,6 +1233,7 @@ def problem_from_dict(data, source: str | None = None, _info: _Source | None = N
     chk.number(alpha, "alpha", "alpha")
     expect = _check_expect(chk, data)
     chk.raise_errors()
+    assert robots is not None and task is not None  # else there were errors
     try:
         wts = _build(robots, source)
     except MemoryError:
@@ -1364,7 +1366,7 @@ def _place_collisions(problem: Problem) -> tuple[Collisions | None, dict]:
 
 
 def _collisions_dict(problem: Problem, rule: Collisions) -> dict:
-    order = {}
+    order: dict[Region, int] = {}
     for r in rule.robots:
         w = problem.wts.get(r)
         for q in (w.regions if w is not None else ()):
