@@ -296,7 +296,7 @@ def _cap_data(max_memory: int | None):
 
 
 def _arm_alarm(limits: Limits):
-    if limits.deadline is None or limits.timeout > MAX_ALARM \
+    if limits.timeout is None or limits.timeout > MAX_ALARM \
             or threading.current_thread() is not threading.main_thread():
         return _nothing
 
@@ -305,7 +305,7 @@ def _arm_alarm(limits: Limits):
 
     old = signal.signal(signal.SIGALRM, on_alarm)
     armed = time.monotonic()
-    delay = max(limits.deadline + ALARM_GRACE - armed, 0.001)
+    delay = max(limits.started + limits.timeout + ALARM_GRACE - armed, 0.001)
     old_delay, old_repeat = signal.setitimer(signal.ITIMER_REAL, delay, ALARM_REPEAT)
 
     def undo() -> None:

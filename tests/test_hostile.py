@@ -1,6 +1,6 @@
 """Hostile and oversized input: refused quickly, or stopped by the limits.
 
-Each case runs ``python -m ltlsym.cli ...`` in a child process under resource
+Each case runs ``python -m ltlsym ...`` in a child process under resource
 limits (an address-space and CPU cap, so that a regression fails the test
 instead of exhausting the machine) and checks the exit code, the one-line
 message, the wall-clock time and the child's peak resident set. The time
@@ -52,35 +52,45 @@ class Run:
         return self.out + self.err
 
 
+# The command, run as ``python -m ltlsym`` runs it, reporting its peak resident
+# set (VmHWM) at exit: ``wait4``'s ``ru_maxrss`` would count the pages of the
+# forked test process before ``exec``.
+CHILD = """
+import atexit, os, runpy, sys
+def peak():
+    with open("/proc/self/status") as fh:
+        kb = next(int(l.split()[1]) for l in fh if l.startswith("VmHWM:"))
+    with open(os.environ["LTLSYM_TEST_PEAK"], "w") as fh:
+        fh.write(str(kb))
+atexit.register(peak)
+runpy.run_module("ltlsym", run_name="__main__", alter_sys=True)
+"""
+
+
 def run_cli(args, tmp_path, wall: float = 60.0) -> Run:
-    """``python -m ltlsym.cli ARGS`` under limits; its exit code, output, wall
-    time and peak resident set (from ``wait4``)."""
+    """``ltlsym ARGS`` in a child under limits: its exit code, output, wall
+    time and peak resident set."""
     def limit():
         os.setsid()
         resource.setrlimit(resource.RLIMIT_AS, (CHILD_ADDRESS_SPACE,) * 2)
         resource.setrlimit(resource.RLIMIT_CPU, (CHILD_CPU_SECONDS,) * 2)
 
-    out, err = tmp_path / "child.out", tmp_path / "child.err"
+    out, err, peak = (tmp_path / f"child.{x}" for x in ("out", "err", "peak"))
+    env = dict(os.environ, LTLSYM_TEST_PEAK=str(peak))
     with open(out, "wb") as fo, open(err, "wb") as fe:
         started = time.monotonic()
-        child = subprocess.Popen([sys.executable, "-m", "ltlsym.cli", *map(str, args)],
+        child = subprocess.Popen([sys.executable, "-c", CHILD, *map(str, args)],
                                  stdout=fo, stderr=fe, stdin=subprocess.DEVNULL,
-                                 cwd=ROOT, preexec_fn=limit)
-        status = usage = None
-        while status is None:
-            pid, st, ru = os.wait4(child.pid, os.WNOHANG)
-            if pid:
-                status, usage = st, ru
-            elif time.monotonic() - started > wall:
-                os.killpg(child.pid, signal.SIGKILL)
-                _, status, usage = os.wait4(child.pid, 0)
-                pytest.fail(f"{args} still running after {wall} s")
-            else:
-                time.sleep(0.01)
+                                 cwd=ROOT, env=env, preexec_fn=limit)
+        try:
+            code = child.wait(timeout=wall)
+        except subprocess.TimeoutExpired:
+            os.killpg(child.pid, signal.SIGKILL)
+            child.wait()
+            pytest.fail(f"{args} still running after {wall} s")
         seconds = time.monotonic() - started
-    child.returncode = os.waitstatus_to_exitcode(status)  # reaped here, not by Popen
-    return Run(child.returncode, out.read_text(), err.read_text(), seconds,
-               usage.ru_maxrss / 1024)
+    return Run(code, out.read_text(), err.read_text(), seconds,
+               int(peak.read_text()) / 1024)
 
 
 def spec(tmp_path, text: str, name: str = "spec.yaml") -> Path:
