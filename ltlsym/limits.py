@@ -11,7 +11,9 @@ plan``) also puts backstops around it with :func:`enforced`:
   mappings, which is what CUDD, numpy and Python allocate from) may grow by the
   cap minus what is resident now, plus ``HEADROOM``; an allocation beyond
   fails at once, as ``MemoryError``, which leaves the block as
-  :class:`ResourceLimit`. Shared
+  :class:`ResourceLimit`. C libraries that end the process when an
+  allocation fails are loaded first (numpy's OpenBLAS) or given a budget of
+  their own (CUDD's ``max_memory`` from :func:`memory_room`). Shared
   libraries and reserved but untouched address space are not charged, so
   imports and numpy's thread buffers do not eat the budget.
 - time: ``SIGALRM`` a little after the deadline raises :class:`ResourceLimit`
@@ -25,6 +27,7 @@ still stops at the process's deadline.
 
 from __future__ import annotations
 
+import importlib
 import math
 import os
 import re
@@ -263,6 +266,19 @@ def _nothing() -> None:
     return None
 
 
+PRELOAD = ("numpy",)
+"""Modules loaded before the data limit is set: numpy's OpenBLAS allocates its
+thread buffers when it starts and ends the process if that fails."""
+
+
+def _preload() -> None:
+    for name in PRELOAD:
+        try:
+            importlib.import_module(name)
+        except ImportError:
+            pass
+
+
 def data_budget(max_memory: int) -> int | None:
     """The ``RLIMIT_DATA`` that keeps the resident set near ``max_memory``: the
     data segment now plus the room left under the cap (at least ``HEADROOM``);
@@ -276,6 +292,7 @@ def data_budget(max_memory: int) -> int | None:
 def _cap_data(max_memory: int | None):
     if max_memory is None:
         return _nothing
+    _preload()
     budget = data_budget(max_memory)
     if budget is None:
         return _nothing

@@ -258,8 +258,9 @@ def test_timeout_holds_in_every_phase(what, make, timeout, tmp_path):
 
 @pytest.mark.parametrize("what, make, cap", [
     ("a 400x400 grid", lambda tmp: grid_spec(tmp, 400, 400), 300),
-    ("a 200x200 grid", lambda tmp: grid_spec(tmp, 200, 200), 150),
+    ("a 450x450 grid", lambda tmp: grid_spec(tmp, 450, 450), 150),
     ("a 7 MB spec", big_graph_spec, 200),
+    ("a 7 MB spec", big_graph_spec, 100),
 ])
 def test_max_memory_holds_in_every_phase(what, make, cap, tmp_path):
     run = run_cli(["plan", make(tmp_path), "--max-memory", f"{cap}M"], tmp_path)

@@ -511,13 +511,14 @@ class _Workspace:
     """A checked workspace: its regions and how to build its wTS for a start.
 
     A grid's regions are known by arithmetic (``cells``, ``obstacles``), a
-    graph's by ``names`` (id text -> region, YAML type kept). The wTS is built
-    once; robots starting elsewhere share it (:func:`with_initial`).
+    graph's by ``names`` (id text -> region, YAML type kept). ``build(start)``
+    makes the wTS; :meth:`wts` calls it once and gives robots starting
+    elsewhere the same one (:func:`with_initial`).
     """
 
     path: str
     names: dict[str, Region]
-    make: Callable[[Region], WTS] | None    # None when the workspace has errors
+    build: Callable[[Region], WTS] | None   # None when the workspace has errors
     obstacles: frozenset[str] = frozenset()
     labels: frozenset[str] = frozenset()
     cells: int = 0                          # rows * cols of a grid, else 0
@@ -549,10 +550,11 @@ class _Workspace:
     def has_place(self, place: str) -> bool:
         return self.has_id(place) or place in self.labels
 
-    def build(self, start: Region) -> WTS:
+    def wts(self, start: Region) -> WTS:
+        """The wTS from ``start``: built the first time, then shared."""
         if self._wts is None:
-            assert self.make is not None, "a workspace with errors is never built"
-            self._wts = self.make(start)
+            assert self.build is not None, "a workspace with errors is never built"
+            self._wts = self.build(start)
             return self._wts
         return with_initial(self._wts, start)
 
@@ -651,7 +653,7 @@ def _check_grid(chk: _Checker, ws: Mapping, path: str) -> _Workspace:
                         move_cost=move_cost, stay=stay, stay_cost=stay_cost,
                         labels=labels, limits=limits)
 
-    space.make = make
+    space.build = make
     return space
 
 
@@ -722,7 +724,7 @@ def _check_graph(chk: _Checker, ws: Mapping, path: str) -> _Workspace:
                          stay=stay, stay_cost=stay_cost, labels=labels, coords=coords,
                          limits=limits)
 
-    space.make = make
+    space.build = make
     return space
 
 
@@ -797,7 +799,7 @@ def _check_workspace(chk: _Checker, ws, path: str) -> _Workspace:
     chk.keys(ws, path, WORKSPACE_KEYS)
     out = _check_grid(chk, ws, path) if "grid" in ws else _check_graph(chk, ws, path)
     if len(chk.errors) + chk.more > before:
-        out.make = None
+        out.build = None
     return out
 
 
@@ -885,7 +887,7 @@ def _check_total_regions(chk: _Checker, shared: _Workspace | None, robots: dict)
             chk.error(ws.path, f"the workspaces have {total:,} regions together "
                       f"with this one, more than the cap of "
                       f"{chk.caps.total_regions:,} regions in all")
-            ws.make = None
+            ws.build = None
             return
 
 
@@ -1246,7 +1248,7 @@ def _build(robots: dict, source: str | None) -> dict[str, WTS]:
     wts = {}
     for r, (ws, start) in robots.items():
         try:
-            wts[r] = ws.build(start)
+            wts[r] = ws.wts(start)
         except ValueError as err:  # a case the checks above missed: still no half-load
             raise SpecErrors([SpecError(source, join("robots", r), str(err))]) from None
     return wts
