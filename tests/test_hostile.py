@@ -168,10 +168,12 @@ REFUSED = {
                            "(YAML 1.1 reads 1e308 as text: a number with an "
                            "exponent needs a dot and a signed exponent, 1.0e+308)"),
     "X nested 400 deep": (deep_task("X " * 400 + "r@b"),
-                          "task: the task nests 400 operators deep, more than the "
-                          "cap of 200"),
-    "500-long U chain": (deep_task(" U ".join(["r@a"] * 500)), "operators deep"),
-    "5000 negations": (deep_task("!" * 5000 + "r@b"), "operators deep"),
+                          "task: syntax error at line 1, column 401 of the formula "
+                          "(line 7 of the file): expected at most 200 levels of "
+                          "nested operators"),
+    "500-long U chain": (deep_task(" U ".join(["r@a"] * 500)),
+                         "levels of nested operators"),
+    "5000 negations": (deep_task("!" * 5000 + "r@b"), "levels of nested operators"),
     "240,000-character task": (deep_task(" & ".join(["F r@b"] * 30000)),
                                "the task has 239,997 characters, more than the cap "
                                "of 100,000"),
