@@ -9,8 +9,9 @@ from __future__ import annotations
 import importlib
 import time
 
+from .engine import check_alpha
 from .errors import ResourceLimit
-from .limits import Limits
+from .limits import Limits, out_of_memory
 from .ltl.syntax import Formula
 from .plan import Outcome, Result
 
@@ -48,60 +49,73 @@ def load_spec(path):
 
 
 def engine_module(name: str):
-    """The engine module: it has ``solve(problem, nba, *, alpha, limits)``."""
+    """The engine module (the contract of :mod:`ltlsym.engine`)."""
     if name not in ENGINES:
         raise ValueError(f"unknown engine {name!r} (choose from {', '.join(ENGINES)})")
     return importlib.import_module(ENGINES[name])
 
 
+def objective(problem, nba=None, limits: Limits | None = None):
+    """``phi`` of ``problem`` as the engines check it (:mod:`ltlsym.objective`):
+    invariants and recurrence marks split off, the rest translated (within
+    ``limits``); or, with ``nba`` (an automaton for the whole of ``phi``), that
+    automaton alone."""
+    from .objective import objective as _objective
+
+    return _objective(problem.formula, lambda f: translate(f, limits=limits), nba=nba)
+
+
 def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
           timeout: float | None = None, max_memory: int | None = None,
           compare_full: bool = False, nba=None, explain: bool = False,
-          **engine_options) -> Result:
+          **options) -> Result:
     """Minimal-cost plan for ``problem`` (or a proof that none exists).
 
-    With ``prune`` the robots' wTSs are first reduced by Algorithm 1 of the paper
-    and the optimum is over the reduced model; otherwise it is the exact optimum
-    of the full model. Every plan returned has passed :func:`ltlsym.plan.verify`
-    against the full model.
+    The optimum is over every plan of the team (docs/semantics.md), whatever
+    automaton ``phi`` becomes (``nba``: a user's automaton for ``phi``). With
+    ``prune`` the robots' wTSs are first reduced by Algorithm 1 of the paper
+    and the optimum is over the reduced model; otherwise it is the exact
+    optimum of the full model. ``options`` are the engine's (``OPTIONS`` of
+    its module) and, with ``prune``, pruning's; any other is refused. Every
+    plan returned has passed :func:`ltlsym.plan.verify` against the full model.
     """
     from .plan import verify
 
-    alpha = problem.alpha if alpha is None else alpha
+    alpha = check_alpha(problem.alpha if alpha is None else alpha)
+    eng = engine_module(engine)
+    _check_options(eng, engine, prune, options)
     limits = Limits(timeout, max_memory)
     started = time.perf_counter()
-    t0 = time.perf_counter()
     try:
-        nba = translate(problem.formula, limits=limits) if nba is None else nba
+        obj = objective(problem, nba, limits)
     except ResourceLimit as exc:  # the translation reached the limit: no automaton
         stats = {"seconds": time.perf_counter() - started,
-                 "seconds_translate": time.perf_counter() - t0}
+                 "seconds_translate": time.perf_counter() - started}
         return Result(problem.name, None, engine, prune, alpha, None, stats,
                       status="resource limit", message=str(exc))
-    translate_s = time.perf_counter() - t0
-    eng = engine_module(engine)
+    translate_s = time.perf_counter() - started
     try:
-        outcome = _run(problem, nba, eng, alpha, limits, prune, engine_options)
+        outcome = _run(problem, obj, eng, alpha, limits, prune, options)
         if compare_full and prune:
-            t_full = time.perf_counter()
-            full = eng.solve(problem, nba, alpha=alpha, limits=limits,
-                             **_engine_only(engine_options))
-            outcome.stats["full_seconds"] = time.perf_counter() - t_full
-            full_cost = None if full.plan is None else full.plan.cost(alpha)
-            outcome.stats["full_cost"] = full_cost
-            if full_cost is not None and outcome.plan is not None:
-                outcome.stats["optimality_gap"] = outcome.plan.cost(alpha) - full_cost
-    except ResourceLimit as exc:
-        stats = _base_stats(problem, nba, started, translate_s)
+            _compare_full(problem, obj, eng, alpha, limits, options, outcome)
+    except (ResourceLimit, MemoryError) as exc:
+        if isinstance(exc, MemoryError):
+            exc.__traceback__ = None  # let go of the frames that hold the memory
+            exc = out_of_memory(limits)
+        stats = _base_stats(problem, obj, started, translate_s)
         return Result(problem.name, None, engine, prune, alpha, None, stats,
                       status="resource limit", message=str(exc))
     if outcome.plan is not None:
         verify(problem, outcome.plan)
-    stats = _base_stats(problem, nba, started, translate_s)
+    stats = _base_stats(problem, obj, started, translate_s)
     stats.update(outcome.stats)
     stats["seconds"] = time.perf_counter() - started
+    from .model.waypoints import world_steps
+
     result = Result(problem.name, outcome.plan is not None, engine, prune, alpha,
-                    outcome.plan, stats)
+                    outcome.plan, stats,
+                    world=None if outcome.plan is None else world_steps(problem,
+                                                                        outcome.plan))
     if explain and outcome.plan is None:
         from .explain import explained
 
@@ -120,23 +134,40 @@ def explain_unsat(problem, engine: str = DEFAULT_ENGINE,
     return _explain_unsat(problem, engine, timeout=timeout)
 
 
-def _run(problem, nba, eng, alpha, limits, prune, options) -> Outcome:
+def _check_options(eng, name: str, prune: bool, options: dict) -> None:
+    from .engine import check_options
+    from .prune import PRUNE_OPTIONS
+
+    extra = PRUNE_OPTIONS if prune else {}
+    where = f"engine {name!r}" + (" with pruning" if prune else "")
+    check_options(eng, options, extra, where)
+
+
+def _run(problem, obj, eng, alpha, limits, prune, options) -> Outcome:
     if prune:
         from .prune import solve_pruned
 
-        return solve_pruned(problem, nba, eng, alpha=alpha, limits=limits, **options)
-    return eng.solve(problem, nba, alpha=alpha, limits=limits, **_engine_only(options))
+        return solve_pruned(problem, obj, eng, alpha=alpha, limits=limits, **options)
+    return eng.solve(problem, obj, alpha=alpha, limits=limits, **options)
 
 
-def _engine_only(options: dict) -> dict:
-    """``options`` without the pruning ones (choice, order, ...) of ltlsym.prune."""
+def _compare_full(problem, obj, eng, alpha, limits, options, outcome) -> None:
+    """``compare_full``: the full model's optimum and pruning's gap, in stats."""
     from .prune import PRUNE_OPTIONS
 
-    return {k: v for k, v in options.items() if k not in PRUNE_OPTIONS}
+    t_full = time.perf_counter()
+    full = eng.solve(problem, obj, alpha=alpha, limits=limits,
+                     **{k: v for k, v in options.items() if k not in PRUNE_OPTIONS})
+    outcome.stats["full_seconds"] = time.perf_counter() - t_full
+    full_cost = None if full.plan is None else full.plan.cost(alpha)
+    outcome.stats["full_cost"] = full_cost
+    if full_cost is not None and outcome.plan is not None:
+        outcome.stats["optimality_gap"] = outcome.plan.cost(alpha) - full_cost
 
 
-def _base_stats(problem, nba, started: float, translate_s: float) -> dict:
-    return {"nba_states": nba.num_states,
-            "product_states": problem.nominal_regions * nba.num_states,
-            "seconds": time.perf_counter() - started,
-            "seconds_translate": translate_s}
+def _base_stats(problem, obj, started: float, translate_s: float) -> dict:
+    stats = obj.stats()
+    stats.update(product_states=problem.nominal_regions * obj.nba.num_states,
+                 seconds=time.perf_counter() - started,
+                 seconds_translate=translate_s)
+    return stats

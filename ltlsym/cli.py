@@ -13,7 +13,6 @@ import argparse
 import contextlib
 import errno
 import importlib.util
-import json
 import logging
 import math
 import os
@@ -318,7 +317,7 @@ def cmd_plan(args) -> int:
                            **_engine_options(args))
     log.info("solve: %.3f s (%s)", time.perf_counter() - t0,
              _phase_seconds(result.stats))
-    print(_plan_json(problem, result) if args.json else report.render_plan(result))
+    print(result.to_json(indent=2) if args.json else report.render_plan(result))
     if args.waypoints:
         _waypoints(problem, result, args.waypoints)
     if args.plot or args.animate:
@@ -333,18 +332,6 @@ def _phase_seconds(stats: dict) -> str:
     parts = [f"{k[len('seconds_'):]} {v:.3f} s" for k, v in (stats or {}).items()
              if k.startswith("seconds_") and isinstance(v, (int, float))]
     return ", ".join(parts) or "no phase times"
-
-
-def _plan_json(problem, result) -> str:
-    """The plan JSON; with map workspaces it gains ``world`` coordinates."""
-    from .model.waypoints import world_steps
-
-    world = world_steps(problem, result.plan)
-    if world is None:
-        return result.to_json(indent=2)
-    out = json.loads(result.to_json())
-    out["world"] = world
-    return json.dumps(out, indent=2)
 
 
 def _check_waypoints(problem, path) -> None:

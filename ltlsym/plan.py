@@ -62,6 +62,7 @@ class Result:
     status: str = "ok"
     message: str = ""
     explanation: tuple[str, ...] | None = None
+    world: dict | None = None  # map workspaces: the plan in metres (docs/maps.md)
 
     @property
     def optimal_over(self) -> str:
@@ -98,6 +99,8 @@ class Result:
         if self.explanation is not None:
             out["explanation"] = list(self.explanation)
         out["stats"] = self.stats
+        if self.world is not None:
+            out["world"] = self.world
         return out
 
     def to_json(self, indent: int | None = None) -> str:
@@ -134,6 +137,32 @@ class Outcome:
     stats: dict = field(default_factory=dict)
 
 
+def canonical(prefix: list[Joint], cycle: list[Joint]) -> tuple[list, list]:
+    """The canonical lasso of the run ``prefix cycle^omega``: the primitive
+    cycle (no shorter cycle repeats to it), then the shortest prefix (while the
+    prefix ends with the cycle's last state, that state starts the cycle)."""
+    prefix, cycle = list(prefix), list(cycle)
+    n = len(cycle)
+    for p in range(1, n + 1):
+        if n % p == 0 and cycle == cycle[:p] * (n // p):
+            cycle = cycle[:p]
+            break
+    while prefix and prefix[-1] == cycle[-1]:
+        cycle = [prefix.pop()] + cycle[:-1]
+    return prefix, cycle
+
+
+def canonical_plan(problem, prefix: list[Joint], cycle: list[Joint]) -> Plan:
+    """The plan of the lasso ``prefix cycle^omega`` in canonical form, with its
+    costs added up from the wTSs (exact numbers)."""
+    prefix, cycle = canonical(prefix, cycle)
+    run = prefix + cycle[:1]
+    loop = cycle + cycle[:1]
+    return Plan(problem.robots, tuple(prefix), tuple(cycle),
+                sum((problem.joint_cost(a, b) for a, b in pairwise(run)), 0),
+                sum((problem.joint_cost(a, b) for a, b in pairwise(loop)), 0))
+
+
 def _close(a, b) -> bool:
     return math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-9)
 
@@ -158,7 +187,8 @@ def verify(problem, plan: Plan) -> None:
     The run starts at the initial joint state, every step (the cycle's closing
     step ``suffix[-1] -> suffix[0]`` included) is a move of every robot's wTS,
     ``phi`` holds on the lasso word (``ltl.semantics.holds``) and
-    ``prefix_cost`` / ``suffix_cost`` are the sums of the move costs. Raises
+    ``prefix_cost`` / ``suffix_cost`` are the sums of the move costs and the
+    lasso is canonical (:func:`canonical`). Raises
     :class:`VerificationError` naming the first failure.
     """
     from .ltl.semantics import holds
@@ -194,3 +224,7 @@ def verify(problem, plan: Plan) -> None:
     if not holds(problem.formula, prefix, cycle):
         raise VerificationError(f"phi does not hold on the plan's lasso: "
                                 f"{problem.formula}")
+    if canonical(list(plan.prefix), list(plan.suffix)) != (list(plan.prefix),
+                                                        list(plan.suffix)):
+        raise VerificationError("the lasso is not canonical: its prefix could be "
+                                "shorter or its cycle repeats a shorter one")

@@ -620,7 +620,8 @@ class Reduction:
 Oracle = Callable[[Problem], tuple[bool, "int | None"]]
 
 
-def reduce(problem: Problem, nba, oracle: Oracle, *, choice: str = "lowest_degree",
+def reduce(problem: Problem, objective, oracle: Oracle, *,
+           choice: str = "lowest_degree",
            order: str = "min", seed: int = 0, labels: str = "all",
            disjuncts: str = "choose", limits=None,
            full_oracle: Callable[[], bool | None] | None = None) -> Reduction:
@@ -680,14 +681,16 @@ def reduce(problem: Problem, nba, oracle: Oracle, *, choice: str = "lowest_degre
                      iterations, nonempty, reachable, stage, full_check)
 
 
-PRUNE_OPTIONS = ("choice", "order", "seed", "labels", "disjuncts", "full_check")
+PRUNE_OPTIONS = {"choice": "lowest_degree", "order": "min", "seed": 0,
+                 "labels": "all", "disjuncts": "choose", "full_check": True}
+"""Pruning's options (:func:`solve_pruned`) and their defaults."""
 
 
 class EngineDisagreement(AssertionError):
     """An engine's ``nonempty`` and its ``solve`` disagree on one problem: a bug."""
 
 
-def solve_pruned(problem: Problem, nba, engine, *, alpha, limits,
+def solve_pruned(problem: Problem, objective, engine, *, alpha, limits,
                  choice: str = "lowest_degree", order: str = "min", seed: int = 0,
                  labels: str = "all", disjuncts: str = "choose",
                  full_check: bool = True, **options) -> Outcome:
@@ -704,20 +707,20 @@ def solve_pruned(problem: Problem, nba, engine, *, alpha, limits,
     started = time.perf_counter()
 
     def oracle(reduced):
-        return engine.nonempty(reduced, nba, limits=limits, **options)
+        return engine.nonempty(reduced, objective, limits=limits, **options)
 
     def full_oracle():
         return oracle(problem)[0]
 
     try:
-        red = reduce(problem, nba, oracle, choice=choice, order=order, seed=seed,
+        red = reduce(problem, objective, oracle, choice=choice, order=order, seed=seed,
                      labels=labels, disjuncts=disjuncts, limits=limits,
                      full_oracle=full_oracle if full_check else None)
     except MemoryError:  # the engines' own are theirs to report
         raise out_of_memory(limits) from None
     prune_s = time.perf_counter() - started
     t0 = time.perf_counter()
-    outcome = engine.solve(problem.restrict(red.domains), nba, alpha=alpha,
+    outcome = engine.solve(problem.restrict(red.domains), objective, alpha=alpha,
                            limits=limits, **options)
     if (outcome.plan is not None) != red.nonempty:
         raise EngineDisagreement(
@@ -726,7 +729,7 @@ def solve_pruned(problem: Problem, nba, engine, *, alpha, limits,
             f"{'found a plan' if outcome.plan is not None else 'found none'} "
             f"on the reduced model {_sizes(red)}")
     stats = {k: v for k, v in outcome.stats.items() if k != "product_states"}
-    stats.update(_prune_stats(problem, nba, red, choice, order))
+    stats.update(_prune_stats(problem, objective, red, choice, order))
     stats["seconds_prune"] = prune_s
     stats["seconds_final_solve"] = time.perf_counter() - t0
     return Outcome(outcome.plan, stats)
@@ -736,10 +739,10 @@ def _sizes(red: Reduction) -> dict[str, int]:
     return {r: len(d) for r, d in red.domains.items()}
 
 
-def _prune_stats(problem: Problem, nba, red: Reduction, choice: str,
+def _prune_stats(problem: Problem, objective, red: Reduction, choice: str,
                  order: str) -> dict:
     sizes = _sizes(red)
-    nominal = math.prod(sizes.values()) * nba.num_states
+    nominal = math.prod(sizes.values()) * objective.nba.num_states
     return {"reduced_regions": sizes,
             "initial_reduced_regions": dict(red.initial_sizes),
             "prune_iterations": red.iterations,
