@@ -1,38 +1,44 @@
-"""The explicit engine: build the reachable product, then its optimal lasso.
+"""The explicit engine: build the reachable product, then the optimal team lasso.
 
-``solve(problem, nba, *, alpha, limits) -> Outcome`` (docs/internals.md). Phases,
-each timed in ``stats``: ``product`` (breadth-first construction in numpy
-arrays), ``scc`` (prefix costs by multi-source Dijkstra and the fair SCCs) and
-``search`` (the best-first lasso search of :mod:`ltlsym.explicit.search`).
+``solve(problem, objective, *, alpha, limits) -> Outcome`` (docs/internals.md).
+Phases, each timed in ``stats``: ``product`` (breadth-first construction of the
+team's product with the objective's automaton, in numpy arrays, joint states
+violating the invariant dropped), ``scc`` (prefix costs by multi-source
+Dijkstra and the fair cores of :func:`~ltlsym.explicit.search.fair_cores`) and
+``search`` (the exact cycle search of :class:`~ltlsym.explicit.search.CycleSearch`).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
-from itertools import pairwise
 
+import numpy as np
+
+from ..engine import check_alpha
 from ..limits import NO_LIMITS, Limits
 from ..model.wts import Problem
-from ..plan import Outcome, Plan
-from .product import Product, build_product
-from .search import LassoSearch, fair_sccs, graph, shortest_from
+from ..objective import Objective, as_objective
+from ..plan import Outcome, canonical_plan
+from ..transfer import Profiles
+from .product import Product, ap_bits, build_product, compile_state
+from .search import CycleSearch, Fair, fair_cores, graph, mark_bits, shortest_from
+from .search import team_graph as _team_graph
 
 NAME = "explicit"
+OPTIONS: dict = {}
 
 
-def solve(problem: Problem, nba, *, alpha=1, limits: Limits = NO_LIMITS,
-          **options) -> Outcome:
-    """The minimal ``prefix_cost + alpha * suffix_cost`` lasso of the product of
-    ``problem``'s wTSs (as given) with ``nba``, or ``Outcome(None, stats)``.
-
-    No options are read; others' options are accepted and ignored, so that one
-    call can serve every engine.
-    """
-    if alpha < 0:
-        raise ValueError(f"alpha must be >= 0, got {alpha!r}")
+def solve(problem: Problem, objective: Objective, *, alpha=1,
+          limits: Limits = NO_LIMITS) -> Outcome:
+    """The minimal ``prefix_cost + alpha * suffix_cost`` plan of ``problem``'s
+    wTSs (as given) for ``objective`` (or an automaton for the whole of
+    ``phi``), or ``Outcome(None, stats)``."""
+    alpha = check_alpha(alpha)
+    objective = as_objective(objective)
     stats: dict = {}
     t0 = time.perf_counter()
-    prod = build_product(problem, nba, limits)
+    prod, bit, words = product(problem, objective, limits)
     stats.update(reachable_states=prod.num_states, reachable_edges=prod.num_edges,
                  accepting_states=int(prod.accepting.sum()), product_layers=prod.layers,
                  seconds_product=time.perf_counter() - t0)
@@ -40,43 +46,95 @@ def solve(problem: Problem, nba, *, alpha=1, limits: Limits = NO_LIMITS,
     t0 = time.perf_counter()
     g = graph(prod)
     d, d_pred = shortest_from(g, prod.initial)
-    sccs = fair_sccs(prod, g)
-    stats.update(sccs=sccs.count, fair_sccs=sccs.fair_count,
+    masks = prod.masks(words)
+    marks = mark_bits(objective, masks, bit, words)
+    fair = fair_cores(prod, g, marks, objective)
+    stats.update(sccs=fair.sccs, fair_sccs=fair.cores, fair_states=int(fair.fair.sum()),
                  seconds_scc=time.perf_counter() - t0)
     limits.check()
     t0 = time.perf_counter()
-    if sccs.fair_count == 0:
+    if not fair.fair[prod.initial].any():
         stats["seconds_search"] = time.perf_counter() - t0
         return Outcome(None, stats)
-    search = LassoSearch(prod, sccs, d, d_pred, alpha, limits)
+    profiles = None if objective.universal else Profiles(objective.nba)
+    if profiles is not None:
+        marks, objective = accepting_mark(prod, fair, marks, objective)
+    team = team_graph(prod, fair, objective, masks, marks, bit, profiles)
+    stats["team_states"] = len(team.codes)
+    search = CycleSearch(prod, team, objective, profiles, d, d_pred, fair, alpha,
+                         limits)
     lasso = search.run()
     stats.update({f"search_{k}": v for k, v in search.stats.items()})
     stats["seconds_search"] = time.perf_counter() - t0
     if lasso is None:
-        return Outcome(None, stats)
-    return Outcome(plan_of(problem, prod, lasso.prefix, lasso.cycle), stats)
+        raise AssertionError("explicit engine: a fair initial state but no cycle")
+    prefix = [prod.joint(p) for p in lasso.prefix]
+    cycle = [_joint(prod, team.regs[:, x]) for x in lasso.cycle]
+    return Outcome(canonical_plan(problem, prefix, cycle), stats)
 
 
-def nonempty(problem: Problem, nba, *, limits: Limits = NO_LIMITS,
-             **options) -> tuple[bool, int]:
-    """Has the product an accepting lasso? ``(answer, reachable states)``.
+def nonempty(problem: Problem, objective: Objective, *,
+             limits: Limits = NO_LIMITS) -> tuple[bool, int]:
+    """Has ``problem`` a plan for ``objective``? ``(answer, reachable states)``.
 
     Emptiness only (for the growth loop of :mod:`ltlsym.prune`): the reachable
-    product and its fair SCCs, without prefix costs or the lasso search.
+    product and its fair cores, without prefix costs or the cycle search.
     """
-    prod = build_product(problem, nba, limits)
+    objective = as_objective(objective)
+    prod, bit, words = product(problem, objective, limits)
     limits.check()
-    return fair_sccs(prod, graph(prod)).fair_count > 0, prod.num_states
+    marks = mark_bits(objective, prod.masks(words), bit, words)
+    fair = fair_cores(prod, graph(prod), marks, objective)
+    return bool(fair.fair[prod.initial].any()), prod.num_states
 
 
-def plan_of(problem: Problem, prod: Product, prefix: list[int],
-            cycle: list[int]) -> Plan:
-    """The plan of a product lasso; costs re-added from the wTSs (exact numbers)."""
-    pre = [prod.joint(p) for p in prefix]
-    suf = [prod.joint(p) for p in cycle]
-    run = pre + suf[:1]
-    prefix_cost = sum((problem.joint_cost(a, b) for a, b in pairwise(run)), 0)
-    loop = suf + suf[:1]
-    suffix_cost = sum((problem.joint_cost(a, b) for a, b in pairwise(loop)), 0)
-    return Plan(problem.robots, tuple(pre), tuple(suf), prefix_cost, suffix_cost)
+def product(problem: Problem, objective: Objective,
+            limits: Limits) -> tuple[Product, dict[str, int], int]:
+    """The reachable product of the team with the objective's automaton, over
+    letters of every proposition the objective names; joint states that violate
+    the invariant are not part of it."""
+    aps = list(dict.fromkeys((*objective.nba.aps, *problem.aps)))
+    bit, words = ap_bits(aps)
+    test = compile_state(objective.invariant, bit, words)
+    return build_product(problem, objective.nba, limits, aps,
+                         lambda _regs, masks: test(masks)), bit, words
 
+
+def accepting_mark(prod: Product, fair: Fair, marks: np.ndarray,
+                   objective: Objective) -> tuple[np.ndarray, Objective]:
+    """One more required mark, set at the joint states of accepting core
+    states: the automaton's run on an accepted lasso enters accepting states
+    infinitely often, on a cycle of the product inside a core, so every
+    accepted cycle of the team visits such a joint state. Often few (a
+    counter's last level), they are a good place to freeze the cycle."""
+    bit = len(objective.marks)
+    at = np.isin(prod.code, np.unique(prod.code[prod.accepting & fair.core]))
+    if at[fair.core].all():
+        return marks, objective
+    if bit > 61 or marks.dtype == object:
+        marks = marks.astype(object) | np.where(at, 1 << bit, 0).astype(object)
+    else:
+        marks = marks | (at.astype(np.int64) << bit)
+    acceptance = tuple((need | 1 << bit, avoid) for need, avoid in objective.acceptance)
+    return marks, dataclasses.replace(objective, acceptance=acceptance)
+
+
+def team_graph(prod: Product, fair: Fair, objective: Objective, masks: np.ndarray,
+               marks: np.ndarray, bit: dict[str, int], profiles: Profiles | None):
+    """The team graph of the cores, with marks and automaton letters per state."""
+    letters = np.zeros(prod.num_states, dtype=np.int64)
+    if profiles is not None:
+        nba_bits = [bit[a] for a in objective.nba.aps]
+        sub = np.zeros(prod.num_states, dtype=object)
+        for k, b in enumerate(nba_bits):
+            on = ((masks[:, b // 64] >> np.uint64(b % 64)) & np.uint64(1)) == 1
+            sub[on] += 1 << k
+        for value in set(sub[fair.core].tolist()):
+            letter = frozenset(a for k, a in enumerate(objective.nba.aps)
+                               if value >> k & 1)
+            letters[sub == value] = profiles.letter(letter)
+    return _team_graph(prod, fair.core, marks, letters)
+
+
+def _joint(prod: Product, regs: np.ndarray) -> tuple:
+    return tuple(m.regions[int(regs[i])] for i, m in enumerate(prod.moves))

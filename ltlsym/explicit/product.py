@@ -12,6 +12,7 @@ The result is a CSR successor list; no per-edge Python object is made.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -45,13 +46,13 @@ class RobotMoves:
 
 @dataclass(frozen=True)
 class CompiledNBA:
-    """The nba's edges grouped by source state, each guard as cube masks."""
+    """The nba's edges grouped by source state, each guard a test on letters."""
 
     num_states: int
     initial: tuple[int, ...]
     accepting: np.ndarray  # bool per state
-    edges: tuple[tuple[tuple[int, np.ndarray, np.ndarray, bool], ...], ...]
-    # per source state: (dst, pos (cubes, words), neg (cubes, words), always)
+    edges: tuple[tuple[tuple[int, Callable[[np.ndarray], np.ndarray], bool], ...], ...]
+    # per source state: (dst, test(masks) -> bool array, always)
 
 
 @dataclass
@@ -88,6 +89,14 @@ class Product:
     def joint(self, p: int) -> Joint:
         """The joint state (one region per robot) of product state ``p``."""
         return tuple(m.regions[int(self.regs[i, p])] for i, m in enumerate(self.moves))
+
+    def masks(self, words: int | None = None) -> np.ndarray:
+        """The letter (proposition bitmask row) of every product state."""
+        words = self.moves[0].bits.shape[1] if words is None else words
+        out = np.zeros((self.num_states, words), dtype=np.uint64)
+        for i, mv in enumerate(self.moves):
+            out |= mv.bits[self.regs[i]]
+        return out
 
     def src(self) -> np.ndarray:
         """The source state of every edge (CSR row index)."""
@@ -134,32 +143,15 @@ def robot_moves(problem: Problem, robot: str, bit: dict[str, int],
 
 
 def compile_nba(nba, bit: dict[str, int], words: int) -> CompiledNBA:
-    """Group the nba's edges by source and turn every cube into two masks."""
+    """Group the nba's edges by source and compile every guard's formula."""
     per_src: list[list] = [[] for _ in range(nba.num_states)]
     for e in nba.edges:
-        cubes = e.guard.cubes
-        pos = np.array([_mask([bit[a] for a in c.pos], words) for c in cubes],
-                       dtype=np.uint64).reshape(len(cubes), words)
-        neg = np.array([_mask([bit[a] for a in c.neg], words) for c in cubes],
-                       dtype=np.uint64).reshape(len(cubes), words)
-        per_src[e.src].append((e.dst, pos, neg, e.guard.is_true))
+        per_src[e.src].append((e.dst, compile_state(e.guard.formula, bit, words),
+                               e.guard.is_true))
     acc = np.zeros(nba.num_states, dtype=bool)
     acc[list(nba.accepting)] = True
     return CompiledNBA(nba.num_states, tuple(sorted(nba.initial)), acc,
                        tuple(tuple(es) for es in per_src))
-
-
-def guard_holds(masks: np.ndarray, pos: np.ndarray, neg: np.ndarray) -> np.ndarray:
-    """Which letters (rows of ``masks``) satisfy the guard ``OR_c (pos_c, neg_c)``."""
-    out = np.zeros(len(masks), dtype=bool)
-    if masks.shape[1] == 1:  # the usual case: at most 64 propositions
-        flat = masks[:, 0]
-        for p, n in zip(pos[:, 0], neg[:, 0], strict=True):
-            out |= ((flat & p) == p) & ((flat & n) == 0)
-        return out
-    for p, n in zip(pos, neg, strict=True):
-        out |= np.all((masks & p) == p, axis=1) & np.all((masks & n) == 0, axis=1)
-    return out
 
 
 def nba_post(cnba: CompiledNBA, qs: np.ndarray, masks: np.ndarray
@@ -174,8 +166,8 @@ def nba_post(cnba: CompiledNBA, qs: np.ndarray, masks: np.ndarray
             continue
         sub = order[lo:hi]
         sub_masks = masks[sub]
-        for dst, pos, neg, always in cnba.edges[q]:
-            hit = sub if always else sub[guard_holds(sub_masks, pos, neg)]
+        for dst, test, always in cnba.edges[q]:
+            hit = sub if always else sub[test(sub_masks)]
             rows.append(hit)
             dsts.append(np.full(len(hit), dst, dtype=np.int64))
     if not rows:
@@ -252,9 +244,15 @@ class _KeyIndex:
         return ids, new
 
 
-def build_product(problem: Problem, nba, limits: Limits = NO_LIMITS) -> Product:
-    """The part of the product reachable from its initial states (BFS)."""
-    bit, words = ap_bits(nba.aps)
+def build_product(problem: Problem, nba, limits: Limits = NO_LIMITS, aps=None,
+                  keep=None) -> Product:
+    """The part of the product reachable from its initial states (BFS).
+
+    Letters are bitmasks over ``aps`` (default: the nba's; they must include
+    them); ``keep(regs, masks) -> bool array`` (robots x m regions, m letters)
+    drops the joint states it refuses (an invariant), the initial one included.
+    """
+    bit, words = ap_bits(nba.aps if aps is None else aps)
     moves = tuple(robot_moves(problem, r, bit, words) for r in problem.robots)
     cnba = compile_nba(nba, bit, words)
     nq = cnba.num_states
@@ -284,6 +282,8 @@ def build_product(problem: Problem, nba, limits: Limits = NO_LIMITS) -> Product:
     s0 = np.array([[problem.wts[r].index[problem.wts[r].initial]]
                    for r in problem.robots], dtype=np.int64).reshape(len(sizes), 1)
     q0 = np.array(cnba.initial, dtype=np.int64)
+    if keep is not None and not keep(s0, letters(s0))[0]:
+        q0 = q0[:0]
     rows, qdst = nba_post(cnba, q0, np.repeat(letters(s0), len(q0), axis=0))
     keys = np.unique(encode(s0)[0] * nq + qdst)
     init_ids, _ = index.ids(keys)
@@ -299,7 +299,7 @@ def build_product(problem: Problem, nba, limits: Limits = NO_LIMITS) -> Product:
             limits.check()
             ids = np.arange(lo + a, lo + b, dtype=np.int64)
             e_src, e_key, e_cost = _expand(fcode[a:b], fq[a:b], ids, moves, cnba,
-                                           sizes, strides, encode, letters, nq)
+                                           sizes, strides, encode, letters, nq, keep)
             e_dst, fresh = index.lookup(e_key)  # new ids ascend with the keys
             code_parts.append(fresh // nq)
             q_parts.append(fresh % nq)
@@ -336,7 +336,8 @@ def _chunks(fcode, moves, sizes, strides):
     return list(zip(bounds[:-1].tolist(), bounds[1:].tolist(), strict=True))
 
 
-def _expand(fcode, fq, ids, moves, cnba, sizes, strides, encode, letters, nq):
+def _expand(fcode, fq, ids, moves, cnba, sizes, strides, encode, letters, nq,
+            keep=None):
     """Product edges out of the frontier states ``ids``: (src id, dst key, cost).
 
     Joint successors are computed once per distinct joint state, then joined
@@ -346,8 +347,11 @@ def _expand(fcode, fq, ids, moves, cnba, sizes, strides, encode, letters, nq):
     uregs = np.array([(ucode // strides[i]) % sizes[i] for i in range(len(sizes))],
                      dtype=np.int64).reshape(len(sizes), len(ucode))
     urow, new_regs, jcost = joint_post(moves, uregs)
-    jcode = encode(new_regs)
     jmask = letters(new_regs)
+    if keep is not None:
+        ok = keep(new_regs, jmask)
+        urow, new_regs, jcost, jmask = urow[ok], new_regs[:, ok], jcost[ok], jmask[ok]
+    jcode = encode(new_regs)
     counts = np.bincount(urow, minlength=len(ucode))
     ptr = np.cumsum(counts) - counts
     cnt = counts[inv]
@@ -356,3 +360,31 @@ def _expand(fcode, fq, ids, moves, cnba, sizes, strides, encode, letters, nq):
     row = ptr[inv][rep] + (np.arange(len(rep), dtype=np.int64) - first[rep])
     k, qdst = nba_post(cnba, fq[rep], jmask[row])
     return ids[rep[k]], jcode[row[k]] * nq + qdst, jcost[row[k]]
+
+
+def compile_state(formula, bit: dict[str, int], words: int):
+    """A state formula as a test on letters: ``test(masks) -> bool array``
+    (``masks``: one row of proposition bits per joint state)."""
+    from ..ltl import syntax as S
+
+    def test(masks: np.ndarray, f=formula) -> np.ndarray:
+        op = f.op
+        if op == S.TRUE:
+            return np.ones(len(masks), dtype=bool)
+        if op == S.FALSE:
+            return np.zeros(len(masks), dtype=bool)
+        if op == S.AP:
+            k = bit[f.name]
+            return (masks[:, k // 64] >> np.uint64(k % 64)) & np.uint64(1) == 1
+        if op == S.NOT:
+            return ~test(masks, f.args[0])
+        parts = (test(masks, a) for a in f.args)
+        out = next(parts).copy()
+        for p in parts:
+            if op == S.AND:
+                out &= p
+            else:
+                out |= p
+        return out
+
+    return test

@@ -65,10 +65,13 @@ class Backend:
         return out
 
 
-def make_backend(backend: str | None = None, reorder: bool = False) -> Backend:
+def make_backend(backend: str | None = None, reorder: bool = False,
+                 max_memory: int | None = None) -> Backend:
     """A fresh manager of ``backend`` (default: the best available).
 
-    ``reorder`` turns dynamic variable reordering on (off by default).
+    ``reorder`` turns dynamic variable reordering on (off by default);
+    ``max_memory``: CUDD's own budget in bytes (its operations then fail
+    inside a memory cap instead of the process at the data limit).
     """
     name = backend or available_backends()[0]
     if name == "cudd":
@@ -76,6 +79,8 @@ def make_backend(backend: str | None = None, reorder: bool = False) -> Backend:
             raise ValueError("BDD backend 'cudd' is not available in this dd build")
         bdd = cudd.BDD()
         bdd.configure(reordering=bool(reorder))
+        if max_memory is not None:
+            bdd.configure(max_memory=max(int(max_memory), 32 << 20))
         return Backend("cudd", bdd, cudd.and_exists, bool(reorder))
     if name == "autoref":
         bdd = dd.autoref.BDD()

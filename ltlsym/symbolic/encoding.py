@@ -1,24 +1,39 @@
-"""Binary encoding of the product ``wts_1 x ... x wts_N x nba`` in BDD variables.
+"""Binary encoding of the team, the objective's automaton and the cycle search
+in BDD variables.
 
 Every robot has one region variable of ``ceil(log2 |Q_i|)`` bits (most
-significant first); the NBA state is one more such variable. Each bit has three
-copies, interleaved bit by bit: current (``x``), next (``x'``) and frozen (the
-copy of the state at which a lasso's cycle starts, liveness-to-safety). One extra
-bit ``acc`` records that the cycle visited an accepting state. The NBA bits and
-``acc`` come first; robots follow in an order that keeps robots sharing a group
-or a formula conjunct adjacent.
+significant first); the automaton state is one more such variable. Each bit has
+three copies, interleaved bit by bit: current (``x``), next (``x'``) and frozen
+(the state at which the cycle search is frozen, liveness-to-safety; for the
+automaton: the state ``q0`` where the prefix joined the cycle). The cycle
+search adds the ids of two transfer profiles (:mod:`ltlsym.symbolic.profiles`;
+none when the automaton accepts every word), single bits for the phase (has
+the prefix joined?) and the objective's marks,
+updated in place, and tag bits numbering the cost classes of one image.
+Automaton, phase, profile and mark bits come first;
+robots follow in an order that keeps robots sharing a formula conjunct or a
+group adjacent.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, field
+from typing import Any
 
 from ..automata.nba import NBA
+from ..ltl import syntax as S
 from ..ltl.syntax import AND, atoms
 from ..model.wts import Problem, split_ap
 
 CUR, NXT, FRZ = 0, 1, 2
-ACC = "acc"
+PHASE = "joined"
+MOVED = "moved"
+ID_BITS = 16
+"""Bits of a transfer profile's id (``ltlsym.symbolic.profiles``)."""
+TAGS = tuple(f"tag{k}" for k in range(8))
+"""Bits that number a move's cost class while a whole image is processed at once."""
 
 
 def bits_for(n: int) -> int:
@@ -40,69 +55,85 @@ class Var:
 
 
 def robot_order(problem: Problem) -> tuple[str, ...]:
-    """Robots in a BDD-friendly order: greedy chain over shared conjuncts/groups.
-
-    Two robots are related once per top-level conjunct of the task and per group
-    that mentions both; each next robot is the unplaced one most related to the
-    last placed (ties: most related to all placed, then problem order).
-    """
-    robots = list(problem.robots)
-    weight = {(a, b): 0 for a in robots for b in robots}
+    """Robots in a BDD-friendly order: the robots of each top-level task
+    conjunct and of each group placed together, smallest clusters first (so
+    pairs that share a conjunct end up adjacent), the rest in problem order.
+    Linear in the size of the formula and the groups."""
     task = problem.task
-    conjuncts = task.args if task.op == AND else (task,)
-    clusters = [{split_ap(a)[0] for a in atoms(c) if "@" in a} for c in conjuncts]
-    clusters += [set(g.robots) for g in problem.groups]
-    for members in clusters:
-        members = [r for r in members if r in problem.wts]
-        for a in members:
-            for b in members:
-                if a != b:
-                    weight[a, b] += 1
-    first = next((split_ap(a)[0] for a in problem.aps
-                  if "@" in a and split_ap(a)[0] in problem.wts), robots[0])
-    order = [first]
-    rest = [r for r in robots if r != first]
-    while rest:
-        last = order[-1]
-        best = max(rest, key=lambda r: (weight[last, r],
-                                        sum(weight[p, r] for p in order),
-                                        -robots.index(r)))
-        order.append(best)
-        rest.remove(best)
+    parts = task.args if task.op == AND else (task,)
+    clusters = [[r for r in dict.fromkeys(split_ap(a)[0] for a in atoms(c) if "@" in a)
+                 if r in problem.wts] for c in parts]
+    clusters += [list(g.robots) for g in problem.groups]
+    order: dict[str, None] = {}
+    for members in sorted(clusters, key=len):
+        for r in members:
+            order.setdefault(r, None)
+    for r in problem.robots:
+        order.setdefault(r, None)
     return tuple(order)
+
+
+def _place_marks(enc: Encoding, owners: list[AbstractSet[str]]) -> list[str]:
+    """The robots' interleaved bits in order, each mark after its last robot."""
+    rank = {r: k for k, r in enumerate(enc.order)}
+    last: dict[int, list[str]] = {}
+    for m, robots in zip(enc.marks, owners, strict=True):
+        known = [rank[r] for r in robots if r in rank]
+        last.setdefault(max(known) if known else -1, []).append(m)
+    out = list(last.get(-1, []))
+    for k, r in enumerate(enc.order):
+        out += _interleave(enc.robot_vars[r]) + last.get(k, [])
+    return out
 
 
 @dataclass
 class Encoding:
-    """The product's variables in a BDD manager, with codes and decoding."""
+    """The variables in a BDD manager, with codes, predicates and decoding."""
 
     problem: Problem
     nba: NBA
-    bdd: object
+    bdd: Any  # a dd BDD manager (dd.cudd.BDD or dd.autoref.BDD)
     order: tuple[str, ...] = ()
     robot_vars: dict[str, Var] = field(default_factory=dict)
-    q: Var | None = None
+    q: Var = None  # the automaton state's variable, declared by build
+    profile_bits: tuple[tuple[str, ...], ...] = ()   # per profile: its id's bits
+    marks: tuple[str, ...] = ()
     _codes: dict = field(default_factory=dict)
     _preds: dict = field(default_factory=dict)
+    _formulas: dict = field(default_factory=dict)
 
     @classmethod
-    def build(cls, problem: Problem, nba: NBA, bdd, order=None,
-              nba_first: bool = True) -> Encoding:
-        """Declare the variables: ``acc`` and the NBA bits first (or last)."""
-        enc = cls(problem, nba, bdd, tuple(order or robot_order(problem)))
+    def build(cls, problem: Problem, nba: NBA, bdd, robot_order_=None,
+              profiles: bool = False, marks: int | Sequence[AbstractSet[str]] = 0
+              ) -> Encoding:
+        """Declare the variables; ``profiles``: the ids of two transfer
+        profiles (``ltlsym.symbolic.profiles``); ``marks``: how many mark bits,
+        or per mark the robots its state formula speaks of. A mark is declared
+        right after the bits of the last of its robots in the order: a set of
+        states in which each robot's marks follow its own moves (a ``G F``
+        target per robot) then has a BDD linear in the robots, not exponential
+        (marks of no robot, or an int, go on top)."""
+
+        enc = cls(problem, nba, bdd, tuple(robot_order_ or robot_order(problem)))
         enc.q = _make_var("q", nba.num_states)
-        robots = []
-        for r in enc.order:
-            v = _make_var(f"r{len(enc.robot_vars)}", len(problem.wts[r]))
-            enc.robot_vars[r] = v
-            robots += _interleave(v)
-        top = [ACC, *_interleave(enc.q)]
-        bdd.declare(*(top + robots if nba_first else robots + top))
+        for k, r in enumerate(enc.order):
+            enc.robot_vars[r] = _make_var(f"r{k}", len(problem.wts[r]))
+        enc.profile_bits = tuple(tuple(f"P{k}_{j}" for j in range(ID_BITS))
+                                 for k in (1, 2)) if profiles else ()
+        owners = [frozenset()] * marks if isinstance(marks, int) else list(marks)
+        enc.marks = tuple(f"m{j}" for j in range(len(owners)))
+        top = [*TAGS, *_interleave(enc.q), PHASE, MOVED]
+        for names in enc.profile_bits:
+            top += names
+        bdd.declare(*(top + _place_marks(enc, owners)))
         return enc
 
     # -- variable sets ---------------------------------------------------------
     def all_vars(self) -> list[Var]:
         return [self.q, *(self.robot_vars[r] for r in self.order)]
+
+    def robot_list(self) -> list[Var]:
+        return [self.robot_vars[r] for r in self.order]
 
     def bits(self, copy: int, vars_=None) -> list[str]:
         """Bit names of ``copy`` of the given variables (default: all)."""
@@ -115,9 +146,14 @@ class Encoding:
         """Renaming of copy ``src`` into copy ``dst``."""
         return dict(zip(self.bits(src, vars_), self.bits(dst, vars_), strict=True))
 
+    def let(self, defs: dict, u):
+        """``bdd.let(defs, u)``; ``u`` itself when there is nothing to rename
+        (a one-state automaton, a one-region robot have no bits)."""
+        return self.bdd.let(defs, u) if defs else u
+
     @property
     def num_state_bits(self) -> int:
-        """Bits of one product state (robots and NBA, one copy)."""
+        """Bits of one product state (robots and automaton, one copy)."""
         return len(self.bits(CUR))
 
     # -- predicates -----------------------------------------------------------
@@ -166,9 +202,35 @@ class Encoding:
             self._preds[key] = u
         return u
 
-    def state(self, joint, q: int, copy: int = CUR):
-        """The single product state ``(joint, q)`` (joint in problem order)."""
-        u = self.code(self.q, q, copy)
+    def formula(self, f, copy: int = CUR):
+        """The joint states satisfying the state formula ``f``."""
+        key = (f, copy)
+        u = self._formulas.get(key)
+        if u is not None:
+            return u
+        op = f.op
+        if op == S.TRUE:
+            u = self.bdd.true
+        elif op == S.FALSE:
+            u = self.bdd.false
+        elif op == S.AP:
+            u = self.ap(f.name, copy)
+        elif op == S.NOT:
+            u = ~self.formula(f.args[0], copy)
+        elif op in (S.AND, S.OR):
+            u = self.bdd.true if op == S.AND else self.bdd.false
+            for a in f.args:
+                u = (u & self.formula(a, copy)) if op == S.AND else (
+                    u | self.formula(a, copy))
+        else:
+            raise ValueError(f"not a state formula: {f}")
+        self._formulas[key] = u
+        return u
+
+    def state(self, joint, q: int | None, copy: int = CUR):
+        """The single state ``(joint, q)`` (joint in problem order; ``q=None``:
+        the robots only)."""
+        u = self.bdd.true if q is None else self.code(self.q, q, copy)
         for r, region in zip(self.problem.robots, joint, strict=True):
             u &= self.code(self.robot_vars[r], self.problem.wts[r].index[region], copy)
         return u

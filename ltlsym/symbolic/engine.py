@@ -1,67 +1,129 @@
-"""The symbolic engine: ``solve(problem, nba, *, alpha, limits) -> Outcome``.
+"""The symbolic engine: ``solve(problem, objective, *, alpha, limits) -> Outcome``.
 
-Phases: encode the product ``wts_1 x ... x wts_N x nba`` in BDD variables; build
-the partitioned relation; ``prefix`` Dijkstra from the initial states (this is
-also forward reachability); Emerson–Lei ``fair_states`` inside the reachable
-set (satisfiable iff an initial state is fair); the frozen-copy cycle search
-for the exact optimum ``J = min_v d(v) + alpha * C(v)``; the witness lasso.
+Phases: encode the team, the objective's automaton and the cycle search's
+variables in BDDs; build the partitioned relation (joint states violating the
+invariant are not part of the product); ``prefix`` Dijkstra from the initial
+states (this is also forward reachability); Emerson–Lei ``fair_states`` for the
+objective's acceptance inside the reachable set (satisfiable iff an initial
+state is fair); the exact cycle search of :mod:`ltlsym.symbolic.cycle`; the
+witness lasso, made canonical.
 """
 
 from __future__ import annotations
 
+import functools
 import time
 
-from ..limits import NO_LIMITS
-from ..plan import Outcome, Plan
+from ..engine import check_alpha
+from ..limits import NO_LIMITS, memory_room, out_of_memory
+from ..ltl.syntax import atoms
+from ..model.wts import split_ap
+from ..objective import Objective, as_objective
+from ..plan import Outcome, canonical_plan
 from .bdd import make_backend
+from .cycle import CycleSearch
 from .encoding import CUR, Encoding
 from .fixpoints import FixpointStats, fair_states, reachable
-from .lasso import (
-    Point,
-    accepting_states,
-    best_cycle,
-    cycle_target,
-    dijkstra,
-    pick_point,
-    point_bdd,
-    walk_back,
-)
-from .relations import Transitions
+from .lasso import dijkstra, walk_back
+from .relations import DEFAULT_CLUSTER_CLASSES, DEFAULT_CLUSTER_NODES, Transitions
+
+NAME = "symbolic"
+OPTIONS = {"backend": None, "reorder": False, "robot_order": None,
+           "cluster_nodes": DEFAULT_CLUSTER_NODES,
+           "cluster_classes": DEFAULT_CLUSTER_CLASSES}
+"""``backend`` ("cudd" | "autoref", default the best available), ``reorder``
+(dynamic reordering, off by default), ``robot_order`` (the robots' BDD order,
+default :func:`~ltlsym.symbolic.encoding.robot_order`), ``cluster_nodes`` /
+``cluster_classes`` (threshold clustering of the robots' relations)."""
 
 
-def initial_states(enc: Encoding):
-    """``{(s0, q') : q0 --L(s0)--> q'}`` (the initial label is read)."""
+def initial_states(enc: Encoding, keep):
+    """``{(s0, q') : q0 --L(s0)--> q'}`` (the initial label is read), inside
+    ``keep``."""
     problem, nba = enc.problem, enc.nba
     joint = problem.initial
     letter = problem.letter(joint, nba.aps)
     u = enc.bdd.false
     for q in sorted(nba.post_set(nba.initial, letter)):
         u |= enc.state(joint, q, CUR)
-    return u
+    return u & keep
 
 
-def solve(problem, nba, *, alpha, limits=NO_LIMITS, backend=None, reorder=False,
+def mark_robots(t, problem) -> frozenset[str]:
+    """The robots whose regions decide the state formula ``t``."""
+    return frozenset(split_ap(a)[0] for a in atoms(t) if "@" in a) & frozenset(
+        problem.robots)
+
+
+class _Model:
+    """The encoding, relation and initial states shared by solve and nonempty."""
+
+    def __init__(self, problem, objective: Objective, options: dict, limits):
+        objective = as_objective(objective)
+        opts = {**OPTIONS, **options}
+        self.be = make_backend(opts["backend"], opts["reorder"], memory_room(limits))
+        self.universal = objective.universal
+        owners = [mark_robots(t, problem) for t in objective.marks]
+        if not self.universal:  # the accepting mark of the cycle search
+            owners.append(frozenset(problem.robots))
+        self.enc = Encoding.build(problem, objective.nba, self.be.bdd,
+                                  opts["robot_order"], not self.universal, owners)
+        keep = self.enc.formula(objective.invariant, CUR)
+        self.trans = Transitions.build(self.enc, self.be.and_exists, keep,
+                                       opts["cluster_nodes"], opts["cluster_classes"])
+        self.init = initial_states(self.enc, keep)
+        self.objective = objective
+
+    def terms(self):
+        """The acceptance condition as ``(allowed states, Büchi sets)`` terms."""
+        enc, bdd, obj = self.enc, self.be.bdd, self.objective
+        marks = [enc.formula(t, CUR) for t in obj.marks]
+        accepting = enc.values(enc.q, sorted(enc.nba.accepting), CUR)
+        out = []
+        for need, avoid in obj.acceptance:
+            within = bdd.true
+            for j, m in enumerate(marks):
+                if avoid >> j & 1:
+                    within &= ~m
+            buchi = [m for j, m in enumerate(marks) if need >> j & 1]
+            if not self.universal:
+                buchi.append(accepting)
+            out.append((within, buchi or [bdd.true]))
+        return out
+
+
+def _bdd_memory(fn):
+    """CUDD past its ``max_memory`` returns NULL nodes, which dd reports as a
+    ``ValueError``: that is the memory limit, reported as such."""
+
+    @functools.wraps(fn)
+    def run(problem, objective, *, limits=NO_LIMITS, **kwargs):
+        try:
+            return fn(problem, objective, limits=limits, **kwargs)
+        except ValueError as e:
+            if "NULL" not in str(e):
+                raise
+            raise out_of_memory(limits) from None
+
+    return run
+
+
+@_bdd_memory
+def solve(problem, objective: Objective, *, alpha, limits=NO_LIMITS,
           **options) -> Outcome:
-    """The optimal lasso of the product of ``problem``'s wTSs with ``nba``.
-
-    Options: ``backend`` ("cudd" | "autoref"), ``reorder`` (dynamic reordering,
-    off by default), ``cluster_nodes`` / ``cluster_classes`` (threshold
-    clustering), ``nba_first`` (NBA bits on top of the order), ``split_seeds``,
-    ``bounds``, ``accepting_first`` (cycle-search strategy); others are ignored.
-    """
-    if alpha < 0:
-        raise ValueError(f"alpha must be >= 0, got {alpha!r}")
+    """The minimal-cost plan of ``problem``'s wTSs (as given) for ``objective``
+    (or an automaton for the whole of ``phi``). ``options``: :data:`OPTIONS`;
+    an unknown one is refused."""
+    alpha = check_alpha(alpha)
+    _check(options)
     clock = _Clock()
-    be = make_backend(backend, reorder)
-    bdd = be.bdd
-    enc = Encoding.build(problem, nba, bdd, options.get("order"),
-                         options.get("nba_first", True))
-    trans = Transitions.build(enc, be.and_exists, **options)
-    init = initial_states(enc)
+    m = _Model(problem, objective, options, limits)
+    objective = m.objective
+    bdd, enc, trans = m.be.bdd, m.enc, m.trans
     stats = {"bdd_relation_nodes": trans.nodes(), "clusters": len(trans.clusters)}
     clock.lap(stats, "encode")
 
-    prefix = dijkstra(bdd, [(0, init)], lambda f, _c: trans.post_by_cost(f), limits)
+    prefix = dijkstra(bdd, [(0, m.init)], lambda f, _c: trans.post_by_cost(f), limits)
     reach = prefix.visited
     nbits = enc.num_state_bits
     stats["reachable_states"] = count_states(bdd, reach, nbits)
@@ -69,74 +131,72 @@ def solve(problem, nba, *, alpha, limits=NO_LIMITS, backend=None, reorder=False,
     clock.lap(stats, "prefix")
 
     fp = FixpointStats()
-    accepting = accepting_states(enc)
-    fair = fair_states(trans, accepting & reach, reach, limits, fp)
+    fair, cores = fair_states(trans, m.terms(), reach, limits, fp)
     stats["fair_states"] = count_states(bdd, fair, nbits)
     stats["fixpoint_iterations"] = fp.iterations + prefix.iterations
     clock.lap(stats, "fair")
 
     plan = None
-    if (init & fair) != bdd.false:
-        cycle, layers = best_cycle(
-            enc, trans, prefix, fair, accepting, alpha, limits,
-            split=options.get("split_seeds", True), bounds=options.get("bounds", True),
-            accepting_first=options.get("accepting_first", "upper"))
-        stats["cycle_layers"] = layers
-        stats["fixpoint_iterations"] += layers
+    if (m.init & fair) != bdd.false:
+        search = CycleSearch(enc, trans, objective, prefix, fair, cores, alpha, limits)
+        found = search.run()
+        stats.update({f"cycle_{k}": v for k, v in search.stats.items()})
+        if search.codes is not None:
+            stats["cycle_profiles"] = len(search.codes.profiles.table)
         clock.lap(stats, "cycle")
-        if cycle is None:
+        if found is None:
             raise AssertionError("symbolic engine: a fair initial state but no cycle")
-        plan = witness(enc, prefix, cycle, init, alpha, limits)
+        (v, q0), cycle = search.witness(found)
+        path = prefix_path(enc, trans, prefix, v, q0, m.init, limits)
+        plan = canonical_plan(problem, path[:-1], cycle)
         clock.lap(stats, "witness")
     stats["images"] = trans.images
-    stats.update(be.statistics())
+    stats.update(m.be.statistics())
     return Outcome(plan, stats)
 
 
-def nonempty(problem, nba, *, limits=NO_LIMITS, backend=None, reorder=False,
+@_bdd_memory
+def nonempty(problem, objective: Objective, *, limits=NO_LIMITS,
              **options) -> tuple[bool, int | None]:
-    """Has the product an accepting lasso? ``(answer, reachable states)``.
+    """Has ``problem`` a plan for ``objective``? ``(answer, reachable states)``.
 
     Emptiness only (for the growth loop of :mod:`ltlsym.prune`): the encoding
     and relation of :func:`solve`, forward ``reachable`` states, Emerson–Lei
     ``fair_states`` inside them; no prefix costs, no cycle search.
     """
-    be = make_backend(backend, reorder)
-    enc = Encoding.build(problem, nba, be.bdd, options.get("order"),
-                         options.get("nba_first", True))
-    trans = Transitions.build(enc, be.and_exists, **options)
-    init = initial_states(enc)
-    reach = reachable(trans, init, limits)
-    fair = fair_states(trans, accepting_states(enc) & reach, reach, limits)
-    count = count_states(be.bdd, reach, enc.num_state_bits)
-    return (init & fair) != be.bdd.false, count
+    _check(options)
+    m = _Model(problem, objective, options, limits)
+    reach = reachable(m.trans, m.init, limits)
+    fair, _ = fair_states(m.trans, m.terms(), reach, limits)
+    count = count_states(m.be.bdd, reach, m.enc.num_state_bits)
+    return (m.init & fair) != m.be.bdd.false, count
 
 
-def witness(enc: Encoding, prefix, cycle, init, alpha, limits) -> Plan:
-    """One optimal lasso: walk the cycle back to its seed, then the prefix back
-    to an initial state; project to joint states."""
+def _check(options: dict) -> None:
+    unknown = sorted(set(options) - set(OPTIONS))
+    if unknown:
+        raise ValueError(f"unknown option {unknown[0]!r} for engine 'symbolic' "
+                         f"(valid options: {', '.join(sorted(OPTIONS))})")
+
+
+def prefix_path(enc: Encoding, trans, prefix, joint, q0, init, limits) -> list:
+    """The joint states of a cheapest path from an initial state to ``(joint,
+    q0)`` through the prefix layers (``joint`` last)."""
     bdd = enc.bdd
-    hit = cycle.layers[cycle.hit]
-    t = pick_point(enc, hit.states & cycle_target(enc), extended=True)
+    care = set(enc.bits(CUR))
+    point = enc.state(joint, q0, CUR)
+    index = next(j for j, layer in enumerate(prefix.layers)
+                 if (layer.states & point) != bdd.false)
 
-    def is_seed(p: Point) -> bool:
-        return not p.acc and (p.joint, p.q) == p.frozen
+    def pick(u):
+        return enc.state(*enc.decode(bdd.pick(u, care_vars=care), CUR), CUR)
 
-    loop = walk_back(enc, cycle, cycle.hit, t, alpha, is_seed, limits)
-    v = Point(loop[0].joint, loop[0].q)
-    v_bdd = point_bdd(enc, v)
-    start = next(j for j, layer in enumerate(prefix.layers)
-                 if (layer.states & v_bdd) != bdd.false)
+    def predecessors(u):
+        return [(c, s, pick) for c, s in trans.pre_by_cost(u)]
 
-    def is_initial(p: Point) -> bool:
-        return (point_bdd(enc, p) & init) != bdd.false
-
-    path = walk_back(enc, prefix, start, v, 1, is_initial, limits)
-    problem = enc.problem
-    prefix_joints = [p.joint for p in path]
-    suffix_joints = [p.joint for p in loop]
-    return Plan(problem.robots, tuple(prefix_joints[:-1]), tuple(suffix_joints[:-1]),
-                _path_cost(problem, prefix_joints), _path_cost(problem, suffix_joints))
+    path = walk_back(bdd, prefix, index, point, predecessors,
+                     lambda u: (u & init) != bdd.false, limits)
+    return [enc.decode(bdd.pick(u, care_vars=care), CUR)[0] for u in path]
 
 
 def count_states(bdd, u, nbits: int, max_nodes: int = 200_000) -> int:
@@ -170,16 +230,6 @@ def _count(bdd, f, level: int, total: int, memo: dict) -> int:
                + _count(bdd, hi, below, total, memo)) << (f.level - level)
         memo[key] = out
     return out
-
-
-def _path_cost(problem, joints) -> float:
-    total = 0
-    for a, b in zip(joints, joints[1:], strict=False):
-        c = problem.joint_cost(a, b)
-        if c is None:
-            raise AssertionError(f"symbolic witness: {a} -> {b} is not a joint step")
-        total += c
-    return total
 
 
 class _Clock:

@@ -98,26 +98,22 @@ def nba_relation(enc: Encoding):
     bdd = enc.bdd
     rel = bdd.false
     for e in enc.nba.edges:
-        guard = bdd.false
-        for cube in e.guard.cubes:
-            u = bdd.true
-            for p in cube.pos:
-                u &= enc.ap(p, NXT)
-            for p in cube.neg:
-                u &= ~enc.ap(p, NXT)
-            guard |= u
+        guard = enc.formula(e.guard.formula, NXT)
         rel |= enc.code(enc.q, e.src, CUR) & guard & enc.code(enc.q, e.dst, NXT)
     return rel
 
 
 @dataclass
 class Transitions:
-    """The product's partitioned relation and its image operators."""
+    """The product's partitioned relation and its image operators; states
+    outside ``keep`` (the invariant, over the current bits) are not part of
+    the product."""
 
     enc: Encoding
     clusters: list[Cluster]
     nba_rel: object
     and_exists: object
+    keep: object = None
     images: int = 0
     _to_cur: dict = field(default_factory=dict)
     _to_nxt: dict = field(default_factory=dict)
@@ -125,11 +121,12 @@ class Transitions:
     _q_nxt: frozenset = frozenset()
 
     @classmethod
-    def build(cls, enc: Encoding, and_exists, **options) -> Transitions:
-        clusters = cluster_robots(
-            enc, options.get("cluster_nodes", DEFAULT_CLUSTER_NODES),
-            options.get("cluster_classes", DEFAULT_CLUSTER_CLASSES))
-        t = cls(enc, clusters, nba_relation(enc), and_exists)
+    def build(cls, enc: Encoding, and_exists, keep=None,
+              cluster_nodes: int = DEFAULT_CLUSTER_NODES,
+              cluster_classes: int = DEFAULT_CLUSTER_CLASSES) -> Transitions:
+        clusters = cluster_robots(enc, cluster_nodes, cluster_classes)
+        keep = enc.bdd.true if keep is None else keep
+        t = cls(enc, clusters, nba_relation(enc), and_exists, keep)
         t._to_cur = enc.rename(NXT, CUR)
         t._to_nxt = enc.rename(CUR, NXT)
         t._q_cur = frozenset(enc.q.copies[CUR])
@@ -146,16 +143,16 @@ class Transitions:
         for c in self.clusters:
             x = self.and_exists(x, c.union, c.qcur)
         x = self.and_exists(x, self.nba_rel, self._q_cur)
-        return self.enc.bdd.let(self._to_cur, x)
+        return self.enc.let(self._to_cur, x) & self.keep
 
     def pre(self, s):
         """``pre(S)``: predecessors of ``S`` (every cost)."""
         self.images += 1
-        x = self.enc.bdd.let(self._to_nxt, s)
+        x = self.enc.let(self._to_nxt, s)
         x = self.and_exists(x, self.nba_rel, self._q_nxt)
         for c in reversed(self.clusters):
             x = self.and_exists(x, c.union, c.qnxt)
-        return x
+        return x & self.keep
 
     def post_by_cost(self, s, scale=1) -> list[tuple[float, object]]:
         """Successors of ``S`` split by step cost: ``[(scale * cost, S_c)]``.
@@ -168,17 +165,28 @@ class Transitions:
         for tot, x in self._move_robots(s, self.clusters, "qcur"):
             x = self.and_exists(x, self.nba_rel, self._q_cur)
             if x != false:
-                out.append((scale * tot, self.enc.bdd.let(self._to_cur, x)))
+                x = self.enc.let(self._to_cur, x) & self.keep
+                if x != false:
+                    out.append((scale * tot, x))
         return out
 
     def pre_by_cost(self, s, scale=1) -> list[tuple[float, object]]:
         """Predecessors of ``S`` split by step cost: ``[(scale * cost, S_c)]``."""
-        x = self.enc.bdd.let(self._to_nxt, s)
+        x = self.enc.let(self._to_nxt, s)
         x = self.and_exists(x, self.nba_rel, self._q_nxt)
         if x == self.enc.bdd.false:
             return []
-        return [(scale * tot, y) for tot, y in
-                self._move_robots(x, list(reversed(self.clusters)), "qnxt")]
+        out = []
+        for tot, y in self._move_robots(x, list(reversed(self.clusters)), "qnxt"):
+            y &= self.keep
+            if y != self.enc.bdd.false:
+                out.append((scale * tot, y))
+        return out
+
+    def move_robots(self, s) -> list[tuple[float, object]]:
+        """The robots' joint step from ``s`` (current robot bits) into the next
+        robot bits, split by cost: ``[(cost, S')]`` (the automaton untouched)."""
+        return self._move_robots(s, self.clusters, "qcur")
 
     def _move_robots(self, s, clusters, quantify: str) -> list[tuple[float, object]]:
         """Conjoin each cluster's classes in turn, quantifying its ``quantify``
