@@ -5,6 +5,9 @@
 - :func:`best_lasso` is the cheapest bounded lasso on which ``phi`` holds
   (``ltl.semantics.holds``), optionally also one that is a lasso of the product
   with ``nba`` in one turn (the one-turn restriction docs/semantics.md rules out).
+- :func:`cheapest_lasso` is the cheapest bounded lasso of the team on which
+  ``phi`` holds (or a given automaton accepts, :func:`nba_accepts`), with no
+  product and no one-turn restriction: the reference for optimality.
 - :func:`product_optimum` is the textbook exact optimum over the product with
   ``nba``: plain dictionaries, one Dijkstra per entry state.
 """
@@ -96,6 +99,149 @@ def best_lasso(problem, alpha, max_prefix: int = 3, max_cycle: int = 3,
         if holds(problem.formula, *words):
             best = (cost, prefix, cycle)
     return best
+
+
+def cheapest_lasso(problem, alpha, max_prefix: int = 4, max_cycle: int = 4,
+                   budget: float = math.inf, accepts=None):
+    """The cheapest lasso of the team with ``len(prefix) <= max_prefix`` and
+    ``1 <= len(cycle) <= max_cycle`` joint states on which ``phi`` holds and
+    whose cost is below ``budget``: ``(cost, prefix, cycle)`` or ``None``.
+
+    No automaton, no product: prefixes are paths from the initial joint state,
+    cycles closed paths from the prefix's end, ``phi`` is evaluated on the lasso
+    word by ``ltl.semantics.holds``. Paths with the same end and the same word
+    are one (the cheapest): ``phi`` cannot tell them apart."""
+    letter = _Letters(problem)
+    prefixes = _walks(problem, letter, [problem.initial], max_prefix + 1)
+    accepted = _Holds(problem.formula) if accepts is None else accepts
+    best = (budget, None)
+    cycles_of: dict = {}
+    for (word, end), (pcost, path) in sorted(prefixes.items(), key=lambda kv: kv[1][0]):
+        if pcost >= best[0] - 1e-12:
+            continue
+        cycles = cycles_of.get(end)
+        if cycles is None:
+            cycles = cycles_of[end] = _cycles(problem, letter, end, max_cycle)
+        for ccost, cword, cycle in cycles:
+            cost = pcost + alpha * ccost
+            if cost >= best[0] - 1e-12:
+                break
+            if accepted(word[:-1], cword):
+                best = (cost, (tuple(path[:-1]), cycle))
+                break
+    return None if best[1] is None else (best[0], *best[1])
+
+
+def nba_accepts(nba, prefix, cycle) -> bool:
+    """Does ``nba`` accept the word ``prefix cycle^omega`` (letters: sets of
+    propositions)? A search of the runs over the lasso's positions: an
+    accepting (position, state) node on a cycle of reachable nodes."""
+    word = list(prefix) + list(cycle)
+    n, m = len(word), len(prefix)
+
+    def post(node):
+        i, q = node
+        j = i + 1 if i + 1 < n else m
+        return [(j, d) for d in nba.post(q, word[j])]
+
+    start = [(0, q) for q in nba.post_set(nba.initial, word[0])]
+    seen, stack = set(start), list(start)
+    while stack:
+        for nxt in post(stack.pop()):
+            if nxt not in seen:
+                seen.add(nxt)
+                stack.append(nxt)
+    for node in seen:
+        if node[1] in nba.accepting and _returns(node, post):
+            return True
+    return False
+
+
+def _returns(node, post) -> bool:
+    todo, back = list(post(node)), set()
+    while todo:
+        x = todo.pop()
+        if x == node:
+            return True
+        if x not in back:
+            back.add(x)
+            todo.extend(post(x))
+    return False
+
+
+class _Holds:
+    """``phi`` on lasso words, one top-level conjunct at a time, each memoised
+    on the words cut down to its own propositions (``ltl.semantics.holds``)."""
+
+    def __init__(self, formula):
+        from ltlsym.ltl.syntax import AND, atoms
+
+        parts = formula.args if formula.op == AND else (formula,)
+        self.parts = [(c, frozenset(atoms(c))) for c in parts]
+        self.memo: dict = {}
+
+    def __call__(self, prefix, cycle) -> bool:
+        for k, (c, aps) in enumerate(self.parts):
+            key = (c, tuple(a & aps for a in prefix), tuple(a & aps for a in cycle))
+            ok = self.memo.get(key)
+            if ok is None:
+                ok = self.memo[key] = holds(c, list(key[1]), list(key[2]))
+            if not ok:
+                if k:  # the conjunct that fails goes first next time
+                    self.parts.insert(0, self.parts.pop(k))
+                return False
+        return True
+
+
+class _Letters:
+    """Letters and joint steps of joint states, computed once each."""
+
+    def __init__(self, problem):
+        self.problem, self._l, self._p = problem, {}, {}
+
+    def __call__(self, s):
+        out = self._l.get(s)
+        if out is None:
+            out = self._l[s] = self.problem.letter(s)
+        return out
+
+    def post(self, s):
+        out = self._p.get(s)
+        if out is None:
+            out = self._p[s] = list(joint_post(self.problem, s))
+        return out
+
+
+def _walks(problem, letter, start: list, max_states: int) -> dict:
+    """``{(word, end): (cost, path)}``: the cheapest walk per word and end, over
+    walks of 1..max_states states from ``start`` (word includes the end)."""
+    s0 = start[-1]
+    layer = {((letter(s0),), s0): (0, tuple(start))}
+    out = dict(layer)
+    for _ in range(max_states - 1):
+        nxt: dict = {}
+        for (word, end), (cost, path) in layer.items():
+            for s, c in letter.post(end):
+                key = (word + (letter(s),), s)
+                if key not in nxt or cost + c < nxt[key][0]:
+                    nxt[key] = (cost + c, path + (s,))
+        for key, val in nxt.items():
+            if key not in out or val[0] < out[key][0]:
+                out[key] = val
+        layer = nxt
+    return out
+
+
+def _cycles(problem, letter, start, max_cycle: int) -> list:
+    """``[(cost, word, cycle)]``, cheapest first: closed walks of 1..max_cycle
+    states from ``start`` back to it, one per word."""
+    best: dict = {}
+    walks = _walks(problem, letter, [start], max_cycle)
+    for (word, end), (cost, path) in walks.items():
+        back = problem.joint_cost(end, start)
+        if back is not None and (word not in best or cost + back < best[word][0]):
+            best[word] = (cost + back, path)
+    return sorted((c, w, p) for w, (c, p) in best.items())
 
 
 def product_graph(problem, nba):

@@ -14,6 +14,7 @@ from problems import random_problem, tiny_problem, tiny_problems
 from profiles import examples
 
 import ltlsym
+from ltlsym.api import objective
 from ltlsym.automata.nba import NBA, Cube, Edge, Guard
 from ltlsym.explicit import engine
 from ltlsym.ltl.syntax import F, G, ap
@@ -115,28 +116,22 @@ def paper():
     return ltlsym.load_spec(SPECS[0].with_name("paper.yaml"))
 
 
-def test_paper_case_alpha_10_fixed_automaton(paper):
-    """The optimum over every lasso of the product (entered anywhere):
-    prefix 15 + 10 x suffix 12 = 135, on 42,571 reachable product states
-    (53,240 is the nominal size 22^3 x 5). The issue's 147 = 27 + 10 x 12 is
-    not the optimum of this product: lassos entered at an accepting state only
-    give 144 here. ``tests/bruteforce.product_optimum_by_accepting`` (one
-    Dijkstra per accepting state, a separate product) also gives 135."""
+def test_paper_case_fixed_automaton_product_size(paper):
+    """The product with the fixed 5-state automaton has 42,571 reachable
+    states (53,240 is the nominal size 22^3 x 5); its optimum (whole
+    automaton, symbolic engine, 27 and 135) is checked in test_optimality."""
     nba = ltlsym.read_hoa(PAPER_NBA)
-    out = engine.solve(paper, nba, alpha=10)
-    assert out.stats["reachable_states"] == 42571
+    ok, reachable = engine.nonempty(paper, nba)
+    assert ok and reachable == 42571
     assert paper.nominal_regions * nba.num_states == 53240
-    assert (out.plan.prefix_cost, out.plan.suffix_cost) == (15, 12)
-    verify(paper, out.plan)
-    assert engine.solve(paper, nba, alpha=1).plan.cost(1) == 27
 
 
-@pytest.mark.parametrize("alpha, cost", [(1, 27), (10, 135)])
-def test_paper_case_with_the_translator(paper, alpha, cost):
-    nba = ltlsym.translate(paper.formula)
-    out = engine.solve(paper, nba, alpha=alpha)
-    assert out.plan.cost(alpha) == cost
-    assert out.stats["reachable_states"] <= paper.nominal_regions * nba.num_states
+@pytest.mark.parametrize("alpha, cost", [(1, 27), (10, 135), (0.5, 21), (0, 0)])
+def test_paper_case(paper, alpha, cost):
+    """prefix 15 + alpha x suffix 12 for alpha >= 1; with alpha 0.5 a longer
+    prefix and a cheaper cycle win; with alpha 0 a free prefix and any cycle."""
+    out = engine.solve(paper, objective(paper), alpha=alpha)
+    assert close(out.plan.cost(alpha), cost)
     verify(paper, out.plan)
 
 
@@ -154,21 +149,25 @@ def test_every_spec_solves_verifies_and_meets_its_expect(path):
 
 @settings(max_examples=examples(40))
 @given(tiny_problems())
-def test_random_tiny_problems_match_the_textbook_solver(problem):
+def test_random_tiny_problems_beat_or_match_the_one_turn_product(problem):
+    """The whole automaton and the split objective give one optimum, never
+    above the textbook one-turn product optimum (one Dijkstra per accepting
+    state), which has a plan exactly when one exists."""
     nba = ltlsym.translate(problem.formula)
     alpha = problem.alpha
     out = engine.solve(problem, nba, alpha=alpha)
+    split = engine.solve(problem, objective(problem), alpha=alpha)
     ref = bf.product_optimum_by_accepting(problem, nba, alpha)
+    assert (out.plan is None) == (ref is None) == (split.plan is None)
     if ref is None:
-        assert out.plan is None
         return
-    assert out.plan is not None
     verify(problem, out.plan)
-    assert close(out.plan.cost(alpha), ref)
+    assert close(out.plan.cost(alpha), split.plan.cost(alpha))
+    assert out.plan.cost(alpha) <= ref + 1e-9
 
 
 @pytest.mark.parametrize("seed", range(6))
-def test_random_problems_match_the_per_entry_solver(seed):
+def test_random_problems_beat_or_match_the_per_entry_solver(seed):
     rng = random.Random(seed)
     problem = tiny_problem(rng, max_product=24)
     nba = ltlsym.translate(problem.formula)
@@ -176,7 +175,7 @@ def test_random_problems_match_the_per_entry_solver(seed):
     ref = bf.product_optimum(problem, nba, problem.alpha)
     assert (out.plan is None) == (ref is None)
     if ref is not None:
-        assert close(out.plan.cost(problem.alpha), ref)
+        assert out.plan.cost(problem.alpha) <= ref + 1e-9
 
 
 def _bounds(problem) -> tuple[int, int]:
@@ -193,21 +192,19 @@ def _bounds(problem) -> tuple[int, int]:
 def test_bounded_lassos_are_never_cheaper(seed):
     rng = random.Random(1000 + seed)
     problem = tiny_problem(rng)
-    nba = ltlsym.translate(problem.formula)
     alpha = problem.alpha
-    out = engine.solve(problem, nba, alpha=alpha)
+    out = engine.solve(problem, objective(problem), alpha=alpha)
     P, C = _bounds(problem)
     if out.plan is not None:
         verify(problem, out.plan)
         J = out.plan.cost(alpha)
-        found = bf.best_lasso(problem, alpha, P, C, nba=nba,
-                              budget=J + 1e-6 * max(1, J) + 1)
+        found = bf.cheapest_lasso(problem, alpha, P, C, budget=J + 1e-9)
         assert found is None or found[0] >= J - 1e-9 * max(1, J)
         if len(out.plan.prefix) <= P and len(out.plan.suffix) <= C:
             assert found is not None and close(found[0], J)
     else:
-        # no product lasso: then no bounded lasso satisfies phi at all
-        assert bf.best_lasso(problem, alpha, P, C) is None
+        # no plan: then no bounded lasso satisfies phi at all
+        assert bf.cheapest_lasso(problem, alpha, P, C) is None
 
 
 @pytest.mark.parametrize("seed", range(8))
@@ -248,15 +245,15 @@ def test_resource_limit_is_raised_and_reported():
 
 
 @pytest.mark.parametrize("seed", range(4))
-def test_random_larger_problems_match_the_textbook_solver(seed):
+def test_random_larger_problems_beat_or_match_the_textbook_solver(seed):
     problem = random_problem(random.Random(5000 + seed), max_product=300)
     nba = ltlsym.translate(problem.formula)
-    out = engine.solve(problem, nba, alpha=problem.alpha)
+    out = engine.solve(problem, objective(problem), alpha=problem.alpha)
     ref = bf.product_optimum_by_accepting(problem, nba, problem.alpha)
     assert (out.plan is None) == (ref is None)
     if ref is not None:
         verify(problem, out.plan)
-        assert close(out.plan.cost(problem.alpha), ref)
+        assert out.plan.cost(problem.alpha) <= ref + 1e-9
 
 
 @pytest.mark.parametrize("seed", range(6))

@@ -244,14 +244,17 @@ def big_graph_spec(tmp_path, regions: int = 240_000) -> Path:
                 "robots:\n  r: {start: q0}\ntask: G F r@q1\n", "big.yaml")
 
 
-@pytest.mark.parametrize("what, make, timeout", [
-    ("a 450x450 grid", lambda tmp: grid_spec(tmp, 450, 450), 2),
-    ("a 200x200 grid", lambda tmp: grid_spec(tmp, 200, 200), 3),
-    ("1,000 robots", lambda tmp: grid_spec(tmp, 40, 40, robots=1000), 2),
-    ("a 7 MB spec", big_graph_spec, 1),
+@pytest.mark.parametrize("what, make, timeout, flags", [
+    ("a 450x450 grid", lambda tmp: grid_spec(tmp, 450, 450), 2, []),
+    # pruned, this one solves in about a second; the full model does not
+    ("a 200x200 grid, full model", lambda tmp: grid_spec(tmp, 200, 200), 3,
+     ["--no-prune"]),
+    ("1,000 robots, full model", lambda tmp: grid_spec(tmp, 40, 40, robots=1000), 2,
+     ["--no-prune"]),
+    ("a 7 MB spec", big_graph_spec, 1, []),
 ])
-def test_timeout_holds_in_every_phase(what, make, timeout, tmp_path):
-    run = run_cli(["plan", make(tmp_path), "--timeout", timeout], tmp_path)
+def test_timeout_holds_in_every_phase(what, make, timeout, flags, tmp_path):
+    run = run_cli(["plan", make(tmp_path), "--timeout", timeout, *flags], tmp_path)
     assert run.code == 3, run.text
     assert f"resource limit reached: time limit of {timeout} s" in run.text
     assert "Traceback" not in run.err

@@ -15,6 +15,7 @@ from ltlsym.automata.translate import translate
 from ltlsym.explicit import engine as explicit
 from ltlsym.limits import Limits
 from ltlsym.model.spec import load_spec
+from ltlsym.objective import objective
 from ltlsym.symbolic import engine as symbolic
 
 SPECS = sorted((Path(__file__).resolve().parent.parent / "specs").glob("*.yaml"))
@@ -22,11 +23,14 @@ SPECS = sorted((Path(__file__).resolve().parent.parent / "specs").glob("*.yaml")
 
 def agree(problem) -> bool:
     """Both ``nonempty`` answers and reachable counts agree; returns the answer."""
-    nba = translate(problem.formula)
-    a, ra = explicit.nonempty(problem, nba, limits=Limits())
-    b, rb = symbolic.nonempty(problem, nba, limits=Limits())
-    assert a == b
-    assert ra == rb
+    answers = set()
+    for target in (objective(problem.formula), translate(problem.formula)):
+        a, ra = explicit.nonempty(problem, target, limits=Limits())
+        b, rb = symbolic.nonempty(problem, target, limits=Limits())
+        assert a == b
+        assert ra == rb
+        answers.add(a)
+    assert len(answers) == 1  # split or whole, one answer
     return a
 
 
@@ -34,7 +38,7 @@ def agree(problem) -> bool:
 @given(problems(max_product=400))
 def test_symbolic_nonempty_agrees_with_explicit_and_solve(problem):
     answer = agree(problem)
-    nba = translate(problem.formula)
+    nba = objective(problem.formula)
     out = symbolic.solve(problem, nba, alpha=problem.alpha, limits=Limits())
     assert answer == (out.plan is not None)
     assert symbolic.nonempty(problem, nba, limits=Limits())[1] == \
@@ -45,6 +49,6 @@ def test_symbolic_nonempty_agrees_with_explicit_and_solve(problem):
 def test_nonempty_agrees_on_every_spec(path):
     problem = load_spec(path)
     answer = agree(problem)
-    nba = translate(problem.formula)
+    nba = objective(problem.formula)
     out = explicit.solve(problem, nba, alpha=problem.alpha, limits=Limits())
     assert answer == (out.plan is not None)

@@ -36,10 +36,11 @@ def engine():
     pytest.skip("no engine available")
 
 
-def translate(f):
-    from ltlsym.automata.translate import translate as _translate
+def target(f):
+    """What the engines search for ``f``: the split objective of the API."""
+    from ltlsym.objective import objective
 
-    return _translate(f)
+    return objective(f)
 
 
 def check_plan(problem: Problem, plan, alpha) -> float:
@@ -326,7 +327,7 @@ def test_engine_nonempty_on_small_cases(name):
                            ("G F (r@1 & X r@1)", False), ("F G r@2", False),
                            ("G F r@1 & G F r@2", True)]:
         prob = Problem(("r",), {"r": w}, parse(text))
-        nonempty, reachable = eng.nonempty(prob, translate(prob.formula),
+        nonempty, reachable = eng.nonempty(prob, target(prob.formula),
                                            limits=Limits())
         assert nonempty is expected, text
         assert reachable >= 1
@@ -337,23 +338,23 @@ def paper():
     from ltlsym.model.spec import load_spec
 
     problem = load_spec(ROOT / "specs" / "paper.yaml")
-    return problem, translate(problem.formula)
+    return problem, target(problem.formula)
 
 
 def test_paper_case_study_is_no_larger_than_the_paper(paper):
-    problem, nba = paper
+    problem, obj = paper
     eng = engine()
-    out = P.solve_pruned(problem, nba, eng, alpha=1, limits=Limits())
+    out = P.solve_pruned(problem, obj, eng, alpha=1, limits=Limits())
     st = out.stats
     assert st["reduced_product_states"] <= 2268
     assert st["reduced_product_states"] == math.prod(
-        st["reduced_regions"].values()) * nba.num_states
+        st["reduced_regions"].values()) * obj.nba.num_states
     assert set(st["reduced_regions"]) == {"r", "g", "b"}
     assert st["prune_iterations"] == 0
     assert "product_states" not in st
     assert out.plan is not None
     cost = check_plan(problem, out.plan, 1)
-    full = eng.solve(problem, nba, alpha=1, limits=Limits())
+    full = eng.solve(problem, obj, alpha=1, limits=Limits())
     assert cost >= full.plan.cost(1) - 1e-9
     # choosing one meeting region is never larger than taking all (the paper's)
     sizes = {d: math.prod(map(len, P.initial_domains(problem, disjuncts=d)[0].values()))
@@ -376,7 +377,7 @@ def test_pruned_planner_agrees_with_the_full_one(problem, choice, order, disjunc
     """Prop. 4.4: a plan iff the full model has one; the plan is one of the full
     model; and its cost is >= the full optimum (Remark 4.5, corrected)."""
     eng = engine()
-    nba = translate(problem.formula)
+    nba = target(problem.formula)
     alpha = problem.alpha
     full = eng.solve(problem, nba, alpha=alpha, limits=Limits())
     out = P.solve_pruned(problem, nba, eng, alpha=alpha, limits=Limits(),
@@ -396,7 +397,7 @@ def test_full_check_cuts_an_empty_loop_short():
     w1, w2 = grid_wts(3, 3, 1), grid_wts(3, 3, 1, obstacles=[6, 8])
     prob = Problem(("r1", "r2"), {"r1": w1, "r2": w2},
                    parse("G F (r1@9 & r2@9) & G F r1@5"))
-    nba = translate(prob.formula)
+    nba = target(prob.formula)
     outs = [P.solve_pruned(prob, nba, engine(), alpha=1, limits=Limits(),
                            full_check=check) for check in (True, False)]
     for out in outs:
@@ -413,7 +414,7 @@ def test_full_check_cuts_an_empty_loop_short():
 def test_both_engines_give_the_same_reduction(problem, full_check):
     """The two engines' ``nonempty`` agree, so Algorithm 1 takes the same steps
     with either; their final lassos are optima over the same model: equal costs."""
-    nba = translate(problem.formula)
+    nba = target(problem.formula)
     outs = [P.solve_pruned(problem, nba, importlib.import_module(name),
                            alpha=problem.alpha, limits=Limits(),
                            full_check=full_check)

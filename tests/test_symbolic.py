@@ -11,6 +11,7 @@ from __future__ import annotations
 import itertools
 import math
 
+import bruteforce as bf
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -18,6 +19,7 @@ from profiles import examples
 
 from ltlsym.automata.nba import NBA, Cube, Edge, Guard
 from ltlsym.errors import ResourceLimit
+from ltlsym.explicit import engine as explicit
 from ltlsym.limits import Limits
 from ltlsym.ltl.syntax import F, G, ap
 from ltlsym.model.wts import WTS, Problem
@@ -194,17 +196,26 @@ def problem_strategy(draw, max_robots=3):
 @pytest.mark.parametrize("backend", BACKENDS)
 @settings(max_examples=examples(150))
 @given(case=problem_strategy(), reorder=st.booleans())
-def test_random_products_match_reference(backend, case, reorder):
+def test_random_automata_give_the_exact_optimum(backend, case, reorder):
+    """Random automata over random wTSs: the symbolic plan is accepted, agrees
+    with the explicit engine, is never dearer than the one-turn product optimum
+    (``reference_optimum``, which has a plan exactly when one exists), and no
+    bounded lasso of the team that the automaton accepts is cheaper."""
     problem, nba, alpha = case
-    expected = reference_optimum(problem, nba, alpha)
+    one_turn = reference_optimum(problem, nba, alpha)
     out = engine.solve(problem, nba, alpha=alpha, limits=Limits(), backend=backend,
                        reorder=reorder)
-    if expected is None:
-        assert out.plan is None
-    else:
-        assert out.plan is not None
-        check_plan(problem, nba, out.plan, alpha, expected)
-    assert out.stats["reachable_states"] >= 0
+    ex = explicit.solve(problem, nba, alpha=alpha, limits=Limits())
+    assert (out.plan is None) == (one_turn is None) == (ex.plan is None)
+    if out.plan is None:
+        return
+    J = ex.plan.cost(alpha)
+    check_plan(problem, nba, out.plan, alpha, J)
+    check_plan(problem, nba, ex.plan, alpha, J)
+    assert J <= one_turn + 1e-9
+    found = bf.cheapest_lasso(problem, alpha, 3, 3, budget=J + 1e-9, accepts=(
+        lambda u, v: bf.nba_accepts(nba, u, v)))
+    assert found is None or found[0] >= J - 1e-9, (found, out.plan)
 
 
 # -- hand-made cases ----------------------------------------------------------------
@@ -345,24 +356,19 @@ def test_cli_engine_flags(tmp_path, flags, code):
     assert main(args) == code
 
 
-def test_cycle_bound_of_an_accepting_state_is_positive():
-    """``h_to`` counts at least one step: from the accepting ``(a@4, 1)`` on a
-    line without stays, the way back into an accepting state costs 2 (4 -> 3 ->
-    4), not 0; the optimum still agrees with the reference."""
-    from ltlsym.symbolic.lasso import accepting_states, cycle_bounds
-    from ltlsym.symbolic.relations import Transitions
-
-    w = line_wts(4, start=4, stay=None)
-    problem = Problem(("a",), {"a": w}, G(F(ap("a@4"))))
-    nba = gf_nba("a@4")
-    be = make_backend(None, False)
-    enc = Encoding.build(problem, nba, be.bdd, None, True)
-    trans = Transitions.build(enc, be.and_exists)
-    everything = be.bdd.true
-    h_to, _ = cycle_bounds(be.bdd, trans, everything, accepting_states(enc),
-                           Limits())
-    v = enc.state((4,), 1, CUR)
-    assert (h_to.below(1.5) & v) == be.bdd.false
-    assert (h_to.below(2.5) & v) != be.bdd.false
+def test_a_cycle_the_automaton_needs_two_turns_of_is_one_turn_for_the_robots():
+    """``G F a@1 & G F a@2`` as a counter automaton (wait for 1, then for 2):
+    the robot's cycle 1 <-> 2 costs 2 per turn; the counter reads it in one
+    turn only when entered at the right level, and the plan is the team's
+    two-step cycle, whatever the automaton."""
+    w = line_wts(2, stay=None)
+    problem = Problem(("a",), {"a": w}, G(F(ap("a@1"))) & G(F(ap("a@2"))))
+    one, two = Guard((Cube(frozenset({"a@1"})),)), Guard((Cube(frozenset({"a@2"})),))
+    other1, other2 = (Guard((Cube(neg=frozenset({"a@1"})),)),
+                      Guard((Cube(neg=frozenset({"a@2"})),)))
+    nba = NBA(("a@1", "a@2"), 3, frozenset({0}), frozenset({2}),
+              (Edge(0, one, 1), Edge(0, other1, 0), Edge(1, two, 2),
+               Edge(1, other2, 1), Edge(2, one, 1), Edge(2, other1, 0)))
     out = engine.solve(problem, nba, alpha=1, limits=Limits())
-    check_plan(problem, nba, out.plan, 1, reference_optimum(problem, nba, 1))
+    check_plan(problem, nba, out.plan, 1, 2)
+    assert len(out.plan.suffix) == 2

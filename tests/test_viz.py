@@ -182,8 +182,8 @@ def test_retraced_and_shared_edges_keep_every_path_visible(cases, name):
             if _overlap(p1, q1, p2, q2) and (k1 != k2 or suffix_back):
                 assert _gap(p1, q1, p2) >= (w1 + w2) / 2, (name, r, p1, q1, p2, q2)
                 checked += 1
-    if name == "warehouse":  # f2 goes to shelf_b and back, over the aisle
-        assert checked >= 4
+    if name == "warehouse":  # f1 to shelf_a and back, f2 to shelf_b and back and
+        assert checked >= 3  # charger <-> aisle: each retraced edge stays visible
 
 
 def _reversed(p1, q1, p2, q2) -> bool:
@@ -251,7 +251,8 @@ def test_names_go_round_a_node_id_box():
     ids = by_gid(ax, "id:")
     for r in problem.robots:
         name = by_gid(ax, f"name:{r}")[f"name:{r}"]
-        start = result.plan.path_of(r)[0][0]
+        pre, suf = result.plan.path_of(r)
+        start = (pre or suf)[0]
         box = ids[f"id:{start}"].get_bbox_patch().get_window_extent(renderer)
         dot = ax.transData.transform(by_gid(ax, f"start:{r}")[f"start:{r}"]
                                      .get_offsets()[0])
