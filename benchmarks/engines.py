@@ -7,17 +7,26 @@ meet infinitely often at one of two central regions:
 
     G F t_1 & ... & G F t_N & (G F meet_1 | G F meet_2)
 
-Both engines solve the exact optimum of the full model (no pruning) over the
-same automaton: by default the one ``ltlsym.translate`` builds, or with
-``--hand-built`` a hand-built state-based Büchi automaton for this formula (a
-counter over the ``N + 1`` recurrence conditions, ``N + 2`` states, since
-``G F a | G F b == G F (a | b)``), for comparison only. It is passed to both
-engines, so they search the same product. Each configuration runs in its own
-subprocess with a time budget, so a blow-up cannot hang the benchmark. Prints a
-table; writes ``benchmarks/results/engines.json``.
+Both engines solve the exact optimum of the full model (no pruning) for the
+objective ``ltlsym.solve`` builds (docs/optimality.md: the ``G F`` part as
+marks, no automaton left for this family); with ``--hand-built`` they are given
+a hand-built Büchi automaton for the whole formula instead (a counter over the
+``N + 1`` recurrence conditions, ``N + 2`` states), for comparison only.
+``--previous REF`` also runs ltlsym as of the git revision ``REF`` (checked out
+in a temporary worktree) on the same instances, over ``ltlsym.translate``'s
+automaton, so that a change of method is measured side by side in one run.
+
+``--placement`` chooses where starts and targets lie: ``benchmark`` (the
+original family), ``border`` (targets at ``(7919 i + 13) mod |cells|``, starts
+spread along the border) or ``random`` (seeded by ``--seed``), so that the
+numbers are not only those of the instances the code was tuned on. Each
+configuration runs in its own subprocess with a time budget, so a blow-up
+cannot hang the benchmark. Prints a table; writes
+``benchmarks/results/engines.json``.
 
     python benchmarks/engines.py                  # default sizes
     python benchmarks/engines.py --sizes 2x5 16x10 --budget 120
+    python benchmarks/engines.py --placement border --previous HEAD~3
     python benchmarks/engines.py --paper          # only specs/paper.yaml
     python benchmarks/engines.py --hand-built     # the hand-built automaton
 """
@@ -42,16 +51,39 @@ DEFAULT_SIZES = ("1x5", "2x5", "3x5", "3x7", "3x8", "2x10", "3x10", "4x10", "8x1
 
 # -- the family -----------------------------------------------------------------
 
+PLACEMENT = {"name": "benchmark", "seed": 0}  # set by main (and --one)
+
+
 def family_cells(robots: int, n: int) -> tuple[list[int], list[int], tuple[int, int]]:
     """Starts, targets and the two meeting regions on the ``n x n`` grid."""
     cells = n * n
-    starts = [1 + (7 * i) % cells for i in range(robots)]
-    targets = [cells - (5 * i) % cells for i in range(robots)]
+    starts, targets = _placement(robots, n, PLACEMENT["name"], PLACEMENT["seed"])
     mid = (n // 2) * n + n // 2
     meet = (mid - n - 1 if n > 2 else 1, mid if mid <= cells else cells)
     if meet[0] == meet[1]:
         meet = (1, cells)
     return starts, targets, meet
+
+
+def _placement(robots: int, n: int, name: str, seed: int):
+    cells = n * n
+    if name == "benchmark":
+        return ([1 + (7 * i) % cells for i in range(robots)],
+                [cells - (5 * i) % cells for i in range(robots)])
+    if name == "border":
+        ring = ([c + 1 for c in range(n)] + [r * n + n for r in range(1, n)]
+                + [n * n - c for c in range(1, n)] + [r * n + 1 for r in
+                                                       range(n - 2, 0, -1)])
+        starts = [ring[(i * len(ring)) // max(robots, 1) % len(ring)]
+                  for i in range(robots)]
+        return starts, [1 + (7919 * i + 13) % cells for i in range(robots)]
+    if name == "random":
+        import random
+
+        rng = random.Random(seed * 1_000_003 + robots * 101 + n)
+        return ([rng.randrange(1, cells + 1) for _ in range(robots)],
+                [rng.randrange(1, cells + 1) for _ in range(robots)])
+    raise ValueError(f"unknown placement {name!r}")
 
 
 def family_problem(robots: int, n: int):
@@ -103,25 +135,28 @@ def family_nba(robots: int, n: int):
 
 def run_one(engine: str, robots: int, n: int, options: dict) -> dict:
     """Solve one configuration here; the measurements as a dict."""
+    from ltlsym.api import load_spec, translate
     from ltlsym.limits import Limits
     from ltlsym.plan import verify
 
+    previous = options.pop("previous", False)
+    hand_built = options.pop("hand_built", False)
     if robots == 0:
-        from ltlsym.api import load_spec, translate
-
         problem = load_spec(ROOT / "specs" / "paper.yaml")
-        nba = translate(problem.formula)
     else:
         problem = family_problem(robots, n)
-        if options.pop("hand_built", False):
-            nba = family_nba(robots, n)
-        else:
-            from ltlsym.api import translate
+    if hand_built and robots:
+        target = nba = family_nba(robots, n)
+    elif previous:  # an older ltlsym: engines over the automaton of phi
+        target = nba = translate(problem.formula)
+    else:
+        from ltlsym.api import objective
 
-            nba = translate(problem.formula)
+        target = objective(problem)
+        nba = target.nba
     mod = __import__(f"ltlsym.{engine}.engine", fromlist=["solve"])
     cpu0, wall0 = time.process_time(), time.perf_counter()
-    out = mod.solve(problem, nba, alpha=1, limits=Limits(), **options)
+    out = mod.solve(problem, target, alpha=1, limits=Limits(), **options)
     cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
     if out.plan is not None:
         verify(problem, out.plan)
@@ -141,14 +176,19 @@ def run_one(engine: str, robots: int, n: int, options: dict) -> dict:
 
 
 def run_subprocess(engine: str, robots: int, n: int, budget: float,
-                   options: dict) -> dict:
-    """``run_one`` in a fresh interpreter, killed after ``budget`` seconds."""
+                   options: dict, checkout: str | None = None) -> dict:
+    """``run_one`` in a fresh interpreter, killed after ``budget`` seconds
+    (``checkout``: the source tree whose ``ltlsym`` it imports)."""
     cmd = [sys.executable, __file__, "--one", engine, str(robots), str(n),
-           "--options", json.dumps(options)]
+           "--options", json.dumps(options), "--placement", PLACEMENT["name"],
+           "--seed", str(PLACEMENT["seed"])]
+    env = dict(os.environ, PYTHONHASHSEED="0")
+    if checkout:
+        env["PYTHONPATH"] = checkout
     t0 = time.perf_counter()
     try:
         proc = subprocess.run(cmd, capture_output=True, text=True, timeout=budget,
-                              cwd=ROOT, env=dict(os.environ, PYTHONHASHSEED="0"))
+                              cwd=checkout or ROOT, env=env)
     except subprocess.TimeoutExpired:
         return {"engine": engine, "robots": robots, "grid": n, "status": "timeout",
                 "wall_s": time.perf_counter() - t0, "budget_s": budget}
@@ -171,7 +211,7 @@ def _fmt(x, spec="{:.3g}"):
 
 
 def table(rows: list[dict]) -> str:
-    head = (f"{'case':>10} {'engine':>9} {'status':>8} {'cpu_s':>8} {'wall_s':>8} "
+    head = (f"{'case':>10} {'engine':>16} {'status':>8} {'cpu_s':>8} {'wall_s':>8} "
             f"{'rss_MB':>7} {'nominal':>9} {'reachable':>9} {'bdd_peak':>9} "
             f"{'cost':>6}")
     lines = [head, "-" * len(head)]
@@ -180,7 +220,7 @@ def table(rows: list[dict]) -> str:
         nominal = r.get("nominal_states")
         reach = r.get("reachable_states")
         lines.append(
-            f"{case:>10} {r['engine']:>9} {r['status']:>8} "
+            f"{case:>10} {r['engine']:>16} {r['status']:>8} "
             f"{_fmt(r.get('cpu_s')):>8} {_fmt(r.get('wall_s')):>8} "
             f"{_fmt(r.get('peak_rss_mb'), '{:.0f}'):>7} "
             f"{'-' if nominal is None else f'{nominal:.2e}':>9} "
@@ -202,7 +242,27 @@ def ratios(rows: list[dict]) -> list[str]:
                 math.isclose(s["cost"], r["cost"], rel_tol=1e-9, abs_tol=1e-9)
             out.append(f"{robots}x{n}: explicit/symbolic CPU = "
                        f"{r['cpu_s'] / s['cpu_s']:.1f} (costs agree: {agree})")
+    for (robots, n, eng), r in by.items():
+        base = eng.split("@")[0]
+        new = by.get((robots, n, base))
+        if "@" in eng and r["status"] == "ok" and new and new["status"] == "ok":
+            out.append(f"{robots}x{n}: {base} CPU now / at {eng.split('@')[1]} = "
+                       f"{new['cpu_s'] / max(r['cpu_s'], 1e-9):.2f}, cost "
+                       f"{new['cost']} vs {r['cost']}")
     return out
+
+
+def previous_checkout(ref: str) -> str:
+    """A temporary git worktree of ``ref`` (removed at exit)."""
+    import atexit
+    import tempfile
+
+    where = tempfile.mkdtemp(prefix="ltlsym-previous-")
+    subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-q",
+                    where, ref], check=True)
+    atexit.register(subprocess.run, ["git", "-C", str(ROOT), "worktree", "remove",
+                                     "--force", where], check=False)
+    return where
 
 
 def main(argv=None) -> int:
@@ -220,30 +280,44 @@ def main(argv=None) -> int:
                          "ltlsym.translate's (the default, whose optimum counts)")
     ap.add_argument("--no-skip", action="store_true",
                     help="run an engine on larger sizes after it timed out")
+    ap.add_argument("--placement", choices=["benchmark", "border", "random"],
+                    default="benchmark", help="where starts and targets lie")
+    ap.add_argument("--seed", type=int, default=0, help="for --placement random")
+    ap.add_argument("--previous", metavar="REF",
+                    help="also run ltlsym as of git revision REF, side by side")
     ap.add_argument("--out", default=str(RESULTS))
     ap.add_argument("--one", nargs=3, help=argparse.SUPPRESS)
     ap.add_argument("--options", default="{}", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    PLACEMENT.update(name=args.placement, seed=args.seed)
     if args.one:
         eng, robots, n = args.one[0], int(args.one[1]), int(args.one[2])
         print(json.dumps(run_one(eng, robots, n, json.loads(args.options))))
         return 0
     configs = [(0, 5)] if args.paper else \
         [(0, 5)] + [tuple(int(x) for x in s.split("x")) for s in args.sizes]
+    methods = [(eng, None) for eng in args.engines]
+    if args.previous:
+        where = previous_checkout(args.previous)
+        methods += [(f"{eng}@{args.previous}", where) for eng in args.engines]
     rows, failed = [], set()
     for robots, n in configs:
-        for eng in args.engines:
-            if eng in failed and not args.no_skip:
-                rows.append({"engine": eng, "robots": robots, "grid": n,
+        for label, checkout in methods:
+            eng = label.split("@")[0]
+            if label in failed and not args.no_skip:
+                rows.append({"engine": label, "robots": robots, "grid": n,
                              "status": "skipped"})
                 continue
-            options = {"hand_built": True} if args.hand_built else {}
+            options: dict = {"hand_built": True} if args.hand_built else {}
+            if checkout:
+                options["previous"] = True
             if eng == "symbolic":
                 options.update(backend=args.backend, reorder=args.reorder)
-            row = run_subprocess(eng, robots, n, args.budget, options)
+            row = run_subprocess(eng, robots, n, args.budget, options, checkout)
+            row["engine"] = label
             rows.append(row)
             if row["status"] != "ok" and robots > 0:
-                failed.add(eng)
+                failed.add(label)
             print(table([row]).splitlines()[-1], flush=True)
     print()
     print(table(rows))
@@ -253,8 +327,10 @@ def main(argv=None) -> int:
     Path(args.out).write_text(json.dumps({
         "family": "N robots, obstacle-free n x n grid, G F own target & "
                   "(G F meet_1 | G F meet_2); alpha = 1; full model",
-        "nba": "hand-built counter (comparison only)" if args.hand_built
-               else "ltlsym.translate",
+        "placement": args.placement, "seed": args.seed,
+        "previous": args.previous,
+        "target": "hand-built counter automaton (comparison only)"
+                  if args.hand_built else "ltlsym.solve's objective (marks)",
         "budget_s": args.budget, "runs": rows}, indent=1))
     return 0
 

@@ -31,4 +31,6 @@ alpha: 1
 # Satisfiable: the grid minus 7 and 10 is connected, so u and v can reach 4,
 # 13, 6 and 11 forever; the drone flies 6 -> 16 (roof) -> 6 or 11; meeting at
 # 6 (or 11) only needs all three to be there at one time, which waiting allows.
-expect: {satisfiable: true, cost: 30}
+# The optimum, 29 = prefix 9 + suffix 20: u and v shuttle 4 <-> 6 and 13 <-> 6
+# on a six-step cycle, the drone waits at 6 and flies to the roof once a turn.
+expect: {satisfiable: true, cost: 29}

@@ -26,5 +26,6 @@ task: |
 alpha: 1
 # Satisfiable: a patrols 1 -> 7 -> 13 -> 14 -> 8 on the left, b patrols 18 ->
 # 12 -> 6 -> 5 -> 11 on the right, and c shuttles 8 <-> 11 through 9 and 10;
-# waiting makes the meetings line up.
-expect: {satisfiable: true, cost: 24}
+# waiting makes the meetings line up. The optimum, 21 = prefix 3 + suffix 18,
+# is one six-step turn in which c meets a at 8 and b at 11 once each.
+expect: {satisfiable: true, cost: 21}

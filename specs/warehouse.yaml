@@ -37,4 +37,6 @@ alpha: 1
 # while f2 waits at the charger, then f2 goes charger -> aisle -> shelf_b ->
 # aisle -> charger while f1 is elsewhere; they meet at the charger on each turn
 # and never stand in the aisle together (waiting is allowed: stay moves).
-expect: {satisfiable: true, cost: 25}
+# The optimum, 22, has no prefix: both start on the cycle, f1 leaving the dock
+# while f2 waits at the charger, and f2 taking the aisle one step behind f1.
+expect: {satisfiable: true, cost: 22}

@@ -31,4 +31,4 @@ task: |
   G F a@window_a & G F a@desk_a & G F b@window_b & G F b@desk_b
   & G !a@east_room & G !b@west_room
 alpha: 1
-expect: {satisfiable: true, cost: 54}
+expect: {satisfiable: true, cost: 44}
