@@ -16,7 +16,6 @@ import importlib.util
 import logging
 import math
 import os
-import re
 import signal
 import sys
 import tempfile
@@ -27,7 +26,7 @@ from typing import NoReturn
 
 from . import api, report
 from .errors import InputError, LtlsymError
-from .limits import Limits, enforced
+from .limits import Limits, enforced, parse_size
 
 log = logging.getLogger(__name__)
 
@@ -79,23 +78,8 @@ def alpha(text: str) -> float:
     return int(value) if value.is_integer() else value
 
 
-_SIZE = re.compile(r"\s*(\d+(?:\.\d*)?|\.\d+)\s*([kmgt]?)(i?b)?\s*", re.IGNORECASE)
-_SCALE = {"": 1, "k": 2**10, "m": 2**20, "g": 2**30, "t": 2**40}
-
-
-def parse_size(text: str) -> int:
-    """``200MB``, ``2G``, ``1.5GiB``, ``4096`` -> bytes (K, M, G, T are powers of
-    1024, with or without ``B`` / ``iB``)."""
-    m = _SIZE.fullmatch(text)
-    if m is None or (m.group(3) or "").lower() == "ib" and not m.group(2):
-        raise ValueError(f"not a memory size: {text!r} (e.g. 512M, 2G, 200MB)")
-    size = int(float(m.group(1)) * _SCALE[m.group(2).lower()])
-    if size <= 0:
-        raise ValueError(f"not a memory size: {text!r} (must be > 0)")
-    return size
-
-
 def memory(text: str) -> int:
+    """``--max-memory``: a size as :func:`ltlsym.limits.parse_size` reads it."""
     try:
         return parse_size(text)
     except ValueError as exc:

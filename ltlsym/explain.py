@@ -45,13 +45,14 @@ def sub_problem(problem: Problem, keep) -> Problem:
 
 
 def is_satisfiable(problem: Problem, engine: str, limits: Limits) -> bool:
-    """Whether the product of the full wTSs with ``phi``'s NBA has an accepting
-    lasso (the engine's emptiness check: no optimal lasso is needed)."""
-    from .api import engine_module, translate
+    """Whether the full wTSs have a plan for ``phi`` (the engine's emptiness
+    check on the objective ``solve`` builds, translated within ``limits``: no
+    optimal lasso is needed)."""
+    from .api import engine_module, objective
 
-    nba = translate(problem.formula)
+    target = objective(problem, limits=limits)
     limits.check()
-    return engine_module(engine).nonempty(problem, nba, limits=limits)[0]
+    return engine_module(engine).nonempty(problem, target, limits=limits)[0]
 
 
 def minimal_core(problem: Problem, engine: str, limits: Limits,

@@ -25,6 +25,7 @@ from ltlsym.symbolic.bdd import available_backends
 SPECS = sorted((Path(__file__).resolve().parents[1] / "specs").glob("*.yaml"))
 # autoref is several times slower than CUDD: one example in five uses it
 BACKEND_MIX = [b for b in available_backends() for _ in range(4 if b == "cudd" else 1)]
+AUTOREF_REGIONS = 40  # joint states: autoref is about 16 times slower than CUDD
 
 
 def agree(problem, target, alpha, **options):
@@ -53,9 +54,24 @@ def test_specs_agree(path):
         assert math.isclose(sy.plan.cost(problem.alpha), expect.cost, rel_tol=1e-9)
 
 
-@settings(max_examples=examples(300))
-@given(problem=problems(max_product=120), backend=st.sampled_from(BACKEND_MIX),
-       reorder=st.booleans())
+@settings(max_examples=examples(200))
+@given(problem=problems(max_product=60, floats=False),
+       backend=st.sampled_from(BACKEND_MIX), reorder=st.booleans())
 def test_random_problems_agree(problem, backend, reorder):
+    """Integer costs: up to 60 joint states."""
+    if backend == "autoref" and problem.nominal_regions > AUTOREF_REGIONS:
+        backend = "cudd"  # the pure-Python backend only on the smaller ones
+    agree(problem, objective(problem), problem.alpha, backend=backend,
+          reorder=reorder)
+
+
+@settings(max_examples=examples(100))
+@given(problem=problems(max_product=50), backend=st.sampled_from(BACKEND_MIX),
+       reorder=st.booleans())
+def test_random_problems_with_float_costs_agree(problem, backend, reorder):
+    """Float costs (euclidean, 1.5, sqrt 2, a weighted suffix): the symbolic
+    engine's Dijkstra has a layer per distinct cost, so these stay smaller."""
+    if backend == "autoref" and problem.nominal_regions > AUTOREF_REGIONS:
+        backend = "cudd"
     agree(problem, objective(problem), problem.alpha, backend=backend,
           reorder=reorder)

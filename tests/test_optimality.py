@@ -172,3 +172,39 @@ def test_the_paper_automaton_read_from_hoa_gives_the_paper_optimum(alpha, cost):
     assert close(out.plan.cost(alpha), cost)
     split = symbolic.solve(problem, objective(problem), alpha=alpha, limits=Limits())
     assert close(split.plan.cost(alpha), cost)
+
+
+def test_a_cycle_through_its_entry_twice():
+    """``F (r1@2 & F r1@4) & F (r1@1 & F r1@base)``, alpha 1/4: the optimum
+    starts on its cycle 2 -> 3 -> 4 -> 2 -> 1, which passes its first state
+    twice (a search that stops a cycle where it comes back to its first state
+    finds only 1 + 1/4 x 1.5 = 1.375)."""
+    problem = random_problem(random.Random(79), max_robots=2, max_regions=5)
+    ex, sy = both(problem, objective(problem), problem.alpha)
+    assert close(ex.cost(problem.alpha), 0.625), ex
+    found = bf.cheapest_lasso(problem, problem.alpha, 3, 5)
+    assert found is not None and close(found[0], 0.625)
+
+
+@settings(max_examples=examples(40))
+@given(tiny_problems(max_robots=2, max_regions=5, max_product=25), st.data())
+def test_invariants_out_of_the_automaton_give_the_optimum_through_it(problem, data):
+    """``phi & G !r@q``: the engines drop the joint states where ``r`` is at
+    ``q`` (the invariant) instead of reading ``G !r@q`` through the automaton
+    of the whole formula; one optimum, both engines."""
+    r = data.draw(st.sampled_from(problem.robots))
+    q = data.draw(st.sampled_from([x for x in problem.wts[r].regions
+                                   if x != problem.wts[r].initial] or [None]))
+    if q is None:
+        return
+    from ltlsym.ltl.syntax import G, Not, ap
+
+    task = problem.task & G(Not(ap(f"{r}@{q}")))
+    problem = dataclasses.replace(problem, task=task)
+    split = objective(problem)
+    assert split.invariant is not ltlsym.parse("true")
+    ref, _ = both(problem, split, problem.alpha)
+    plan, _ = both(problem, ltlsym.translate(problem.formula), problem.alpha)
+    assert (plan is None) == (ref is None)
+    if ref is not None:
+        assert close(plan.cost(problem.alpha), ref.cost(problem.alpha))

@@ -539,8 +539,6 @@ class CycleSearch:
         h = self._bound(team.regs[:, ys], ys, w, obj.required & ~m2, joined)
         f1 = g2 + h
         cut = self.best[0] + _tol(self.best[0])
-        if joined:
-            f1 = np.where(ys == w, np.inf, f1)
         now = f1 <= level + _tol(level)
         later = f1[~now]
         later = later[later < cut]
