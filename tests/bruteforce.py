@@ -6,7 +6,7 @@
   (``ltl.semantics.holds``), optionally also one that is a lasso of the product
   with ``nba`` in one turn (the one-turn restriction docs/semantics.md rules out).
 - :func:`cheapest_lasso` is the cheapest bounded lasso of the team on which
-  ``phi`` holds (or a given automaton accepts, :func:`nba_accepts`), with no
+  ``phi`` holds (or a given automaton accepts), with no
   product and no one-turn restriction: the reference for optimality.
 - :func:`product_optimum` is the textbook exact optimum over the product with
   ``nba``: plain dictionaries, one Dijkstra per entry state.
@@ -130,43 +130,6 @@ def cheapest_lasso(problem, alpha, max_prefix: int = 4, max_cycle: int = 4,
                 best = (cost, (tuple(path[:-1]), cycle))
                 break
     return None if best[1] is None else (best[0], *best[1])
-
-
-def nba_accepts(nba, prefix, cycle) -> bool:
-    """Does ``nba`` accept the word ``prefix cycle^omega`` (letters: sets of
-    propositions)? A search of the runs over the lasso's positions: an
-    accepting (position, state) node on a cycle of reachable nodes."""
-    word = list(prefix) + list(cycle)
-    n, m = len(word), len(prefix)
-
-    def post(node):
-        i, q = node
-        j = i + 1 if i + 1 < n else m
-        return [(j, d) for d in nba.post(q, word[j])]
-
-    start = [(0, q) for q in nba.post_set(nba.initial, word[0])]
-    seen, stack = set(start), list(start)
-    while stack:
-        for nxt in post(stack.pop()):
-            if nxt not in seen:
-                seen.add(nxt)
-                stack.append(nxt)
-    for node in seen:
-        if node[1] in nba.accepting and _returns(node, post):
-            return True
-    return False
-
-
-def _returns(node, post) -> bool:
-    todo, back = list(post(node)), set()
-    while todo:
-        x = todo.pop()
-        if x == node:
-            return True
-        if x not in back:
-            back.add(x)
-            todo.extend(post(x))
-    return False
 
 
 class _Holds:

@@ -18,6 +18,7 @@ from hypothesis import strategies as st
 from profiles import examples
 
 from ltlsym.automata.nba import NBA, Cube, Edge, Guard
+from ltlsym.automata.words import accepts_lasso
 from ltlsym.errors import ResourceLimit
 from ltlsym.explicit import engine as explicit
 from ltlsym.limits import Limits
@@ -214,7 +215,7 @@ def test_random_automata_give_the_exact_optimum(backend, case, reorder):
     check_plan(problem, nba, ex.plan, alpha, J)
     assert J <= one_turn + 1e-9
     found = bf.cheapest_lasso(problem, alpha, 3, 3, budget=J + 1e-9, accepts=(
-        lambda u, v: bf.nba_accepts(nba, u, v)))
+        lambda u, v: accepts_lasso(nba, u, v)))
     assert found is None or found[0] >= J - 1e-9, (found, out.plan)
 
 
