@@ -181,14 +181,26 @@ def _check_steps(problem, run: list[Joint], what: str) -> float:
     return total
 
 
+def _check_collisions(problem, run: list[Joint]) -> None:
+    """Every joint state and step of ``run`` keeps ``problem.collisions``."""
+    from .model.wts import collision
+
+    for k, a in enumerate(run[:-1]):
+        broken = collision(problem, a, run[k + 1])
+        if broken is not None:
+            raise VerificationError(f"collision at step {k} ({a} -> {run[k + 1]}): "
+                                    f"{broken}")
+
+
 def verify(problem, plan: Plan) -> None:
     """Check ``plan`` against ``problem``, independently of any engine.
 
     The run starts at the initial joint state, every step (the cycle's closing
     step ``suffix[-1] -> suffix[0]`` included) is a move of every robot's wTS,
     ``phi`` holds on the lasso word (``ltl.semantics.holds``) and
-    ``prefix_cost`` / ``suffix_cost`` are the sums of the move costs and the
-    lasso is canonical (:func:`canonical`). Raises
+    ``prefix_cost`` / ``suffix_cost`` are the sums of the move costs, no
+    collision rule of the problem is broken and the lasso is canonical
+    (:func:`canonical`). Raises
     :class:`VerificationError` naming the first failure.
     """
     from .ltl.semantics import holds
@@ -219,6 +231,7 @@ def verify(problem, plan: Plan) -> None:
     if not _close(suffix_cost, plan.suffix_cost):
         raise VerificationError(f"suffix_cost is {plan.suffix_cost}, but its moves "
                                 f"add up to {suffix_cost}")
+    _check_collisions(problem, list(plan.prefix) + list(plan.suffix) + [plan.suffix[0]])
     prefix = [problem.letter(j) for j in plan.prefix]
     cycle = [problem.letter(j) for j in plan.suffix]
     if not holds(problem.formula, prefix, cycle):

@@ -15,9 +15,10 @@ import time
 
 import numpy as np
 
-from ..engine import check_alpha
+from ..engine import check_alpha, check_collisions
 from ..limits import NO_LIMITS, Limits
-from ..model.wts import Problem
+from ..ltl.syntax import And, atoms
+from ..model.wts import Problem, vertex_invariant
 from ..objective import Objective, as_objective
 from ..plan import Outcome, canonical_plan
 from ..transfer import Profiles
@@ -35,6 +36,7 @@ def solve(problem: Problem, objective: Objective, *, alpha=1,
     wTSs (as given) for ``objective`` (or an automaton for the whole of
     ``phi``), or ``Outcome(None, stats)``."""
     alpha = check_alpha(alpha)
+    check_collisions(problem)
     objective = as_objective(objective)
     stats: dict = {}
     t0 = time.perf_counter()
@@ -93,9 +95,10 @@ def product(problem: Problem, objective: Objective,
     """The reachable product of the team with the objective's automaton, over
     letters of every proposition the objective names; joint states that violate
     the invariant are not part of it."""
-    aps = list(dict.fromkeys((*objective.nba.aps, *problem.aps)))
+    invariant = And(objective.invariant, vertex_invariant(problem))
+    aps = list(dict.fromkeys((*objective.nba.aps, *problem.aps, *atoms(invariant))))
     bit, words = ap_bits(aps)
-    test = compile_state(objective.invariant, bit, words)
+    test = compile_state(invariant, bit, words)
     return build_product(problem, objective.nba, limits, aps,
                          lambda _regs, masks: test(masks)), bit, words
 

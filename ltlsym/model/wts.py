@@ -251,3 +251,39 @@ class Problem:
                for r in self.robots}
         return Problem(self.robots, wts, self.task, self.groups, self.alpha,
                        self.name, self.expect, self.source, self.collisions)
+
+
+def vertex_invariant(problem: Problem) -> Formula:
+    """The vertex rules of ``problem.collisions`` as one state formula:
+    ``!(i@q & j@q)`` for every pair of a rule's robots and every region ``q``
+    both have, except the rule's exempt regions (the engines keep it as an
+    invariant, with the task's own)."""
+    from ..ltl.syntax import Not
+
+    parts = []
+    for rule in problem.collisions:
+        if not rule.vertex:
+            continue
+        for k, i in enumerate(rule.robots):
+            for j in rule.robots[k + 1:]:
+                common = set(problem.wts[i].regions) & set(problem.wts[j].regions)
+                parts += [Not(And(ap(f"{i}@{q}"), ap(f"{j}@{q}")))
+                          for q in sorted(common - rule.exempt, key=repr)]
+    return And(*parts)
+
+
+def collision(problem: Problem, a: Joint, b: Joint | None) -> str | None:
+    """What the joint state ``a`` (and the step ``a -> b``, if given) breaks
+    of ``problem.collisions``, or ``None``."""
+    pos = dict(zip(problem.robots, a, strict=True))
+    nxt = None if b is None else dict(zip(problem.robots, b, strict=True))
+    for rule in problem.collisions:
+        for k, i in enumerate(rule.robots):
+            for j in rule.robots[k + 1:]:
+                if rule.vertex and pos[i] == pos[j] and pos[i] not in rule.exempt:
+                    return f"{i} and {j} are both in {pos[i]!r}"
+                if rule.swap and nxt is not None and pos[i] != pos[j] and \
+                        nxt[i] == pos[j] and nxt[j] == pos[i] and \
+                        not {pos[i], pos[j]} <= rule.exempt:
+                    return f"{i} and {j} swap {pos[i]!r} and {pos[j]!r}"
+    return None

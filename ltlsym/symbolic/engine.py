@@ -14,10 +14,10 @@ from __future__ import annotations
 import functools
 import time
 
-from ..engine import check_alpha
+from ..engine import check_alpha, check_collisions
 from ..limits import NO_LIMITS, memory_room, out_of_memory
-from ..ltl.syntax import atoms
-from ..model.wts import split_ap
+from ..ltl.syntax import And, atoms
+from ..model.wts import split_ap, vertex_invariant
 from ..objective import Objective, as_objective
 from ..plan import Outcome, canonical_plan
 from .bdd import make_backend
@@ -68,7 +68,8 @@ class _Model:
             owners.append(frozenset(problem.robots))
         self.enc = Encoding.build(problem, objective.nba, self.be.bdd,
                                   opts["robot_order"], not self.universal, owners)
-        keep = self.enc.formula(objective.invariant, CUR)
+        keep = self.enc.formula(And(objective.invariant, vertex_invariant(problem)),
+                                CUR)
         self.trans = Transitions.build(self.enc, self.be.and_exists, keep,
                                        opts["cluster_nodes"], opts["cluster_classes"])
         self.init = initial_states(self.enc, keep)
@@ -115,6 +116,7 @@ def solve(problem, objective: Objective, *, alpha, limits=NO_LIMITS,
     (or an automaton for the whole of ``phi``). ``options``: :data:`OPTIONS`;
     an unknown one is refused."""
     alpha = check_alpha(alpha)
+    check_collisions(problem)
     _check(options)
     clock = _Clock()
     m = _Model(problem, objective, options, limits)
