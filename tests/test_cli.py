@@ -477,3 +477,14 @@ def test_stopping_check_j2_stops_its_workers(ltlsym_child, tmp_path, sig, code,
         assert one_line(run.err) == line.format(out=out)
         assert run.seconds < 10
     assert wait_gone(workers, 5) == []  # no orphan goes on computing
+
+
+def test_the_readme_tour_prints_what_ltlsym_plan_prints(capsys):
+    """The README's tour shows the first lines of ``ltlsym plan specs/paper.yaml``
+    as they are (up to its ``...``)."""
+    readme = (SPECS.parent / "README.md").read_text()
+    start = readme.index("```\nspec paper-case-study") + len("```\n")
+    shown = readme[start:readme.index("  ...\n", start)].splitlines()
+    assert main(["plan", PAPER]) == 0
+    printed = capsys.readouterr().out.splitlines()
+    assert printed[:len(shown)] == shown
