@@ -102,16 +102,18 @@ def best_lasso(problem, alpha, max_prefix: int = 3, max_cycle: int = 3,
 
 
 def cheapest_lasso(problem, alpha, max_prefix: int = 4, max_cycle: int = 4,
-                   budget: float = math.inf, accepts=None):
+                   budget: float = math.inf, accepts=None, aps=None):
     """The cheapest lasso of the team with ``len(prefix) <= max_prefix`` and
     ``1 <= len(cycle) <= max_cycle`` joint states on which ``phi`` holds and
     whose cost is below ``budget``: ``(cost, prefix, cycle)`` or ``None``.
 
     No automaton, no product: prefixes are paths from the initial joint state,
     cycles closed paths from the prefix's end, ``phi`` is evaluated on the lasso
-    word by ``ltl.semantics.holds``. Paths with the same end and the same word
-    are one (the cheapest): ``phi`` cannot tell them apart."""
-    letter = _Letters(problem)
+    word by ``ltl.semantics.holds``, or ``accepts(prefix word, cycle word)``
+    decides (e.g. ``ltlsym.automata.words.accepts_lasso`` with letters over
+    that automaton's ``aps``). Paths with the same end and the same word are
+    one (the cheapest): the acceptance test cannot tell them apart."""
+    letter = _Letters(problem, aps)
     prefixes = _walks(problem, letter, [problem.initial], max_prefix + 1)
     accepted = _Holds(problem.formula) if accepts is None else accepts
     best = (budget, None)
@@ -157,15 +159,16 @@ class _Holds:
 
 
 class _Letters:
-    """Letters and joint steps of joint states, computed once each."""
+    """Letters (over ``aps``, default the formula's propositions) and joint
+    steps of joint states, computed once each."""
 
-    def __init__(self, problem):
-        self.problem, self._l, self._p = problem, {}, {}
+    def __init__(self, problem, aps=None):
+        self.problem, self.aps, self._l, self._p = problem, aps, {}, {}
 
     def __call__(self, s):
         out = self._l.get(s)
         if out is None:
-            out = self._l[s] = self.problem.letter(s)
+            out = self._l[s] = self.problem.letter(s, self.aps)
         return out
 
     def post(self, s):

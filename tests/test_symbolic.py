@@ -215,7 +215,7 @@ def test_random_automata_give_the_exact_optimum(backend, case, reorder):
     check_plan(problem, nba, ex.plan, alpha, J)
     assert J <= one_turn + 1e-9
     found = bf.cheapest_lasso(problem, alpha, 3, 3, budget=J + 1e-9, accepts=(
-        lambda u, v: accepts_lasso(nba, u, v)))
+        lambda u, v: accepts_lasso(nba, u, v)), aps=nba.aps)
     assert found is None or found[0] >= J - 1e-9, (found, out.plan)
 
 

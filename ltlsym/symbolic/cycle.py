@@ -147,7 +147,9 @@ class CycleSearch:
         proj = bdd.exist(set(bdd.support(cand)) - set(names), cand)
         prof = codes.profiles
         out = bdd.false
-        for a in bdd.pick_iter(proj, care_vars=set(names)):
+        # listed first: building cubes may reorder the variables (autoref),
+        # which a live pick_iter does not survive
+        for a in list(bdd.pick_iter(proj, care_vars=set(names))):
             q0 = enc.decode(a, FRZ)[1]
             first, then = codes.value(0, a), codes.value(1, a)
             if prof.accepts(q0, prof.compose(then, first)):
