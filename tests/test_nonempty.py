@@ -36,12 +36,20 @@ def agree(problem) -> bool:
 
 @settings(max_examples=examples(60))
 @given(problems(max_product=400))
-def test_symbolic_nonempty_agrees_with_explicit_and_solve(problem):
+def test_symbolic_nonempty_agrees_with_explicit(problem):
+    agree(problem)
+
+
+@settings(max_examples=examples(60))
+@given(problems(max_product=60))
+def test_nonempty_agrees_with_solve(problem):
+    """Emptiness and the optimal plan's existence (the cycle search is the dear
+    part, so these problems are smaller)."""
     answer = agree(problem)
-    nba = objective(problem.formula)
-    out = symbolic.solve(problem, nba, alpha=problem.alpha, limits=Limits())
+    target = objective(problem.formula)
+    out = symbolic.solve(problem, target, alpha=problem.alpha, limits=Limits())
     assert answer == (out.plan is not None)
-    assert symbolic.nonempty(problem, nba, limits=Limits())[1] == \
+    assert symbolic.nonempty(problem, target, limits=Limits())[1] == \
         out.stats["reachable_states"]
 
 
