@@ -11,6 +11,7 @@ replayed locally.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import os
 import resource
@@ -113,3 +114,17 @@ def ltlsym_child():
     """``ltlsym_child(*args, **limits)``: ``python -m ltlsym ARGS`` through
     :func:`run_child`."""
     return lambda *args, **kw: run_child(ltlsym_argv(*args), **kw)
+
+
+@contextlib.contextmanager
+def tmpfs(where, options: str = "size=64k"):
+    """A tmpfs mounted at ``where`` (needs root and mount; the test is skipped
+    otherwise), unmounted on leaving."""
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", options, "tmpfs",
+                              str(where)], capture_output=True)
+    if mounted.returncode != 0:
+        pytest.skip("cannot mount a tmpfs here (needs root)")
+    try:
+        yield where
+    finally:
+        subprocess.run(["umount", "-l", str(where)], check=False)

@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import cpu_seconds, ltlsym_argv, run_child
+from conftest import cpu_seconds, ltlsym_argv, run_child, tmpfs
 
 from ltlsym import cli
 from ltlsym.cli import main
@@ -294,14 +294,8 @@ def small_tmpfs(tmp_path):
     """A 64 KiB tmpfs (needs root and mount); unmounted afterwards."""
     where = tmp_path / "tmpfs"
     where.mkdir()
-    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs",
-                              str(where)], capture_output=True)
-    if mounted.returncode != 0:
-        pytest.skip("cannot mount a tmpfs here (needs root)")
-    try:
+    with tmpfs(where):
         yield where
-    finally:
-        subprocess.run(["umount", "-l", str(where)], check=False)
 
 
 def read_only_file(tmp_path, small_tmpfs=None) -> Path:

@@ -9,13 +9,13 @@ import json
 import math
 import os
 import runpy
-import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
+from conftest import tmpfs
 from hypothesis import given
 from hypothesis import strategies as st
 from PIL import Image
@@ -602,14 +602,8 @@ def read_only_folder(tmp_path):
         yield where
         where.chmod(0o755)
         return
-    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k,ro", "tmpfs",
-                              str(where)], capture_output=True)
-    if mounted.returncode != 0:
-        pytest.skip("cannot mount a tmpfs here (needs root)")
-    try:
+    with tmpfs(where, "size=64k,ro"):
         yield where
-    finally:
-        subprocess.run(["umount", "-l", str(where)], check=False)
 
 
 @pytest.mark.parametrize("where", ["missing", "directory", "read-only"])

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from ..errors import SpecErrors
 from . import maps
-from .spec import PLACE, _check_labels, _Checker, _show, _Workspace, join
+from .spec import PLACE, _check_costs, _check_labels, _Checker, _show, _Workspace, join
 from .wts import WTS, Region
 
 MAP_WORKSPACE_KEYS = ("map", "cell", "inflate", "moves", "unknown", "labels",
@@ -84,19 +84,6 @@ def _options(chk: _Checker, ws, path: str):
     return cell, inflate, moves, unknown
 
 
-def _costs(chk: _Checker, ws, path: str):
-    """``(move_cost, stay, stay_cost)``: euclidean metres by default."""
-    move_cost = ws.get("move_cost", "euclidean")
-    if move_cost != "euclidean":
-        chk.number(move_cost, join(path, "move_cost"), "move_cost")
-    stay = ws.get("stay", True)
-    chk.boolean(stay, join(path, "stay"), "stay")
-    stay_cost = ws.get("stay_cost")
-    if stay_cost is not None:
-        chk.number(stay_cost, join(path, "stay_cost"), "stay_cost")
-    return move_cost, stay, stay_cost
-
-
 def _grid(chk: _Checker, ws, path: str, options) -> maps.MapGrid | None:
     """Read and abstract the map; its errors join the spec's."""
     file = map_path(chk, ws["map"], path)
@@ -163,7 +150,7 @@ def check_map_workspace(chk: _Checker, ws, path: str) -> MapWorkspace:
     before = len(chk.errors)
     chk.keys(ws, path, MAP_WORKSPACE_KEYS)
     options = _options(chk, ws, path)
-    costs = _costs(chk, ws, path)
+    costs = _check_costs(chk, ws, path, grid=True, default="euclidean")
     broken = MapWorkspace(path, {}, None)
     if len(chk.errors) > before:
         return broken

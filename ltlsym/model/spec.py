@@ -559,9 +559,11 @@ class _Workspace:
         return with_initial(self._wts, start)
 
 
-def _check_costs(chk: _Checker, ws: Mapping, path: str, grid: bool):
-    """``(move_cost, stay, stay_cost)`` checked; ``euclidean`` only on grids."""
-    move_cost = ws.get("move_cost", 1)
+def _check_costs(chk: _Checker, ws: Mapping, path: str, grid: bool,
+                 default: object = 1):
+    """``(move_cost, stay, stay_cost)`` checked; ``euclidean`` only on grids
+    (maps are grids whose default is ``euclidean``, in metres)."""
+    move_cost = ws.get("move_cost", default)
     if move_cost == "euclidean":
         if not grid:
             chk.error(join(path, "move_cost"),
