@@ -260,9 +260,6 @@ class CycleSearch:
         a = self.bdd.pick(u, care_vars=set(self.care()))
         return Point(tuple(sorted((k, bool(a.get(k, False))) for k in self.care())))
 
-    def point_bdd(self, p: Point):
-        return self.bdd.cube(dict(p.values))
-
     def joint(self, p: Point, copy: int = CUR) -> tuple:
         return self.enc.decode(dict(p.values), copy)[0]
 
