@@ -23,7 +23,7 @@ import random
 
 from hypothesis import strategies as st
 
-from ltlsym.ltl.syntax import And, F, Formula, G, Implies, Not, U, ap
+from ltlsym.ltl.syntax import And, F, Formula, G, Implies, Not, Or, U, ap
 from ltlsym.model.builders import graph_wts, grid_wts
 from ltlsym.model.wts import WTS, Group, Problem
 
@@ -159,6 +159,24 @@ def random_pattern(ch: _Rng, robots, wts, common: list) -> Formula:
     return _meet(ch, robots, common)
 
 
+def random_recurrence(ch: _Rng, robots, wts, common: list) -> Formula:
+    """One conjunct with no automaton left (docs/optimality.md): ``G F``,
+    ``F G``, ``G`` of state formulas, or a disjunction of recurrences."""
+    a, b = _prop(ch, robots, wts), _prop(ch, robots, wts)
+    kind = ch.integer(0, 5)
+    if kind == 0:
+        return G(F(a))
+    if kind == 1:
+        return F(G(Not(a)))
+    if kind == 2:
+        return G(Not(a))
+    if kind == 3:
+        return Or(G(F(a)), G(F(b)))
+    if kind == 4:
+        return G(F(And(a, Not(b))))
+    return _meet(ch, robots, common)
+
+
 def random_groups(ch: _Rng, robots, common: list) -> tuple[Group, ...]:
     """Groups that cover every robot and overlap in a chain (so connected)."""
     order = list(robots)
@@ -188,8 +206,10 @@ def _region_counts(ch: _Rng, n_robots: int, max_regions: int, max_product: int,
 
 def build_problem(ch: _Rng, min_robots: int = 1, max_robots: int = 4,
                   max_regions: int = 12, max_product: int = 2000,
-                  groups: bool | None = None, floats: bool = True) -> Problem:
-    """A random problem from the choices ``ch`` makes (see the module doc)."""
+                  groups: bool | None = None, floats: bool = True,
+                  recurrence: bool = False) -> Problem:
+    """A random problem from the choices ``ch`` makes (see the module doc);
+    ``recurrence``: a task of :func:`random_recurrence` conjuncts only."""
     n_robots = ch.integer(min_robots, max_robots)
     robots = ROBOT_NAMES[:n_robots]
     shared = ch.chance(50)
@@ -205,8 +225,8 @@ def build_problem(ch: _Rng, min_robots: int = 1, max_robots: int = 4,
         else:
             wts[r] = random_wts(ch, ids[:n], start, floats)
     common = ids[:min(counts)]
-    task = And(*(random_pattern(ch, robots, wts, common)
-                 for _ in range(ch.integer(1, 3))))
+    pattern = random_recurrence if recurrence else random_pattern
+    task = And(*(pattern(ch, robots, wts, common) for _ in range(ch.integer(1, 3))))
     with_groups = ch.chance(40) if groups is None else groups
     grs = random_groups(ch, robots, common) if with_groups else ()
     return Problem(robots, wts, task, grs, ch.choice(ALPHAS), name="random")

@@ -208,3 +208,47 @@ def test_invariants_out_of_the_automaton_give_the_optimum_through_it(problem, da
     assert (plan is None) == (ref is None)
     if ref is not None:
         assert close(plan.cost(problem.alpha), ref.cost(problem.alpha))
+
+
+def _split_and_one_way(problem):
+    """The symbolic engine with its cycle search split at the frozen state
+    and without; both verify and cost the same; which method ran."""
+    alpha = problem.alpha
+    obj = objective(problem)
+    split = symbolic.solve(problem, obj, alpha=alpha, limits=Limits())
+    one_way = symbolic.solve(problem, obj, alpha=alpha, limits=Limits(), split=False)
+    assert (split.plan is None) == (one_way.plan is None)
+    if split.plan is not None:
+        verify(problem, split.plan)
+        assert close(split.plan.cost(alpha), one_way.plan.cost(alpha)), (
+            split.plan, one_way.plan)
+    assert one_way.stats.get("cycle_method") != "meet"
+    return split
+
+
+@settings(max_examples=examples(150))
+@given(tiny_problems(max_robots=2, max_regions=5, max_product=25, recurrence=True))
+def test_the_split_cycle_search_is_exact(problem):
+    """Recurrence-only tasks (no automaton left): the two half-searches that
+    meet give the optimum of the one-way search, of the explicit engine and
+    of the bounded team lassos."""
+    alpha = problem.alpha
+    split = _split_and_one_way(problem)
+    ex, _ = both(problem, objective(problem), alpha)
+    budget = math.inf if ex is None else ex.cost(alpha) + 1e-9
+    found = bf.cheapest_lasso(problem, alpha, BOUND, BOUND, budget=budget)
+    assert (found is None) or ex is not None and found[0] >= ex.cost(alpha) - 1e-9
+    if split.plan is not None:
+        assert close(split.plan.cost(alpha), ex.cost(alpha))
+
+
+def test_the_split_search_runs_where_it_applies():
+    """Seeded recurrence tasks: the split search is the one that ran on
+    most of them (alpha > 0 and a required mark), and agrees each time."""
+    ran = 0
+    for seed in range(60):
+        problem = random_problem(random.Random(seed), max_robots=2, max_regions=5,
+                                 max_product=25, recurrence=True)
+        out = _split_and_one_way(problem)
+        ran += out.stats.get("cycle_method") == "meet"
+    assert ran >= 20, ran

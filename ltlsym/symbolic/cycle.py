@@ -174,20 +174,7 @@ class CycleSearch:
         """Every move of the team out of ``frontier`` (cost ``alpha * w``), and
         in phase 1 the joins (cost ``d(x, q0)``)."""
         bdd = self.bdd
-        out = []
-        classes = [(c, x & self.walk_nxt) for c, x in self.trans.move_robots(frontier)]
-        classes = [(c, x) for c, x in classes if x != bdd.false]
-        for k in range(0, len(classes), 1 << len(TAGS)):
-            chunk = classes[k:k + (1 << len(TAGS))]
-            tagged = bdd.false
-            for j, (_, x) in enumerate(chunk):
-                tagged |= x & self._tag(j)
-            tagged = self._step_profiles(tagged)
-            tagged = self._update_marks(self.enc.let(self.to_cur, tagged))
-            tagged = bdd.exist({MOVED}, tagged) & bdd.var(MOVED)
-            for j, (c, _) in enumerate(chunk):
-                x = bdd.exist(set(TAGS), tagged & self._tag(j))
-                out.append((self.alpha * c, x))
+        out = self.moves(self.trans.move_robots(frontier), self.walk_nxt, self.to_cur)
         if self.frozen is not None:
             waiting = frontier & ~bdd.var(PHASE)
             if waiting != bdd.false:
@@ -195,6 +182,27 @@ class CycleSearch:
                     j = waiting & u
                     if j != bdd.false:
                         out.append((d, bdd.exist({PHASE}, j) & bdd.var(PHASE)))
+        return out
+
+    def moves(self, classes, inside, rename) -> list[tuple[float, object]]:
+        """The image classes ``[(cost, X)]`` of one team step (robots' bits
+        in the copy that ``rename`` takes to the current one), kept
+        ``inside``: profiles stepped, marks updated, ``moved`` set."""
+        bdd = self.bdd
+        out = []
+        classes = [(c, x & inside) for c, x in classes]
+        classes = [(c, x) for c, x in classes if x != bdd.false]
+        for k in range(0, len(classes), 1 << len(TAGS)):
+            chunk = classes[k:k + (1 << len(TAGS))]
+            tagged = bdd.false
+            for j, (_, x) in enumerate(chunk):
+                tagged |= x & self._tag(j)
+            tagged = self._step_profiles(tagged)
+            tagged = self._update_marks(self.enc.let(rename, tagged))
+            tagged = bdd.exist({MOVED}, tagged) & bdd.var(MOVED)
+            for j, (c, _) in enumerate(chunk):
+                x = bdd.exist(set(TAGS), tagged & self._tag(j))
+                out.append((self.alpha * c, x))
         return out
 
     def _tag(self, j: int):

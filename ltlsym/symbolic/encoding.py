@@ -8,11 +8,12 @@ three copies, interleaved bit by bit: current (``x``), next (``x'``) and frozen
 automaton: the state ``q0`` where the prefix joined the cycle). The cycle
 search adds the ids of two transfer profiles (:mod:`ltlsym.symbolic.profiles`;
 none when the automaton accepts every word), single bits for the phase (has
-the prefix joined?) and the objective's marks,
-updated in place, and tag bits numbering the cost classes of one image.
-Automaton, phase, profile and mark bits come first;
-robots follow in an order that keeps robots sharing a formula conjunct or a
-group adjacent.
+the prefix joined?) and the objective's marks, updated in place, each with a
+second copy (the marks of the other half of a cycle split in two,
+:mod:`ltlsym.symbolic.meet`), and tag bits numbering the cost classes of one
+image. Automaton, phase and profile bits come first; robots follow in an order
+that keeps robots sharing a formula conjunct or a group adjacent, each mark
+right after the last of its robots.
 """
 
 from __future__ import annotations
@@ -74,12 +75,13 @@ def robot_order(problem: Problem) -> tuple[str, ...]:
 
 
 def _place_marks(enc: Encoding, owners: list[AbstractSet[str]]) -> list[str]:
-    """The robots' interleaved bits in order, each mark after its last robot."""
+    """The robots' interleaved bits in order, each mark (and its copy) after
+    its last robot."""
     rank = {r: k for k, r in enumerate(enc.order)}
     last: dict[int, list[str]] = {}
     for m, robots in zip(enc.marks, owners, strict=True):
         known = [rank[r] for r in robots if r in rank]
-        last.setdefault(max(known) if known else -1, []).append(m)
+        last.setdefault(max(known) if known else -1, []).extend((m, f"{m}c"))
     out = list(last.get(-1, []))
     for k, r in enumerate(enc.order):
         out += _interleave(enc.robot_vars[r]) + last.get(k, [])
@@ -98,6 +100,7 @@ class Encoding:
     q: Var = None  # the automaton state's variable, declared by build
     profile_bits: tuple[tuple[str, ...], ...] = ()   # per profile: its id's bits
     marks: tuple[str, ...] = ()
+    mark_copies: tuple[str, ...] = ()  # per mark a second bit, declared after it
     _codes: dict = field(default_factory=dict)
     _preds: dict = field(default_factory=dict)
     _formulas: dict = field(default_factory=dict)
@@ -122,6 +125,7 @@ class Encoding:
                                  for k in (1, 2)) if profiles else ()
         owners = [frozenset()] * marks if isinstance(marks, int) else list(marks)
         enc.marks = tuple(f"m{j}" for j in range(len(owners)))
+        enc.mark_copies = tuple(f"{m}c" for m in enc.marks)
         top = [*TAGS, *_interleave(enc.q), PHASE, MOVED]
         for names in enc.profile_bits:
             top += names

@@ -25,16 +25,19 @@ from .cycle import CycleSearch
 from .encoding import CUR, Encoding
 from .fixpoints import FixpointStats, fair_states, reachable
 from .lasso import dijkstra, walk_back
+from .meet import MeetSearch
 from .relations import DEFAULT_CLUSTER_CLASSES, DEFAULT_CLUSTER_NODES, Transitions
 
 NAME = "symbolic"
 OPTIONS = {"backend": None, "reorder": False, "robot_order": None,
            "cluster_nodes": DEFAULT_CLUSTER_NODES,
-           "cluster_classes": DEFAULT_CLUSTER_CLASSES}
+           "cluster_classes": DEFAULT_CLUSTER_CLASSES, "split": True}
 """``backend`` ("cudd" | "autoref", default the best available), ``reorder``
 (dynamic reordering, off by default), ``robot_order`` (the robots' BDD order,
 default :func:`~ltlsym.symbolic.encoding.robot_order`), ``cluster_nodes`` /
-``cluster_classes`` (threshold clustering of the robots' relations)."""
+``cluster_classes`` (threshold clustering of the robots' relations),
+``split`` (the cycle search split at its frozen state where that applies,
+:mod:`ltlsym.symbolic.meet`; off: the one-way search, for comparison)."""
 
 
 def initial_states(enc: Encoding, keep):
@@ -74,6 +77,7 @@ class _Model:
                                        opts["cluster_nodes"], opts["cluster_classes"])
         self.init = initial_states(self.enc, keep)
         self.objective = objective
+        self.split = bool(opts["split"])
 
     def terms(self):
         """The acceptance condition as ``(allowed states, Büchi sets)`` terms."""
@@ -140,15 +144,8 @@ def solve(problem, objective: Objective, *, alpha, limits=NO_LIMITS,
 
     plan = None
     if (m.init & fair) != bdd.false:
-        search = CycleSearch(enc, trans, objective, prefix, fair, cores, alpha, limits)
-        found = search.run()
-        stats.update({f"cycle_{k}": v for k, v in search.stats.items()})
-        if search.codes is not None:
-            stats["cycle_profiles"] = len(search.codes.profiles.table)
-        clock.lap(stats, "cycle")
-        if found is None:
-            raise AssertionError("symbolic engine: a fair initial state but no cycle")
-        (v, q0), cycle = search.witness(found)
+        (v, q0), cycle = cheapest_cycle(m, prefix, fair, cores, alpha, limits, stats,
+                                        clock)
         path = prefix_path(enc, trans, prefix, v, q0, m.init, limits)
         plan = canonical_plan(problem, path[:-1], cycle)
         clock.lap(stats, "witness")
@@ -172,6 +169,28 @@ def nonempty(problem, objective: Objective, *, limits=NO_LIMITS,
     fair, _ = fair_states(m.trans, m.terms(), reach, limits)
     count = count_states(m.be.bdd, reach, m.enc.num_state_bits)
     return (m.init & fair) != m.be.bdd.false, count
+
+
+def cheapest_cycle(m: _Model, prefix, fair, cores, alpha, limits, stats: dict,
+                   clock: _Clock):
+    """The entry ``(joint, q0)`` and the cycle of the optimum: the search split
+    at its frozen state where that applies (:mod:`ltlsym.symbolic.meet`), else
+    the one-way search (:mod:`ltlsym.symbolic.cycle`)."""
+    cycle = CycleSearch(m.enc, m.trans, m.objective, prefix, fair, cores, alpha, limits)
+    if cycle.codes is not None:
+        stats["cycle_profiles"] = len(cycle.codes.profiles.table)
+    if m.split and MeetSearch.applies(cycle):
+        split = MeetSearch(cycle)
+        met = split.run()
+        witness = None if met is None else (lambda: split.witness(met))
+    else:
+        search = cycle.run()
+        witness = None if search is None else (lambda: cycle.witness(search))
+    stats.update({f"cycle_{k}": v for k, v in cycle.stats.items()})
+    clock.lap(stats, "cycle")
+    if witness is None:
+        raise AssertionError("symbolic engine: a fair initial state but no cycle")
+    return witness()
 
 
 def _check(options: dict) -> None:

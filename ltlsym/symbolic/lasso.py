@@ -43,9 +43,26 @@ def dijkstra(bdd, seeds, step, limits, target=None, bound=None,
     before the first bucket whose cost is not below ``bound``. ``dominated(F)``:
     the states no better than some state of ``F`` (``F`` included); a state
     that a cheaper one dominates is not expanded (antichains)."""
-    false = bdd.false
     hits = target if callable(target) else (
         None if target is None else (lambda f: f & target))
+    out = Search(visited=bdd.false)
+    for layer in layers(bdd, seeds, step, limits, dominated):
+        if bound is not None and layer.cost >= bound - 1e-9:
+            break
+        out.iterations += 1
+        out.visited = out.visited | layer.states
+        out.layers.append(layer)
+        if hits is not None and hits(layer.states) != bdd.false:
+            out.hit = len(out.layers) - 1
+            break
+    return out
+
+
+def layers(bdd, seeds, step, limits, dominated=None):
+    """The layers of the bucketed Dijkstra of :func:`dijkstra`, lazily, in
+    order of cost: the next layer is computed only when asked for, so a
+    caller may stop (or interleave two searches) at any layer."""
+    false = bdd.false
     buckets: dict[float, list] = {}
     heap: list[float] = []
 
@@ -61,23 +78,15 @@ def dijkstra(bdd, seeds, step, limits, target=None, bound=None,
     for cost, s in seeds:
         if s != false:
             push(cost, s)
-    out = Search(visited=false)
     covered = false  # the visited states and those they dominate
     while heap:
         k = heapq.heappop(heap)
         cost, frontier = buckets.pop(k)
-        if bound is not None and cost >= bound - 1e-9:
-            break
         frontier = _fresh(frontier, covered)
         while frontier != false:
             limits.check()
-            out.iterations += 1
-            out.visited = out.visited | frontier
             covered = covered | (frontier if dominated is None else dominated(frontier))
-            out.layers.append(Layer(cost, frontier))
-            if hits is not None and hits(frontier) != false:
-                out.hit = len(out.layers) - 1
-                return out
+            yield Layer(cost, frontier)
             same = false
             for inc, img in step(frontier, cost):
                 if cost_key(cost + inc) == k:
@@ -85,7 +94,6 @@ def dijkstra(bdd, seeds, step, limits, target=None, bound=None,
                 else:
                     push(cost + inc, img)
             frontier = same & ~covered
-    return out
 
 
 def _fresh(frontier, covered):
@@ -114,23 +122,26 @@ def prefix_by_cost(prefix: Search) -> list[tuple[float, object]]:
 
 # -- walking back -----------------------------------------------------------------
 
-def _robot_pre(enc: Encoding, robot: str, region) -> list[tuple[float, object]]:
-    """Predecessor regions of ``region`` for ``robot``, by move cost (current bits)."""
+def _robot_moves(enc: Encoding, robot: str, region, back: bool
+                 ) -> list[tuple[float, object]]:
+    """Predecessor (``back``) or successor regions of ``region`` for
+    ``robot``, by move cost (current bits)."""
     wts = enc.problem.wts[robot]
     by: dict[float, list] = {}
-    for src, c in wts.pre(region):
-        by.setdefault(cost_key(c), [c, []])[1].append(wts.index[src])
+    for other, c in (wts.pre(region) if back else wts.post(region)):
+        by.setdefault(cost_key(c), [c, []])[1].append(wts.index[other])
     var = enc.robot_vars[robot]
     return [(c, enc.values(var, ks, CUR)) for c, ks in by.values()]
 
 
-def robots_pre(enc: Encoding, joint) -> tuple[object, list]:
-    """The joint states with a step into ``joint``: their BDD (current bits)
-    and per robot its predecessor classes by cost, for :func:`split_by_cost`."""
+def robots_pre(enc: Encoding, joint, back: bool = True) -> tuple[object, list]:
+    """The joint states with a step into ``joint`` (or, not ``back``, one step
+    out of it): their BDD (current bits) and per robot its classes by cost,
+    for :func:`split_by_cost`."""
     bdd = enc.bdd
     u, robots = bdd.true, []
     for r, region in zip(enc.problem.robots, joint, strict=True):
-        classes = _robot_pre(enc, r, region)
+        classes = _robot_moves(enc, r, region, back)
         any_ = bdd.false
         for _, v in classes:
             any_ |= v

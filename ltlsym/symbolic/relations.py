@@ -188,6 +188,14 @@ class Transitions:
         robot bits, split by cost: ``[(cost, S')]`` (the automaton untouched)."""
         return self._move_robots(s, self.clusters, "qcur")
 
+    def move_robots_back(self, s) -> list[tuple[float, object]]:
+        """The robots' joint steps into ``s`` (current robot bits), split by
+        cost: ``[(cost, S)]``, ``S`` the predecessors' current robot bits (the
+        automaton untouched)."""
+        robots = self.enc.robot_list()
+        x = self.enc.let(self.enc.rename(CUR, NXT, robots), s)
+        return self._move_robots(x, list(reversed(self.clusters)), "qnxt")
+
     def _move_robots(self, s, clusters, quantify: str) -> list[tuple[float, object]]:
         """Conjoin each cluster's classes in turn, quantifying its ``quantify``
         bits; partial results are keyed by the cost accumulated so far."""
