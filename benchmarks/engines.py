@@ -13,8 +13,10 @@ marks, no automaton left for this family); with ``--hand-built`` they are given
 a hand-built Büchi automaton for the whole formula instead (a counter over the
 ``N + 1`` recurrence conditions, ``N + 2`` states), for comparison only.
 ``--previous REF`` also runs ltlsym as of the git revision ``REF`` (checked out
-in a temporary worktree) on the same instances, over ``ltlsym.translate``'s
-automaton, so that a change of method is measured side by side in one run.
+in a temporary worktree) on the same instances, for the objective as that
+revision built it (over ``ltlsym.translate``'s automaton before objectives
+existed), so that a change of method is measured side by side in one run.
+Each run imports ``ltlsym`` from its own source tree, never an installed copy.
 
 ``--placement`` chooses where starts and targets lie: ``benchmark`` (the
 original family), ``border`` (targets at ``(7919 i + 13) mod |cells|``, starts
@@ -135,24 +137,23 @@ def family_nba(robots: int, n: int):
 
 def run_one(engine: str, robots: int, n: int, options: dict) -> dict:
     """Solve one configuration here; the measurements as a dict."""
-    from ltlsym.api import load_spec, translate
+    import ltlsym.api as api
     from ltlsym.limits import Limits
     from ltlsym.plan import verify
 
     previous = options.pop("previous", False)
     hand_built = options.pop("hand_built", False)
     if robots == 0:
-        problem = load_spec(ROOT / "specs" / "paper.yaml")
+        problem = api.load_spec(ROOT / "specs" / "paper.yaml")
     else:
         problem = family_problem(robots, n)
     if hand_built and robots:
         target = nba = family_nba(robots, n)
-    elif previous:  # an older ltlsym: engines over the automaton of phi
-        target = nba = translate(problem.formula)
+    elif previous and not hasattr(api, "objective"):
+        # an ltlsym before objectives: engines over the automaton of phi
+        target = nba = api.translate(problem.formula)
     else:
-        from ltlsym.api import objective
-
-        target = objective(problem)
+        target = api.objective(problem)
         nba = target.nba
     mod = __import__(f"ltlsym.{engine}.engine", fromlist=["solve"])
     cpu0, wall0 = time.process_time(), time.perf_counter()
@@ -182,9 +183,7 @@ def run_subprocess(engine: str, robots: int, n: int, budget: float,
     cmd = [sys.executable, __file__, "--one", engine, str(robots), str(n),
            "--options", json.dumps(options), "--placement", PLACEMENT["name"],
            "--seed", str(PLACEMENT["seed"])]
-    env = dict(os.environ, PYTHONHASHSEED="0")
-    if checkout:
-        env["PYTHONPATH"] = checkout
+    env = dict(os.environ, PYTHONHASHSEED="0", PYTHONPATH=checkout or str(ROOT))
     t0 = time.perf_counter()
     try:
         proc = subprocess.run(cmd, capture_output=True, text=True, timeout=budget,
