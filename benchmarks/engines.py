@@ -21,7 +21,9 @@ Each run imports ``ltlsym`` from its own source tree, never an installed copy.
 ``--placement`` chooses where starts and targets lie: ``benchmark`` (the
 original family), ``border`` (targets at ``(7919 i + 13) mod |cells|``, starts
 spread along the border) or ``random`` (seeded by ``--seed``), so that the
-numbers are not only those of the instances the code was tuned on. Each
+numbers are not only those of the instances the code was tuned on.
+``--collisions`` adds collision avoidance among all robots (vertex and swap,
+the meeting regions exempt; docs/spec-format.md). Each
 configuration runs in its own subprocess with a time budget, so a blow-up
 cannot hang the benchmark. Prints a table; writes
 ``benchmarks/results/engines.json``.
@@ -53,7 +55,7 @@ DEFAULT_SIZES = ("1x5", "2x5", "3x5", "3x7", "3x8", "2x10", "3x10", "4x10", "8x1
 
 # -- the family -----------------------------------------------------------------
 
-PLACEMENT = {"name": "benchmark", "seed": 0}  # set by main (and --one)
+PLACEMENT = {"name": "benchmark", "seed": 0, "collisions": False}  # set by main
 
 
 def family_cells(robots: int, n: int) -> tuple[list[int], list[int], tuple[int, int]]:
@@ -92,7 +94,7 @@ def family_problem(robots: int, n: int):
     """The scaling family's ``Problem`` (task written out for reference)."""
     from ltlsym.ltl.syntax import And, F, G, Or, ap
     from ltlsym.model.builders import grid_wts
-    from ltlsym.model.wts import Problem
+    from ltlsym.model.wts import Collisions, Problem
 
     starts, targets, meet = family_cells(robots, n)
     names = tuple(f"r{i + 1}" for i in range(robots))
@@ -100,7 +102,9 @@ def family_problem(robots: int, n: int):
     visits = [G(F(ap(f"{r}@{t}"))) for r, t in zip(names, targets, strict=True)]
     meets = [G(F(And(*(ap(f"{r}@{m}") for r in names)))) for m in meet]
     task = And(*visits, Or(*meets))
-    return Problem(names, wts, task, name=f"family-{robots}x{n}")
+    rules = (Collisions(names, True, True, frozenset(meet)),) if \
+        PLACEMENT["collisions"] else ()
+    return Problem(names, wts, task, name=f"family-{robots}x{n}", collisions=rules)
 
 
 def family_nba(robots: int, n: int):
@@ -182,7 +186,8 @@ def run_subprocess(engine: str, robots: int, n: int, budget: float,
     (``checkout``: the source tree whose ``ltlsym`` it imports)."""
     cmd = [sys.executable, __file__, "--one", engine, str(robots), str(n),
            "--options", json.dumps(options), "--placement", PLACEMENT["name"],
-           "--seed", str(PLACEMENT["seed"])]
+           "--seed", str(PLACEMENT["seed"])] + (
+               ["--collisions"] if PLACEMENT["collisions"] else [])
     env = dict(os.environ, PYTHONHASHSEED="0", PYTHONPATH=checkout or str(ROOT))
     t0 = time.perf_counter()
     try:
@@ -282,13 +287,16 @@ def main(argv=None) -> int:
     ap.add_argument("--placement", choices=["benchmark", "border", "random"],
                     default="benchmark", help="where starts and targets lie")
     ap.add_argument("--seed", type=int, default=0, help="for --placement random")
+    ap.add_argument("--collisions", action="store_true",
+                    help="robots never share a region nor swap along an edge "
+                         "(the meeting regions exempt)")
     ap.add_argument("--previous", metavar="REF",
                     help="also run ltlsym as of git revision REF, side by side")
     ap.add_argument("--out", default=str(RESULTS))
     ap.add_argument("--one", nargs=3, help=argparse.SUPPRESS)
     ap.add_argument("--options", default="{}", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
-    PLACEMENT.update(name=args.placement, seed=args.seed)
+    PLACEMENT.update(name=args.placement, seed=args.seed, collisions=args.collisions)
     if args.one:
         eng, robots, n = args.one[0], int(args.one[1]), int(args.one[2])
         print(json.dumps(run_one(eng, robots, n, json.loads(args.options))))
@@ -327,6 +335,7 @@ def main(argv=None) -> int:
         "family": "N robots, obstacle-free n x n grid, G F own target & "
                   "(G F meet_1 | G F meet_2); alpha = 1; full model",
         "placement": args.placement, "seed": args.seed,
+        "collisions": args.collisions,
         "previous": args.previous,
         "target": "hand-built counter automaton (comparison only)"
                   if args.hand_built else "ltlsym.solve's objective (marks)",

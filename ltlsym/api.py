@@ -9,7 +9,7 @@ from __future__ import annotations
 import importlib
 import time
 
-from .engine import check_alpha, check_collisions
+from .engine import check_alpha
 from .errors import ResourceLimit
 from .limits import Limits, out_of_memory
 from .ltl.syntax import Formula
@@ -82,7 +82,6 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     from .plan import verify
 
     alpha = check_alpha(problem.alpha if alpha is None else alpha)
-    check_collisions(problem)
     eng = engine_module(engine)
     _check_options(eng, engine, prune, options)
     limits = Limits(timeout, max_memory)

@@ -51,17 +51,3 @@ def check_alpha(alpha) -> float:
             or not math.isfinite(alpha) or alpha < 0:
         raise ValueError(f"alpha must be a finite number >= 0, got {alpha!r}")
     return alpha
-
-
-def check_collisions(problem: Problem) -> None:
-    """The engines keep vertex rules (an invariant on the joint states); they
-    do not yet keep swap rules (a constraint on steps): a problem with one is
-    refused rather than answered without it."""
-    from .errors import InputError
-
-    for rule in problem.collisions:
-        if rule.swap:
-            raise InputError(
-                f"{problem.name}: collisions among {', '.join(rule.robots)}: swap "
-                "avoidance is not enforced by the engines yet; write swap: false "
-                "(vertex rules are enforced and every plan is checked for both)")

@@ -1,8 +1,8 @@
 """Collision avoidance (docs/spec-format.md, ``collisions``): the engines keep
-the vertex rules as an invariant and agree; the same rules written by hand in
-the task (through the automaton) give the same optimum; the verifier refuses
-a plan that puts two robots in one region or swaps them along an edge; a swap
-rule, which the engines do not keep yet, is refused, not ignored."""
+the vertex rules as an invariant and the swap rules as a constraint on steps,
+and agree; the same rules written by hand in the task (through the automaton)
+give the same optimum; the verifier refuses a plan that puts two robots in one
+region or swaps them along an edge."""
 
 from __future__ import annotations
 
@@ -18,10 +18,9 @@ from profiles import examples
 
 import ltlsym
 from ltlsym.api import objective
-from ltlsym.errors import InputError
 from ltlsym.explicit import engine as explicit
 from ltlsym.limits import Limits
-from ltlsym.ltl.syntax import And
+from ltlsym.ltl.syntax import And, G, Not, X, ap
 from ltlsym.model.wts import Collisions, vertex_invariant
 from ltlsym.plan import Plan, VerificationError, verify
 from ltlsym.symbolic import engine as symbolic
@@ -110,14 +109,70 @@ def test_the_verifier_refuses_a_shared_region_and_a_swap(tmp_path):
         verify(swapping, swap)
 
 
-def test_a_swap_rule_is_refused_not_ignored(tmp_path):
-    path = tmp_path / "coll.yaml"
-    path.write_text(SPEC.replace("SWAP", "true"))
-    problem = ltlsym.load_spec(path)
-    with pytest.raises(InputError, match="swap avoidance is not enforced"):
-        ltlsym.solve(problem)
-    with pytest.raises(InputError, match="swap"):
-        explicit.solve(problem, objective(problem), alpha=1, limits=Limits())
-    from ltlsym.cli import main
+def swaps_by_hand(problem, exempt=frozenset()):
+    """``G !(i@q & j@p & X (i@p & j@q))`` for every edge ``q -> p`` both robots
+    can take in opposite directions (not both regions exempt)."""
+    parts = []
+    for k, i in enumerate(problem.robots):
+        for j in problem.robots[k + 1:]:
+            wi, wj = problem.wts[i], problem.wts[j]
+            for q in wi.regions:
+                for p, _ in wi.post(q):
+                    if p == q or {p, q} <= exempt or q not in wj.index \
+                            or p not in wj.index or wj.cost(p, q) is None:
+                        continue
+                    parts.append(Not(And(ap(f"{i}@{q}"), ap(f"{j}@{p}"),
+                                         X(And(ap(f"{i}@{p}"), ap(f"{j}@{q}"))))))
+    return G(And(*parts))
 
-    assert main(["plan", str(path)]) == 2
+
+@settings(max_examples=examples(30))
+@given(seed=st.integers(0, 10**6))
+def test_swap_rules_kept_by_the_engines_equal_the_rules_in_the_task(seed):
+    """Two robots that must neither share a region nor trade regions along an
+    edge: both engines' optimum with the rule equals the optimum of the task
+    with both rules written out (a next-time formula, through the automaton),
+    and it is never below the optimum with the vertex rule alone."""
+    problem = random_problem(random.Random(seed), min_robots=2, max_robots=2,
+                             max_regions=4, max_product=16)
+    if len(set(problem.initial)) < len(problem.initial):
+        return
+    ruled = with_rule(problem, swap=True)
+    plan = solve_both(ruled)
+    by_hand = dataclasses.replace(problem, task=And(
+        problem.task, G(vertex_invariant(ruled)), swaps_by_hand(problem)))
+    ref = solve_both(by_hand)
+    assert (plan is None) == (ref is None)
+    vertex_only = solve_both(with_rule(problem))
+    if plan is not None:
+        assert math.isclose(plan.cost(problem.alpha), ref.cost(problem.alpha),
+                            rel_tol=1e-9, abs_tol=1e-9)
+        assert plan.cost(problem.alpha) >= vertex_only.cost(problem.alpha) - 1e-9
+
+
+CORRIDOR = """
+workspace:
+  regions: [a, b, c]
+  edges: [[a, b], [b, c]]
+robots:
+  r1: {start: a}
+  r2: {start: b}
+collisions: {vertex: VERTEX, swap: SWAP}
+task: G F r1@b & G F r2@a
+"""
+
+
+@pytest.mark.parametrize("vertex,swap,cost", [
+    ("false", "false", 4), ("true", "false", 4), ("true", "true", None)])
+def test_two_robots_in_a_corridor(tmp_path, vertex, swap, cost):
+    """``r1`` at ``a`` and ``r2`` at ``b`` must each reach the other's start
+    infinitely often on the corridor ``a - b - c``: by trading places and
+    back (two steps of both robots, cost 4), which a swap rule forbids; a
+    vertex rule keeps them in line, so there is no other way round."""
+    path = tmp_path / "corridor.yaml"
+    path.write_text(CORRIDOR.replace("VERTEX", vertex).replace("SWAP", swap))
+    problem = ltlsym.load_spec(path)
+    plan = solve_both(problem)
+    assert (plan is None) == (cost is None)
+    if plan is not None:
+        assert plan.cost(1) == cost

@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from ..engine import check_alpha, check_collisions
+from ..engine import check_alpha
 from ..limits import NO_LIMITS, Limits
 from ..ltl.syntax import And, atoms
 from ..model.wts import Problem, vertex_invariant
@@ -36,7 +36,6 @@ def solve(problem: Problem, objective: Objective, *, alpha=1,
     wTSs (as given) for ``objective`` (or an automaton for the whole of
     ``phi``), or ``Outcome(None, stats)``."""
     alpha = check_alpha(alpha)
-    check_collisions(problem)
     objective = as_objective(objective)
     stats: dict = {}
     t0 = time.perf_counter()

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..limits import NO_LIMITS, Limits
-from ..model.wts import Joint, Problem, split_ap
+from ..model.wts import Joint, Problem, split_ap, swap_pairs
 
 DENSE_INDEX_LIMIT = 1 << 25
 """Nominal products up to this size index their states with a dense array."""
@@ -77,6 +77,7 @@ class Product:
     accepting: np.ndarray
     layers: int = 0
     stats: dict = field(default_factory=dict)
+    step_ok: Callable | None = None  # the joint steps a swap rule allows
 
     @property
     def num_states(self) -> int:
@@ -175,9 +176,10 @@ def nba_post(cnba: CompiledNBA, qs: np.ndarray, masks: np.ndarray
     return np.concatenate(rows), np.concatenate(dsts)
 
 
-def joint_post(moves: tuple[RobotMoves, ...], regs: np.ndarray
+def joint_post(moves: tuple[RobotMoves, ...], regs: np.ndarray, step_ok=None
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Every joint step out of the joint states ``regs`` (robots x m).
+    """Every joint step out of the joint states ``regs`` (robots x m) that
+    ``step_ok(src, dst)`` allows (default: all).
 
     Returns ``(row, new_regs, cost)``: row ``k`` steps from ``regs[:, row[k]]``
     to ``new_regs[:, k]`` at cost ``cost[k]`` (the sum of the robots' moves);
@@ -195,7 +197,38 @@ def joint_post(moves: tuple[RobotMoves, ...], regs: np.ndarray
         pick = start[rep] + (np.arange(len(rep), dtype=np.int64) - first[rep])
         row, cost = row[rep], cost[rep] + mv.cost[pick]
         new = [a[rep] for a in new] + [mv.col[pick]]
-    return row, np.array(new, dtype=np.int64).reshape(len(moves), -1), cost
+    dst = np.array(new, dtype=np.int64).reshape(len(moves), -1)
+    if step_ok is not None:
+        ok = step_ok(regs[:, row], dst)
+        row, dst, cost = row[ok], dst[:, ok], cost[ok]
+    return row, dst, cost
+
+
+def swap_filter(problem: Problem, moves: tuple[RobotMoves, ...]) -> Callable | None:
+    """``ok(src, dst) -> bool array``: the joint steps (robots x m region
+    indices each) in which no two robots of a swap rule trade regions along
+    an edge (both regions exempt excepted); ``None`` without swap rules."""
+    pairs = swap_pairs(problem)
+    if not pairs:
+        return None
+    pos = {r: k for k, r in enumerate(problem.robots)}
+    tables = []
+    for i, j, exempt in pairs:
+        there = {q: k for k, q in enumerate(moves[pos[j]].regions)}
+        mine = moves[pos[i]].regions
+        to_j = np.array([there.get(q, -1) for q in mine], dtype=np.int64)
+        free = np.array([q in exempt for q in mine], dtype=bool)
+        tables.append((pos[i], pos[j], to_j, free))
+
+    def ok(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
+        good = np.ones(src.shape[1], dtype=bool)
+        for i, j, to_j, free in tables:
+            a, b = src[i], dst[i]
+            good &= ~((to_j[a] == dst[j]) & (to_j[b] == src[j]) & (to_j[a] != src[j])
+                      & ~(free[a] & free[b]))
+        return good
+
+    return ok
 
 
 class _KeyIndex:
@@ -250,10 +283,13 @@ def build_product(problem: Problem, nba, limits: Limits = NO_LIMITS, aps=None,
 
     Letters are bitmasks over ``aps`` (default: the nba's; they must include
     them); ``keep(regs, masks) -> bool array`` (robots x m regions, m letters)
-    drops the joint states it refuses (an invariant), the initial one included.
+    drops the joint states it refuses (an invariant), the initial one included;
+    the steps that break a swap rule of ``problem.collisions`` are not part of
+    it (:func:`swap_filter`).
     """
     bit, words = ap_bits(nba.aps if aps is None else aps)
     moves = tuple(robot_moves(problem, r, bit, words) for r in problem.robots)
+    step_ok = swap_filter(problem, moves)
     cnba = compile_nba(nba, bit, words)
     nq = cnba.num_states
     sizes = [len(m.regions) for m in moves]
@@ -299,7 +335,8 @@ def build_product(problem: Problem, nba, limits: Limits = NO_LIMITS, aps=None,
             limits.check()
             ids = np.arange(lo + a, lo + b, dtype=np.int64)
             e_src, e_key, e_cost = _expand(fcode[a:b], fq[a:b], ids, moves, cnba,
-                                           sizes, strides, encode, letters, nq, keep)
+                                           sizes, strides, encode, letters, nq, keep,
+                                           step_ok)
             e_dst, fresh = index.lookup(e_key)  # new ids ascend with the keys
             code_parts.append(fresh // nq)
             q_parts.append(fresh % nq)
@@ -321,7 +358,7 @@ def build_product(problem: Problem, nba, limits: Limits = NO_LIMITS, aps=None,
     np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
     return Product(problem.robots, moves, nq, code, q, regs, indptr,
                    dst[order], cst[order], np.sort(init_ids),
-                   cnba.accepting[q], layers, {"nominal": nominal})
+                   cnba.accepting[q], layers, {"nominal": nominal}, step_ok)
 
 
 def _chunks(fcode, moves, sizes, strides):
@@ -337,7 +374,7 @@ def _chunks(fcode, moves, sizes, strides):
 
 
 def _expand(fcode, fq, ids, moves, cnba, sizes, strides, encode, letters, nq,
-            keep=None):
+            keep=None, step_ok=None):
     """Product edges out of the frontier states ``ids``: (src id, dst key, cost).
 
     Joint successors are computed once per distinct joint state, then joined
@@ -346,7 +383,7 @@ def _expand(fcode, fq, ids, moves, cnba, sizes, strides, encode, letters, nq,
     ucode, inv = np.unique(fcode, return_inverse=True)
     uregs = np.array([(ucode // strides[i]) % sizes[i] for i in range(len(sizes))],
                      dtype=np.int64).reshape(len(sizes), len(ucode))
-    urow, new_regs, jcost = joint_post(moves, uregs)
+    urow, new_regs, jcost = joint_post(moves, uregs, step_ok)
     jmask = letters(new_regs)
     if keep is not None:
         ok = keep(new_regs, jmask)

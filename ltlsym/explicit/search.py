@@ -174,7 +174,7 @@ def team_graph(prod: Product, core: np.ndarray, marks: np.ndarray,
     codes = np.array(sorted(first), dtype=np.int64)
     rep = np.array([first[c] for c in codes.tolist()], dtype=np.int64)
     regs = prod.regs[:, rep]
-    row, new_regs, cost = joint_post(prod.moves, regs)
+    row, new_regs, cost = joint_post(prod.moves, regs, prod.step_ok)
     sizes = [len(m.regions) for m in prod.moves]
     new_code = np.zeros(len(row), dtype=np.int64)
     for i, size in enumerate(sizes):

@@ -272,6 +272,17 @@ def vertex_invariant(problem: Problem) -> Formula:
     return And(*parts)
 
 
+def swap_pairs(problem: Problem) -> list[tuple[str, str, frozenset]]:
+    """``(i, j, exempt)`` for every pair of robots a swap rule of
+    ``problem.collisions`` covers (the engines forbid their swapping steps)."""
+    out = []
+    for rule in problem.collisions:
+        if rule.swap:
+            out += [(i, j, rule.exempt) for k, i in enumerate(rule.robots)
+                    for j in rule.robots[k + 1:]]
+    return out
+
+
 def collision(problem: Problem, a: Joint, b: Joint | None) -> str | None:
     """What the joint state ``a`` (and the step ``a -> b``, if given) breaks
     of ``problem.collisions``, or ``None``."""

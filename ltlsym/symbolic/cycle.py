@@ -300,7 +300,7 @@ class CycleSearch:
         if values[MOVED]:
             keep = {k: v for k, v in values.items() if k not in self._free_on_move(t)}
             base = bdd.cube(keep) & self._marks_before(t, joint) & self._profile_before(
-                t, joint)
+                t, joint) & self.trans.steps_into(joint)
             robots_u, robots = robots_pre(enc, joint)
             for c, u in split_by_cost(bdd, base & robots_u, robots):
                 out.append((self.alpha * c, u, self.pick))

@@ -14,7 +14,7 @@ from __future__ import annotations
 import functools
 import time
 
-from ..engine import check_alpha, check_collisions
+from ..engine import check_alpha
 from ..limits import NO_LIMITS, memory_room, out_of_memory
 from ..ltl.syntax import And, atoms
 from ..model.wts import split_ap, vertex_invariant
@@ -120,7 +120,6 @@ def solve(problem, objective: Objective, *, alpha, limits=NO_LIMITS,
     (or an automaton for the whole of ``phi``). ``options``: :data:`OPTIONS`;
     an unknown one is refused."""
     alpha = check_alpha(alpha)
-    check_collisions(problem)
     _check(options)
     clock = _Clock()
     m = _Model(problem, objective, options, limits)

@@ -175,7 +175,7 @@ class MeetSearch:
         values = dict(t.values)
         joint = c.joint(t)
         keep = {k: v for k, v in values.items() if k not in c._free_on_move(t)}
-        base = bdd.cube(keep) & c._marks_before(t, joint)
+        base = bdd.cube(keep) & c._marks_before(t, joint) & c.trans.steps_from(joint)
         u, robots = robots_pre(self.enc, joint, back=False)
         return [(c.alpha * cost, y, c.pick) for cost, y in
                 split_by_cost(bdd, base & u, robots)]

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from ..model.wts import swap_pairs
 from .encoding import CUR, NXT, Encoding
 
 DEFAULT_CLUSTER_NODES = 2500
@@ -93,6 +94,25 @@ def cluster_robots(enc: Encoding, max_nodes: int = DEFAULT_CLUSTER_NODES,
     return out
 
 
+def no_swap(enc: Encoding, i: str, j: str, exempt) -> object:
+    """``!swap(x, x')``: robots ``i`` and ``j`` do not trade regions along an
+    edge in one step (unless both regions are ``exempt``)."""
+    bdd = enc.bdd
+    wi, wj = enc.problem.wts[i], enc.problem.wts[j]
+    vi, vj = enc.robot_vars[i], enc.robot_vars[j]
+    bad = bdd.false
+    for q in wi.regions:
+        if q not in wj.index:
+            continue
+        for p, _ in wi.post(q):
+            if p == q or p not in wj.index or wj.cost(p, q) is None or (
+                    q in exempt and p in exempt):
+                continue
+            bad |= (enc.code(vi, wi.index[q], CUR) & enc.code(vi, wi.index[p], NXT)
+                    & enc.code(vj, wj.index[p], CUR) & enc.code(vj, wj.index[q], NXT))
+    return ~bad
+
+
 def nba_relation(enc: Encoding):
     """``N(q, L(s'), q')``: NBA edges, propositions read on the next state."""
     bdd = enc.bdd
@@ -114,11 +134,13 @@ class Transitions:
     nba_rel: object
     and_exists: object
     keep: object = None
+    pairs: list = field(default_factory=list)  # (i, j, !swap_ij) per swap rule pair
     images: int = 0
     _to_cur: dict = field(default_factory=dict)
     _to_nxt: dict = field(default_factory=dict)
     _q_cur: frozenset = frozenset()
     _q_nxt: frozenset = frozenset()
+    _plans: dict = field(default_factory=dict)
 
     @classmethod
     def build(cls, enc: Encoding, and_exists, keep=None,
@@ -126,7 +148,8 @@ class Transitions:
               cluster_classes: int = DEFAULT_CLUSTER_CLASSES) -> Transitions:
         clusters = cluster_robots(enc, cluster_nodes, cluster_classes)
         keep = enc.bdd.true if keep is None else keep
-        t = cls(enc, clusters, nba_relation(enc), and_exists, keep)
+        pairs = [(i, j, no_swap(enc, i, j, ex)) for i, j, ex in swap_pairs(enc.problem)]
+        t = cls(enc, clusters, nba_relation(enc), and_exists, keep, pairs)
         t._to_cur = enc.rename(NXT, CUR)
         t._to_nxt = enc.rename(CUR, NXT)
         t._q_cur = frozenset(enc.q.copies[CUR])
@@ -134,14 +157,16 @@ class Transitions:
         return t
 
     def nodes(self) -> int:
-        return sum(c.nodes() for c in self.clusters) + len(self.nba_rel)
+        return (sum(c.nodes() for c in self.clusters) + len(self.nba_rel)
+                + sum(len(u) for _, _, u in self.pairs))
 
     def post(self, s):
         """``post(S)``: successors of ``S`` (every cost)."""
         self.images += 1
         x = s
-        for c in self.clusters:
-            x = self.and_exists(x, c.union, c.qcur)
+        for c, (now, after) in zip(self.clusters, self._schedule(self.clusters, CUR),
+                                   strict=True):
+            x = self._pairs(self.and_exists(x, c.union, now), after)
         x = self.and_exists(x, self.nba_rel, self._q_cur)
         return self.enc.let(self._to_cur, x) & self.keep
 
@@ -150,8 +175,9 @@ class Transitions:
         self.images += 1
         x = self.enc.let(self._to_nxt, s)
         x = self.and_exists(x, self.nba_rel, self._q_nxt)
-        for c in reversed(self.clusters):
-            x = self.and_exists(x, c.union, c.qnxt)
+        back = list(reversed(self.clusters))
+        for c, (now, after) in zip(back, self._schedule(back, NXT), strict=True):
+            x = self._pairs(self.and_exists(x, c.union, now), after)
         return x & self.keep
 
     def post_by_cost(self, s, scale=1) -> list[tuple[float, object]]:
@@ -162,7 +188,7 @@ class Transitions:
         """
         false = self.enc.bdd.false
         out = []
-        for tot, x in self._move_robots(s, self.clusters, "qcur"):
+        for tot, x in self._move_robots(s, self.clusters, CUR):
             x = self.and_exists(x, self.nba_rel, self._q_cur)
             if x != false:
                 x = self.enc.let(self._to_cur, x) & self.keep
@@ -177,7 +203,7 @@ class Transitions:
         if x == self.enc.bdd.false:
             return []
         out = []
-        for tot, y in self._move_robots(x, list(reversed(self.clusters)), "qnxt"):
+        for tot, y in self._move_robots(x, list(reversed(self.clusters)), NXT):
             y &= self.keep
             if y != self.enc.bdd.false:
                 out.append((scale * tot, y))
@@ -186,7 +212,7 @@ class Transitions:
     def move_robots(self, s) -> list[tuple[float, object]]:
         """The robots' joint step from ``s`` (current robot bits) into the next
         robot bits, split by cost: ``[(cost, S')]`` (the automaton untouched)."""
-        return self._move_robots(s, self.clusters, "qcur")
+        return self._move_robots(s, self.clusters, CUR)
 
     def move_robots_back(self, s) -> list[tuple[float, object]]:
         """The robots' joint steps into ``s`` (current robot bits), split by
@@ -194,20 +220,21 @@ class Transitions:
         automaton untouched)."""
         robots = self.enc.robot_list()
         x = self.enc.let(self.enc.rename(CUR, NXT, robots), s)
-        return self._move_robots(x, list(reversed(self.clusters)), "qnxt")
+        return self._move_robots(x, list(reversed(self.clusters)), NXT)
 
-    def _move_robots(self, s, clusters, quantify: str) -> list[tuple[float, object]]:
-        """Conjoin each cluster's classes in turn, quantifying its ``quantify``
-        bits; partial results are keyed by the cost accumulated so far."""
+    def _move_robots(self, s, clusters, copy: int) -> list[tuple[float, object]]:
+        """Conjoin each cluster's classes in turn, quantifying the bits of
+        ``copy`` that no pending swap conjunct needs; partial results are
+        keyed by the cost accumulated so far."""
         false = self.enc.bdd.false
         parts: dict[float, list] = {0.0: [0, s]}
-        for c in clusters:
-            qvars = getattr(c, quantify)
+        plan = self._schedule(clusters, copy)
+        for c, (now, after) in zip(clusters, plan, strict=True):
             new: dict[float, list] = {}
             for acc, x in parts.values():
                 self.images += 1
                 for w, r in c.classes:
-                    y = self.and_exists(x, r, qvars)
+                    y = self._pairs(self.and_exists(x, r, now), after)
                     if y == false:
                         continue
                     tot = acc + w
@@ -215,3 +242,67 @@ class Transitions:
                     entry[1] = entry[1] | y
             parts = new
         return [(tot, x) for tot, x in parts.values()]
+
+    def steps_into(self, joint):
+        """The states (current bits) whose step into ``joint`` no swap rule
+        forbids (every state without swap rules), for witnesses walked back
+        one concrete state at a time."""
+        enc = self.enc
+        u = enc.bdd.true
+        at = enc.state(joint, None, NXT)
+        for _, _, ok in self.pairs:
+            u &= enc.bdd.exist(set(enc.bits(NXT)), ok & at)
+        return u
+
+    def steps_from(self, joint):
+        """The states (current bits) that a step out of ``joint`` no swap rule
+        forbids can reach."""
+        enc = self.enc
+        u = enc.bdd.true
+        at = enc.state(joint, None, CUR)
+        for _, _, ok in self.pairs:
+            u &= enc.bdd.exist(set(enc.bits(CUR)), ok & at)
+        return enc.let(self._to_cur, u) if self.pairs else u
+
+    def _pairs(self, x, after):
+        """Conjoin the swap conjuncts due after a cluster, each with the bits
+        it is the last to need quantified."""
+        for u, ready in after:
+            if x == self.enc.bdd.false:
+                break
+            x = self.and_exists(x, u, ready)
+        return x
+
+    def _schedule(self, clusters: list[Cluster], copy: int) -> list[tuple]:
+        """Per cluster in ``clusters``' order: the bits of ``copy`` (of its
+        robots) quantified with its relation, and ``[(!swap_ij, bits)]`` to
+        conjoin after it (a pair once both robots have moved), each with the
+        bits no later conjunct needs. Without swap rules: each cluster's
+        bits, nothing after."""
+        key = (tuple(id(c) for c in clusters), copy)
+        plan = self._plans.get(key)
+        if plan is not None:
+            return plan
+        enc = self.enc
+        pos = {r: k for k, c in enumerate(clusters) for r in c.robots}
+        pending = {r: 0 for r in pos}
+        due: dict[int, list] = {}
+        for i, j, u in self.pairs:
+            pending[i] += 1
+            pending[j] += 1
+            due.setdefault(max(pos[i], pos[j]), []).append((i, j, u))
+
+        def bits(robots) -> frozenset[str]:
+            return frozenset(b for r in robots for b in enc.robot_vars[r].copies[copy])
+
+        plan = []
+        for k, c in enumerate(clusters):
+            now = bits(r for r in c.robots if not pending[r])
+            after = []
+            for i, j, u in due.get(k, []):
+                pending[i] -= 1
+                pending[j] -= 1
+                after.append((u, bits(r for r in (i, j) if not pending[r])))
+            plan.append((now, after))
+        self._plans[key] = plan
+        return plan
