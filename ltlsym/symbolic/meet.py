@@ -16,6 +16,9 @@ every prefix cost, a far larger BDD than either half.
 
 from __future__ import annotations
 
+import bisect
+import itertools
+import math
 from dataclasses import dataclass
 
 from .cycle import CycleSearch, Point
@@ -56,6 +59,9 @@ class MeetSearch:
         robots = enc.robot_list()
         self.hidden = set(enc.marks) | set(enc.bits(FRZ, robots)) | {PHASE, MOVED}
         self.acc2 = self._accepted_together()
+        self.costs = [d for d, _ in cycle.entries]
+        self.upto = list(itertools.accumulate(
+            (u for _, u in cycle.entries), lambda a, b: a | b))
 
     # -- the two halves ---------------------------------------------------------
     def _forward(self, frontier, _cost):
@@ -129,13 +135,28 @@ class MeetSearch:
             x = c.trans.and_exists(self.meets[k][i], other, self.hidden)
             if x == bdd.false:
                 continue
-            for e, (d, u) in enumerate(c.entries):
-                if self.best is not None and d + cost >= self.best.cost - TOL:
-                    break
-                if (u & x) != bdd.false:
-                    f, b = (i, j) if k == 0 else (j, i)
-                    self.best = Meeting(d + cost, f, b, e)
-                    break
+            e = self._cheapest_entry(x, cost)
+            if e is not None:
+                f, b = (i, j) if k == 0 else (j, i)
+                self.best = Meeting(c.entries[e][0] + cost, f, b, e)
+
+    def _cheapest_entry(self, x, cost: float) -> int | None:
+        """The first prefix layer meeting ``x`` whose cost plus ``cost`` is
+        below the best meeting: one test against the union of the layers
+        that could still improve, then a bisection over the unions."""
+        false = self.bdd.false
+        bound = math.inf if self.best is None else self.best.cost - TOL
+        hi = bisect.bisect_left(self.costs, bound - cost) - 1
+        if hi < 0 or (x & self.upto[hi]) == false:
+            return None
+        lo = 0
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if (x & self.upto[mid]) != false:
+                hi = mid
+            else:
+                lo = mid + 1
+        return lo
 
     # -- the witness ------------------------------------------------------------
     def witness(self, m: Meeting):
