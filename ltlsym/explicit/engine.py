@@ -22,6 +22,8 @@ from ..model.wts import Problem, vertex_invariant
 from ..objective import Objective, as_objective
 from ..plan import Outcome, canonical_plan
 from ..transfer import Profiles
+from .meet import MeetSearch
+from .meet import applies as meet_applies
 from .product import Product, ap_bits, build_product, compile_state
 from .search import CycleSearch, Fair, fair_cores, graph, mark_bits, shortest_from
 from .search import team_graph as _team_graph
@@ -64,7 +66,7 @@ def solve(problem: Problem, objective: Objective, *, alpha=1,
     stats["team_states"] = len(team.codes)
     search = CycleSearch(prod, team, objective, profiles, d, d_pred, fair, alpha,
                          limits)
-    lasso = search.run()
+    lasso = MeetSearch(search).run() if meet_applies(search) else search.run()
     stats.update({f"search_{k}": v for k, v in search.stats.items()})
     stats["seconds_search"] = time.perf_counter() - t0
     if lasso is None:
