@@ -22,6 +22,9 @@ Each run imports ``ltlsym`` from its own source tree, never an installed copy.
 original family), ``border`` (targets at ``(7919 i + 13) mod |cells|``, starts
 spread along the border) or ``random`` (seeded by ``--seed``), so that the
 numbers are not only those of the instances the code was tuned on.
+``--nusmv PATH`` also checks each instance with NuSMV 2.6 (exported by
+``benchmarks/nusmv.py``; ``-dynamic`` and ``-dynamic -dcx``, the CPU time of
+the child), which decides existence only, against ltlsym's exact optimum.
 ``--collisions`` adds collision avoidance among all robots (vertex and swap,
 the meeting regions exempt; docs/spec-format.md). Each
 configuration runs in its own subprocess with a time budget, so a blow-up
@@ -247,12 +250,42 @@ def ratios(rows: list[dict]) -> list[str]:
             out.append(f"{robots}x{n}: explicit/symbolic CPU = "
                        f"{r['cpu_s'] / s['cpu_s']:.1f} (costs agree: {agree})")
     for (robots, n, eng), r in by.items():
+        peers = [by.get((robots, n, p)) for p in ("NuSMV", "NuSMV -dcx")]
+        peers = [p for p in peers if p and p["status"] == "ok"]
+        if eng == "symbolic" and r["status"] == "ok" and peers:
+            fast = min(p["cpu_s"] for p in peers)
+            out.append(f"{robots}x{n}: symbolic / faster NuSMV CPU = "
+                       f"{r['cpu_s'] / max(fast, 1e-9):.2f} ({r['cpu_s']:.3g} s "
+                       f"against {fast:.3g} s)")
+    for (robots, n, eng), r in by.items():
         base = eng.split("@")[0]
         new = by.get((robots, n, base))
         if "@" in eng and r["status"] == "ok" and new and new["status"] == "ok":
             out.append(f"{robots}x{n}: {base} CPU now / at {eng.split('@')[1]} = "
                        f"{new['cpu_s'] / max(r['cpu_s'], 1e-9):.2f}, cost "
                        f"{new['cost']} vs {r['cost']}")
+    return out
+
+
+def nusmv_rows(binary: str | None, robots: int, n: int, budget: float) -> list[dict]:
+    """The instance exported to SMV (``benchmarks/nusmv.py``) and checked by
+    NuSMV with ``-dynamic`` and ``-dynamic -dcx`` (CPU time of the child);
+    NuSMV decides existence only, so a row has no cost."""
+    if not binary:
+        return []
+    import nusmv
+
+    if robots == 0:
+        from ltlsym.api import load_spec
+
+        problem = load_spec(ROOT / "specs" / "paper.yaml")
+    else:
+        problem = family_problem(robots, n)
+    smv, out = nusmv.to_smv(problem), []
+    for dcx in (False, True):
+        got = nusmv.run_nusmv(binary, smv, budget, dcx)
+        out.append({"engine": "NuSMV -dcx" if dcx else "NuSMV", "robots": robots,
+                    "grid": n, **got, "cost": None})
     return out
 
 
@@ -292,6 +325,9 @@ def main(argv=None) -> int:
                          "(the meeting regions exempt)")
     ap.add_argument("--previous", metavar="REF",
                     help="also run ltlsym as of git revision REF, side by side")
+    ap.add_argument("--nusmv", metavar="PATH",
+                    help="also check each instance with this NuSMV binary "
+                         "(-dynamic, and -dynamic -dcx), side by side")
     ap.add_argument("--out", default=str(RESULTS))
     ap.add_argument("--one", nargs=3, help=argparse.SUPPRESS)
     ap.add_argument("--options", default="{}", help=argparse.SUPPRESS)
@@ -326,6 +362,9 @@ def main(argv=None) -> int:
             if row["status"] != "ok" and robots > 0:
                 failed.add(label)
             print(table([row]).splitlines()[-1], flush=True)
+        for row in nusmv_rows(args.nusmv, robots, n, args.budget):
+            rows.append(row)
+            print(table([row]).splitlines()[-1], flush=True)
     print()
     print(table(rows))
     for line in ratios(rows):
@@ -335,7 +374,7 @@ def main(argv=None) -> int:
         "family": "N robots, obstacle-free n x n grid, G F own target & "
                   "(G F meet_1 | G F meet_2); alpha = 1; full model",
         "placement": args.placement, "seed": args.seed,
-        "collisions": args.collisions,
+        "collisions": args.collisions, "nusmv": args.nusmv,
         "previous": args.previous,
         "target": "hand-built counter automaton (comparison only)"
                   if args.hand_built else "ltlsym.solve's objective (marks)",
