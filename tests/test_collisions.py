@@ -57,17 +57,21 @@ def test_vertex_rules_kept_by_the_engines_equal_the_rules_in_the_task(seed):
     if len(set(problem.initial)) < len(problem.initial):
         return  # robots that start together break a vertex rule at once
     ruled = with_rule(problem)
-    plan = solve_both(ruled)
-    by_hand = dataclasses.replace(problem, task=And(problem.task,
-                                                    ltlsym.ltl.syntax.G(
-                                                        vertex_invariant(ruled))))
-    ref = solve_both(by_hand)
+    by_hand = And(problem.task, G(vertex_invariant(ruled)))
+    kept_equals_written(ruled, dataclasses.replace(problem, task=by_hand), problem)
+
+
+def kept_equals_written(ruled, by_hand, looser):
+    """The optimum with the rules kept by the engines equals the optimum with
+    them written in the task, and is never below that of ``looser``."""
+    plan, ref = solve_both(ruled), solve_both(by_hand)
     assert (plan is None) == (ref is None)
-    free = solve_both(problem)
+    free = solve_both(looser)
+    alpha = ruled.alpha
     if plan is not None:
-        assert math.isclose(plan.cost(problem.alpha), ref.cost(problem.alpha),
-                            rel_tol=1e-9, abs_tol=1e-9)
-        assert plan.cost(problem.alpha) >= free.cost(problem.alpha) - 1e-9
+        assert math.isclose(plan.cost(alpha), ref.cost(alpha), rel_tol=1e-9,
+                            abs_tol=1e-9)
+        assert plan.cost(alpha) >= free.cost(alpha) - 1e-9
 
 
 SPEC = """
@@ -138,16 +142,9 @@ def test_swap_rules_kept_by_the_engines_equal_the_rules_in_the_task(seed):
     if len(set(problem.initial)) < len(problem.initial):
         return
     ruled = with_rule(problem, swap=True)
-    plan = solve_both(ruled)
-    by_hand = dataclasses.replace(problem, task=And(
-        problem.task, G(vertex_invariant(ruled)), swaps_by_hand(problem)))
-    ref = solve_both(by_hand)
-    assert (plan is None) == (ref is None)
-    vertex_only = solve_both(with_rule(problem))
-    if plan is not None:
-        assert math.isclose(plan.cost(problem.alpha), ref.cost(problem.alpha),
-                            rel_tol=1e-9, abs_tol=1e-9)
-        assert plan.cost(problem.alpha) >= vertex_only.cost(problem.alpha) - 1e-9
+    by_hand = And(problem.task, G(vertex_invariant(ruled)), swaps_by_hand(problem))
+    kept_equals_written(ruled, dataclasses.replace(problem, task=by_hand),
+                        with_rule(problem))
 
 
 CORRIDOR = """
