@@ -77,6 +77,7 @@ class MeetSearch:
         ws = np.flatnonzero(((self.search.team.marks >> mark) & 1) == 1)
         best = None
         for w in ws.tolist():
+            self.search.limits.check()
             found = self._through(w)
             if found is not None and (best is None or found[0] < best[0]):
                 best = found
