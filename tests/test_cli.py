@@ -7,6 +7,7 @@ import json
 import os
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -239,12 +240,23 @@ def test_bad_memory_sizes(capsys, text):
     assert "--max-memory" in one_line(capsys.readouterr().err)
 
 
-def test_max_memory_200mb_is_accepted(ltlsym_child):
+# Starts ARGV from a fresh interpreter and prints its peak resident set (KiB):
+# a child forked from the test process itself reports at least that
+# process's resident set (Linux keeps the pre-exec high-water mark).
+LAUNCH = ("import os, subprocess, sys; p = subprocess.Popen(sys.argv[1:]); "
+          "_, st, ru = os.wait4(p.pid, 0); print('peak', ru.ru_maxrss); "
+          "sys.exit(os.waitstatus_to_exitcode(st))")
+
+
+def test_max_memory_200mb_is_accepted():
     """In a child: the memory cap is this process's resident set, and a test
-    process that has run many others may be above 200 MB already."""
-    run = ltlsym_child("plan", PAPER, "--max-memory", "200MB", timeout=60)
+    process that has run many others may be above 200 MB already; the plan
+    is found under the cap, and the child's own peak stays below it."""
+    run = run_child([sys.executable, "-c", LAUNCH,
+                     *ltlsym_argv("plan", PAPER, "--max-memory", "200MB")], timeout=60)
     assert run.code == 0, run.err
-    assert "cost 27" in run.out and run.peak_mb < 200
+    peak_kib = int(run.out.split("peak ")[-1])
+    assert "cost 27" in run.out and peak_kib / 1024 < 200, peak_kib
 
 
 @pytest.mark.parametrize("args", [["-j", "0"], ["--jobs", "-3"], ["-j", "two"]])
