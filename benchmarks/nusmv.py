@@ -6,26 +6,19 @@ its region indices (``0..n-1`` in ``WTS.regions`` order), ``INIT`` the start,
 ``TRANS`` (swap), and ``LTLSPEC !(phi)``. A counterexample to that spec is a
 run satisfying ``phi``, so NuSMV's ``is false`` means a plan exists; NuSMV
 decides existence only (no costs). :func:`run_nusmv` runs the binary with a
-time budget and measures its CPU time.
-
-    python benchmarks/nusmv.py --binary PATH/NuSMV --sizes 2 4 8 16 --budget 300
+time budget and measures its CPU time. ``benchmarks/engines.py --nusmv PATH``
+runs both side by side with ltlsym's engines.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import os
 import re
 import resource
 import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
-
-ROOT = Path(__file__).resolve().parent.parent
-RESULTS = ROOT / "benchmarks" / "results" / "nusmv.json"
 
 _LTL = {"!": "!", "X": "X", "F": "F", "G": "G", "&": "&", "|": "|",
         "->": "->", "<->": "<->", "U": "U", "R": "V"}
@@ -170,37 +163,3 @@ def run_nusmv(binary, smv_text: str, budget_s: float, dcx: bool = False) -> dict
         status = "ok" if proc.returncode == 0 and len(found) == 1 else "error"
     sat = found[0] == "false" if status == "ok" else None
     return {"status": status, "cpu_s": cpu, "wall_s": wall, "satisfiable": sat}
-
-
-# -- the scaling family -----------------------------------------------------------
-
-def main(argv=None) -> int:
-    """Run the family for each size, with and without ``-dcx``; print a table."""
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--binary", required=True)
-    ap.add_argument("--sizes", type=int, nargs="+", default=[2, 4, 8, 16])
-    ap.add_argument("--grid", type=int, default=10)
-    ap.add_argument("--budget", type=float, default=300)
-    ap.add_argument("--placement", default="border")
-    ap.add_argument("--out", type=Path, default=RESULTS)
-    args = ap.parse_args(argv)
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    import engines
-
-    engines.PLACEMENT["name"] = args.placement
-    rows = []
-    print(f"{'robots':>6} {'dcx':>5} {'status':>8} {'cpu_s':>8} {'wall_s':>8} sat")
-    for n in args.sizes:
-        smv = to_smv(engines.family_problem(n, args.grid))
-        for dcx in (False, True):
-            row = {"robots": n, "grid": args.grid, "dcx": dcx,
-                   **run_nusmv(args.binary, smv, args.budget, dcx)}
-            rows.append(row)
-            print(f"{n:>6} {str(dcx):>5} {row['status']:>8} {row['cpu_s']:>8.2f} "
-                  f"{row['wall_s']:>8.2f} {row['satisfiable']}", flush=True)
-    args.out.write_text(json.dumps(rows, indent=1) + "\n")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

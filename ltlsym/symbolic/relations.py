@@ -27,13 +27,12 @@ def cost_key(c: float) -> float:
 
 @dataclass
 class Cluster:
-    """Robots moved together: relation per cost class, the bits it quantifies."""
+    """Robots moved together: relation per cost class (the bits each image
+    quantifies are scheduled by :meth:`Transitions._schedule`)."""
 
     robots: tuple[str, ...]
     classes: list[tuple[float, object]]          # (cost, R(x, x'))
     union: object                                # OR of the classes
-    qcur: frozenset[str]                         # current bits of these robots
-    qnxt: frozenset[str]                         # next bits of these robots
 
     def nodes(self) -> int:
         return sum(len(r) for _, r in self.classes)
@@ -83,14 +82,11 @@ def cluster_robots(enc: Encoding, max_nodes: int = DEFAULT_CLUSTER_NODES,
         groups.append(([r], cls))
     out = []
     for robots, cls in groups:
-        vars_ = [enc.robot_vars[r] for r in robots]
         classes = sorted(cls.values(), key=lambda cr: cr[0])
         union = enc.bdd.false
         for _, u in classes:
             union |= u
-        out.append(Cluster(tuple(robots), classes, union,
-                           frozenset(enc.bits(CUR, vars_)),
-                           frozenset(enc.bits(NXT, vars_))))
+        out.append(Cluster(tuple(robots), classes, union))
     return out
 
 
@@ -138,6 +134,7 @@ class Transitions:
     images: int = 0
     _to_cur: dict = field(default_factory=dict)
     _to_nxt: dict = field(default_factory=dict)
+    _robots_to_nxt: dict = field(default_factory=dict)
     _q_cur: frozenset = frozenset()
     _q_nxt: frozenset = frozenset()
     _plans: dict = field(default_factory=dict)
@@ -152,6 +149,7 @@ class Transitions:
         t = cls(enc, clusters, nba_relation(enc), and_exists, keep, pairs)
         t._to_cur = enc.rename(NXT, CUR)
         t._to_nxt = enc.rename(CUR, NXT)
+        t._robots_to_nxt = enc.rename(CUR, NXT, enc.robot_list())
         t._q_cur = frozenset(enc.q.copies[CUR])
         t._q_nxt = frozenset(enc.q.copies[NXT])
         return t
@@ -218,8 +216,7 @@ class Transitions:
         """The robots' joint steps into ``s`` (current robot bits), split by
         cost: ``[(cost, S)]``, ``S`` the predecessors' current robot bits (the
         automaton untouched)."""
-        robots = self.enc.robot_list()
-        x = self.enc.let(self.enc.rename(CUR, NXT, robots), s)
+        x = self.enc.let(self._robots_to_nxt, s)
         return self._move_robots(x, list(reversed(self.clusters)), NXT)
 
     def _move_robots(self, s, clusters, copy: int) -> list[tuple[float, object]]:
