@@ -163,6 +163,13 @@ def run_one(engine: str, robots: int, n: int, options: dict) -> dict:
         target = api.objective(problem)
         nba = target.nba
     mod = __import__(f"ltlsym.{engine}.engine", fromlist=["solve"])
+    if options.pop("lazy_collisions", True) and problem.collisions:
+        try:
+            from ltlsym.lazy import LazyCollisions
+        except ImportError:  # a revision without collision rules on demand
+            pass
+        else:
+            mod = LazyCollisions(mod)
     cpu0, wall0 = time.process_time(), time.perf_counter()
     out = mod.solve(problem, target, alpha=1, limits=Limits(), **options)
     cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0

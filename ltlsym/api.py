@@ -68,7 +68,7 @@ def objective(problem, nba=None, limits: Limits | None = None):
 def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
           timeout: float | None = None, max_memory: int | None = None,
           compare_full: bool = False, nba=None, explain: bool = False,
-          **options) -> Result:
+          lazy_collisions: bool = True, **options) -> Result:
     """Minimal-cost plan for ``problem`` (or a proof that none exists).
 
     The optimum is over every plan of the team (docs/semantics.md), whatever
@@ -76,14 +76,21 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     ``prune`` the robots' wTSs are first reduced by Algorithm 1 of the paper
     and the optimum is over the reduced model; otherwise it is the exact
     optimum of the full model. ``options`` are the engine's (``OPTIONS`` of
-    its module) and, with ``prune``, pruning's; any other is refused. Every
-    plan returned has passed :func:`ltlsym.plan.verify` against the full model.
+    its module) and, with ``prune``, pruning's; any other is refused. With
+    ``lazy_collisions`` the engine enforces collision rules pair by pair as
+    its plans meet them (:mod:`ltlsym.lazy`: the same optimum, usually far
+    smaller BDDs). Every plan returned has passed :func:`ltlsym.plan.verify`
+    against the full model.
     """
     from .plan import verify
 
     alpha = check_alpha(problem.alpha if alpha is None else alpha)
     eng = engine_module(engine)
     _check_options(eng, engine, prune, options)
+    if lazy_collisions:
+        from .lazy import LazyCollisions
+
+        eng = LazyCollisions(eng)
     limits = Limits(timeout, max_memory)
     started = time.perf_counter()
     try:

@@ -7,7 +7,7 @@ non-negative cost, and labels. Region ``q`` of robot ``i`` satisfies ``i@q`` and
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from types import MappingProxyType
@@ -289,12 +289,48 @@ def collision(problem: Problem, a: Joint, b: Joint | None) -> str | None:
     pos = dict(zip(problem.robots, a, strict=True))
     nxt = None if b is None else dict(zip(problem.robots, b, strict=True))
     for rule in problem.collisions:
+        broken = _broken(rule, pos, nxt)
+        if broken is not None:
+            return broken
+    return None
+
+
+def _broken(rule: Collisions, pos: Mapping, nxt: Mapping | None) -> str | None:
+    """What ``rule`` forbids of the positions ``pos`` (and the step into
+    ``nxt``), or ``None``."""
+    for k, i in enumerate(rule.robots):
+        for j in rule.robots[k + 1:]:
+            if rule.vertex and pos[i] == pos[j] and pos[i] not in rule.exempt:
+                return f"{i} and {j} are both in {pos[i]!r}"
+            if rule.swap and nxt is not None and pos[i] != pos[j] and \
+                    nxt[i] == pos[j] and nxt[j] == pos[i] and \
+                    not {pos[i], pos[j]} <= rule.exempt:
+                return f"{i} and {j} swap {pos[i]!r} and {pos[j]!r}"
+    return None
+
+
+def pair_rules(problem: Problem) -> tuple[Collisions, ...]:
+    """``problem.collisions`` as rules over two robots each (the same vertex,
+    swap and exempt parts): together they forbid exactly what the rules do."""
+    out: dict[Collisions, None] = {}
+    for rule in problem.collisions:
         for k, i in enumerate(rule.robots):
             for j in rule.robots[k + 1:]:
-                if rule.vertex and pos[i] == pos[j] and pos[i] not in rule.exempt:
-                    return f"{i} and {j} are both in {pos[i]!r}"
-                if rule.swap and nxt is not None and pos[i] != pos[j] and \
-                        nxt[i] == pos[j] and nxt[j] == pos[i] and \
-                        not {pos[i], pos[j]} <= rule.exempt:
-                    return f"{i} and {j} swap {pos[i]!r} and {pos[j]!r}"
-    return None
+                out.setdefault(Collisions((i, j), rule.vertex, rule.swap,
+                                          rule.exempt), None)
+    return tuple(out)
+
+
+def first_broken(problem: Problem, rules: Iterable[Collisions], run: Sequence[Joint]
+                 ) -> list[Collisions]:
+    """The ``rules`` broken at the first state (or step) of ``run`` that
+    breaks any (none: ``run`` keeps them all)."""
+    rules = list(rules)
+    for k, a in enumerate(run):
+        pos = dict(zip(problem.robots, a, strict=True))
+        nxt = (dict(zip(problem.robots, run[k + 1], strict=True))
+               if k + 1 < len(run) else None)
+        broken = [r for r in rules if _broken(r, pos, nxt) is not None]
+        if broken:
+            return broken
+    return []

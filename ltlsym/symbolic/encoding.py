@@ -71,7 +71,29 @@ def robot_order(problem: Problem) -> tuple[str, ...]:
             order.setdefault(r, None)
     for r in problem.robots:
         order.setdefault(r, None)
-    return tuple(order)
+    return _rules_adjacent(problem, tuple(order))
+
+
+def _rules_adjacent(problem: Problem, order: tuple[str, ...]) -> tuple[str, ...]:
+    """``order`` renumbered by reverse Cuthill–McKee on the graph of robot
+    pairs under one collision rule, so that robots a rule relates lie close
+    (a rule of robots far apart in the order makes the BDDs between them
+    remember it); ``order`` itself when there is no rule, or every pair is
+    under one."""
+    rank = {r: k for k, r in enumerate(order)}
+    edges = {(rank[i], rank[j]) for rule in problem.collisions
+             for k, i in enumerate(rule.robots) for j in rule.robots[k + 1:]}
+    n = len(order)
+    if not edges or len({frozenset(e) for e in edges}) == n * (n - 1) // 2:
+        return order
+    import numpy as np
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+    rows, cols = zip(*edges, strict=True)
+    graph = coo_matrix((np.ones(len(edges)), (rows, cols)), shape=(n, n)).tocsr()
+    perm = reverse_cuthill_mckee(graph + graph.T, symmetric_mode=True)
+    return tuple(order[k] for k in perm)
 
 
 def _place_marks(enc: Encoding, owners: list[AbstractSet[str]]) -> list[str]:
