@@ -125,3 +125,22 @@ def test_pairs_no_plan_meets_stay_out():
     assert out.stats["collision_rounds"] == 1
     assert out.stats["collision_pairs_enforced"] == 0
     assert out.stats["collision_pairs"] == len(list(itertools.combinations(wts, 2)))
+
+
+def test_robots_of_a_pair_rule_lie_side_by_side_in_the_bdd_order():
+    """Pairs forming the path r1 - r4 - r2 - r3 (far apart in problem order)
+    are neighbours in the symbolic engine's robot order; one rule over the
+    whole team leaves the order as it was."""
+    from ltlsym.symbolic.encoding import robot_order
+
+    wts = {f"r{k}": grid_wts(2, 3, k) for k in range(1, 5)}
+    task = And(*(G(F(ap(f"{r}@6"))) for r in wts))
+    pairs = [("r1", "r4"), ("r4", "r2"), ("r2", "r3")]
+    problem = Problem(tuple(wts), wts, task, collisions=tuple(
+        Collisions(p, True, False) for p in pairs))
+    order = robot_order(problem)
+    assert sorted(order) == sorted(wts)
+    assert max(abs(order.index(i) - order.index(j)) for i, j in pairs) == 1
+    whole = dataclasses.replace(problem, collisions=(Collisions(tuple(wts)),))
+    assert robot_order(whole) == robot_order(dataclasses.replace(problem,
+                                                                 collisions=()))
