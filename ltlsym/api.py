@@ -78,9 +78,9 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     optimum of the full model. ``options`` are the engine's (``OPTIONS`` of
     its module) and, with ``prune``, pruning's; any other is refused. With
     ``lazy_collisions`` the engine enforces collision rules pair by pair as
-    its plans meet them (:mod:`ltlsym.lazy`: the same optimum, usually far
-    smaller BDDs). Every plan returned has passed :func:`ltlsym.plan.verify`
-    against the full model.
+    its plans meet them (:mod:`ltlsym.lazy`: the same optimum, with smaller
+    BDDs when the plans meet few pairs). Every plan returned has passed
+    :func:`ltlsym.plan.verify` against the full model.
     """
     from .plan import verify
 
