@@ -35,6 +35,7 @@ from ltlsym.errors import InputError
 
 ROOT = Path(__file__).resolve().parent.parent
 SPECS = ROOT / "specs"
+TOTAL = 32 + len(list(SPECS.glob("*.yaml")))  # the variants and the bundled specs
 ENGINE = "explicit"
 OPTIONS = {"engine": ENGINE, "prune": False}
 
@@ -104,8 +105,8 @@ def differences(rows: list[dict], want: list[dict]) -> list[tuple]:
             for k in sorted(set(r) | set(w)) if r.get(k) != w.get(k)]
 
 
-def test_the_batch_holds_forty_specs_with_every_outcome(spec_dirs, reference):
-    assert len(expand_paths(spec_dirs)) == len(reference) == 40
+def test_the_batch_holds_every_spec_with_every_outcome(spec_dirs, reference):
+    assert len(expand_paths(spec_dirs)) == len(reference) == TOTAL
     variants = [r for r in reference
                 if Path(r["path"]).parent == spec_dirs[0].resolve()]
     codes = [r["exit_code"] for r in variants]
@@ -138,7 +139,7 @@ def test_rows_are_plain_json(reference):
         assert not differences(back, reference)
     table = format_rows(reference, "table")
     assert len(table.splitlines()) >= 41
-    assert table.splitlines()[-1].startswith("40 specs: ")
+    assert table.splitlines()[-1].startswith(f"{TOTAL} specs: ")
     assert "v32.yaml: task: line 1, column 5" in table
 
 
@@ -274,7 +275,7 @@ def test_killed_batch_resumes_with_every_spec_once(tmp_path, spec_dirs, referenc
     proc.wait()
     assert proc.returncode == -signal.SIGKILL, "the batch ended before the kill"
     done = count_lines(out)
-    assert 3 <= done < 40
+    assert 3 <= done < TOTAL
     with open(out, "ab") as fh:  # as if the kill had landed inside a write
         fh.write(b'{"name": "v0')
     run = subprocess.run(cli(*dirs, *same_as_reference, "--jobs", "2",
@@ -283,9 +284,9 @@ def test_killed_batch_resumes_with_every_spec_once(tmp_path, spec_dirs, referenc
     assert run.returncode == 2, run.stderr  # the one bad spec
     rows = read_rows(out)
     assert out.read_bytes().endswith(b"\n")
-    assert len(rows) == 40 == count_lines(out)
+    assert len(rows) == TOTAL == count_lines(out)
     paths = [r["path"] for r in rows]
-    assert len(set(paths)) == 40
+    assert len(set(paths)) == TOTAL
     assert set(paths) == {resolved(p) for p in expand_paths(spec_dirs)}
     by_path = {r["path"]: r for r in rows}
     assert not differences([by_path[r["path"]] for r in reference], reference)

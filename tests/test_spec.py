@@ -14,7 +14,7 @@ from ltlsym.ltl.parser import parse
 from ltlsym.ltl.semantics import holds
 from ltlsym.model import Group, load_spec, problem_from_dict
 from ltlsym.model.spec import CAPS, Caps, problem_to_dict, validate_problem
-from ltlsym.model.wts import Collisions, Problem
+from ltlsym.model.wts import Collisions, Problem, collision
 
 SPECS = Path(__file__).resolve().parent.parent / "specs"
 SPEC_FILES = sorted(SPECS.glob("*.yaml"))
@@ -26,7 +26,7 @@ SPEC_FILES = sorted(SPECS.glob("*.yaml"))
 def test_there_are_the_promised_specs():
     names = {p.stem for p in SPEC_FILES}
     assert {"paper", "warehouse", "heterogeneous", "relay", "euclidean", "walled",
-            "oneway", "already-there"} <= names
+            "oneway", "already-there", "passing"} <= names
 
 
 @pytest.mark.parametrize("path", SPEC_FILES, ids=lambda p: p.stem)
@@ -95,6 +95,10 @@ WITNESSES = {
         [(13, 13), (18, 18), (19, 22), (20, 21), (15, 22), (10, 18), (5, 13),
          (10, 13), (15, 13), (20, 13), (19, 13), (18, 13)]),
     "already-there": ([], [(5, 5)]),
+    "passing": (
+        [(1, 5, 3), (1, 5, 4), (1, 4, 9), (2, 3, 4), (7, 2, 3), (2, 1, 3),
+         (3, 1, 4), (4, 1, 9)],
+        [(5, 1, 9)]),
 }
 
 
@@ -107,6 +111,7 @@ def test_satisfiable_spec_has_the_hand_witness(stem):
     assert run[0] == p.initial
     for a, b in itertools.pairwise(run):
         assert p.joint_cost(a, b) is not None, (a, b)
+        assert collision(p, a, b) is None, (a, b)
     word = [p.letter(j) for j in prefix], [p.letter(j) for j in cycle]
     assert holds(p.formula, *word)
 
@@ -185,7 +190,7 @@ def cyclic_states(succ: dict) -> set:
 
 
 @pytest.mark.parametrize("stem", ["walled", "oneway", "warehouse", "already-there",
-                                  "heterogeneous", "euclidean", "relay"])
+                                  "heterogeneous", "euclidean", "relay", "passing"])
 def test_expectation_agrees_with_product_search(stem):
     p = load_spec(SPECS / f"{stem}.yaml")
     assert lasso_exists(p) is p.expect.satisfiable
