@@ -26,7 +26,7 @@ from typing import Any
 from ..automata.nba import NBA
 from ..ltl import syntax as S
 from ..ltl.syntax import AND, atoms
-from ..model.wts import Problem, split_ap
+from ..model.wts import Problem, pair_rules, split_ap
 
 CUR, NXT, FRZ = 0, 1, 2
 PHASE = "joined"
@@ -81,10 +81,10 @@ def _rules_adjacent(problem: Problem, order: tuple[str, ...]) -> tuple[str, ...]
     remember it); ``order`` itself when there is no rule, or every pair is
     under one."""
     rank = {r: k for k, r in enumerate(order)}
-    edges = {(rank[i], rank[j]) for rule in problem.collisions
-             for k, i in enumerate(rule.robots) for j in rule.robots[k + 1:]}
+    edges = {tuple(sorted(rank[r] for r in rule.robots))
+             for rule in pair_rules(problem)}
     n = len(order)
-    if not edges or len({frozenset(e) for e in edges}) == n * (n - 1) // 2:
+    if not edges or len(edges) == n * (n - 1) // 2:
         return order
     import numpy as np
     from scipy.sparse import coo_matrix
