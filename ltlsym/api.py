@@ -77,9 +77,10 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     and the optimum is over the reduced model; otherwise it is the exact
     optimum of the full model. ``options`` are the engine's (``OPTIONS`` of
     its module) and, with ``prune``, pruning's; any other is refused. With
-    ``lazy_collisions`` the engine enforces collision rules pair by pair as
-    its plans meet them (:mod:`ltlsym.lazy`: the same optimum, with smaller
-    BDDs when the plans meet few pairs). Every plan returned has passed
+    ``lazy_collisions`` the engine forbids the collision rules' conflicts
+    (two robots in one region, or trading one edge) as its plans meet them
+    (:mod:`ltlsym.lazy`: the same optimum, with far smaller BDDs than the
+    rules whole). Every plan returned has passed
     :func:`ltlsym.plan.verify` against the full model.
     """
     from .plan import verify

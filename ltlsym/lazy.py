@@ -1,19 +1,22 @@
 """Collision rules enforced on demand (lazy constraint generation, as in
 counterexample-guided refinement): an engine wrapped so that its ``solve``
-starts with no collision rule and adds, pair of robots by pair, only the rules
-its plans break (docs/optimality.md, "Collision rules on demand").
+starts with no collision rule and adds, conflict by conflict, only the parts
+of the rules its plans break (docs/optimality.md, "Collision rules on
+demand").
 
-Every rule of ``problem.collisions`` is one conjunction of rules over two
-robots (:func:`~ltlsym.model.wts.pair_rules`). A problem with a subset of them
-is a relaxation: each plan of the full problem is one of the relaxation, so
-the relaxation's optimum is ``<=`` the full one, and a relaxation without a
-plan proves that the full problem has none. When the relaxation's optimal
-plan keeps every rule, it is a plan of the full problem of minimal cost:
-optimal. Otherwise the rules broken at the plan's first collision are added
-and the relaxation solved again; each round adds a rule, so the loop ends,
-at worst with every rule in force. A rule over many robots costs a BDD
-exponential in them (a vertex rule needs a node per set of regions taken);
-the pairs a plan actually meets are usually few.
+A conflict is two robots in one region, or two robots trading the regions of
+an edge; its rule (:func:`~ltlsym.model.wts.first_conflicts`) forbids just
+that region, or that edge's regions, to just those two robots. A problem
+with a subset of the rules' conflicts forbidden is a relaxation: each plan of
+the full problem is one of the relaxation, so the relaxation's optimum is
+``<=`` the full one, and a relaxation without a plan proves that the full
+problem has none. When the relaxation's optimal plan keeps every rule, it is
+a plan of the full problem of minimal cost: optimal. Otherwise the conflicts
+at the plan's first collision are forbidden too and the relaxation solved
+again; each round forbids a conflict the rules forbid and the relaxation did
+not, so the loop ends, at worst with the rules whole. A vertex rule over many
+robots and regions costs a BDD exponential in them (a node per set of regions
+taken); the conflicts a plan actually meets are usually few.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ from __future__ import annotations
 import dataclasses
 import time
 
-from .model.wts import Problem, first_broken, pair_rules
+from .model.wts import Problem, first_conflicts, merge_rules
 from .plan import Outcome
 
 
@@ -38,28 +41,33 @@ class LazyCollisions:
 
     def solve(self, problem: Problem, objective, *, alpha, limits, **options
               ) -> Outcome:
-        """The engine's optimal plan of ``problem``, collision rules added
-        round by round; the rounds and pairs enforced go into the stats."""
+        """The engine's optimal plan of ``problem``, the rules' conflicts
+        forbidden round by round; the rounds and conflicts go into the stats."""
         if not problem.collisions:
             return self.engine.solve(problem, objective, alpha=alpha, limits=limits,
                                      **options)
-        rules = pair_rules(problem)
         enforced: list = []
         started = time.perf_counter()
         rounds = 0
         while True:
             limits.check()
             rounds += 1
-            relaxed = dataclasses.replace(problem, collisions=tuple(enforced))
+            relaxed = dataclasses.replace(problem, collisions=merge_rules(enforced))
             out = self.engine.solve(relaxed, objective, alpha=alpha, limits=limits,
                                     **options)
-            broken = [] if out.plan is None else first_broken(
-                problem, (r for r in rules if r not in enforced),
-                out.plan.run() + out.plan.suffix[:1])
-            if not broken:
-                out.stats.update(collision_rounds=rounds,
-                                 collision_pairs=len(rules),
-                                 collision_pairs_enforced=len(enforced),
-                                 seconds_collision_rounds=time.perf_counter() - started)
+            found = [] if out.plan is None else first_conflicts(
+                problem, problem.collisions, out.plan.run() + out.plan.suffix[:1])
+            if not found:
+                out.stats.update(_stats(problem, enforced, rounds, started))
                 return out
-            enforced += broken
+            enforced += found
+
+
+def _stats(problem: Problem, enforced: list, rounds: int, started: float) -> dict:
+    """Rounds, robot pairs under a rule, pairs and conflicts forbidden."""
+    pairs = {(i, j) for r in problem.collisions
+             for k, i in enumerate(r.robots) for j in r.robots[k + 1:]}
+    return {"collision_rounds": rounds, "collision_pairs": len(pairs),
+            "collision_pairs_enforced": len({r.robots for r in enforced}),
+            "collision_conflicts_enforced": len(enforced),
+            "seconds_collision_rounds": time.perf_counter() - started}

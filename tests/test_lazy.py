@@ -1,6 +1,7 @@
 """Collision rules enforced on demand (ltlsym.lazy): pair rules forbid what
-the rules forbid, and the engines wrapped give the optimum of the rules
-enforced from the start."""
+the rules forbid, a conflict's rule forbids what the plan did and nothing the
+rules allow, and the engines wrapped give the optimum of the rules enforced
+from the start."""
 
 from __future__ import annotations
 
@@ -20,7 +21,14 @@ from ltlsym.lazy import LazyCollisions
 from ltlsym.limits import Limits
 from ltlsym.ltl.syntax import And, F, G, ap
 from ltlsym.model.builders import grid_wts
-from ltlsym.model.wts import Collisions, Problem, collision, first_broken, pair_rules
+from ltlsym.model.wts import (
+    Collisions,
+    Problem,
+    collision,
+    first_conflicts,
+    merge_rules,
+    pair_rules,
+)
 from ltlsym.plan import verify
 from ltlsym.symbolic import engine as symbolic
 
@@ -38,31 +46,70 @@ def ruled(problem, rng):
     return dataclasses.replace(problem, collisions=tuple(rules))
 
 
+def random_run(problem, rng, length=6):
+    """Joint states at random, some steps trading two robots' regions."""
+    run = [tuple(rng.choice(problem.wts[r].regions) for r in problem.robots)]
+    while len(run) < length:
+        nxt = list(rng.choice(problem.wts[r].regions) for r in problem.robots)
+        if rng.random() < 0.5:
+            i, j = rng.sample(range(len(problem.robots)), 2)
+            nxt[i], nxt[j] = run[-1][j], run[-1][i]
+        run.append(tuple(nxt))
+    return run
+
+
+def steps(run):
+    return [(a, run[k + 1] if k + 1 < len(run) else None) for k, a in enumerate(run)]
+
+
+def forbids(problem, rules, a, b) -> bool:
+    return collision(dataclasses.replace(problem, collisions=tuple(rules)), a, b) \
+        is not None
+
+
 @settings(max_examples=examples(60))
 @given(seed=st.integers(0, 10**6))
 def test_pair_rules_forbid_what_the_rules_forbid(seed):
     """On random joint states and steps, the rules split into pairs break
-    exactly when the rules do, and ``first_broken`` finds the first break."""
+    exactly when the rules do."""
     rng = random.Random(seed)
     problem = random_problem(rng, min_robots=2, max_robots=4, max_regions=4,
                              max_product=500)
     problem = ruled(problem, rng)
-    pairs = dataclasses.replace(problem, collisions=pair_rules(problem))
-    assert all(len(r.robots) == 2 for r in pairs.collisions)
-    run = [tuple(rng.choice(problem.wts[r].regions) for r in problem.robots)
-           for _ in range(6)]
-    first = None
-    for k, a in enumerate(run):
-        b = run[k + 1] if k + 1 < len(run) else None
-        assert (collision(problem, a, b) is None) == (collision(pairs, a, b) is None)
-        if first is None and collision(problem, a, b) is not None:
-            first = k
-    broken = first_broken(problem, pair_rules(problem), run)
-    assert bool(broken) == (first is not None)
-    for rule in broken:  # each broken at that first state or step
-        one = dataclasses.replace(problem, collisions=(rule,))
-        assert collision(one, run[first], run[first + 1] if first + 1 < len(run)
-                         else None) is not None
+    pairs = pair_rules(problem)
+    assert all(len(r.robots) == 2 for r in pairs)
+    for a, b in steps(random_run(problem, rng)):
+        assert forbids(problem, problem.collisions, a, b) == forbids(problem, pairs,
+                                                                     a, b)
+
+
+@settings(max_examples=examples(80))
+@given(seed=st.integers(0, 10**6))
+def test_conflicts_forbid_what_the_run_did_and_only_what_the_rules_do(seed):
+    """``first_conflicts`` finds the run's first collision; each conflict's
+    rule forbids that state or step, and on random states and steps it forbids
+    nothing the rules allow; merged, the conflicts forbid what one of them
+    does."""
+    rng = random.Random(seed)
+    problem = random_problem(rng, min_robots=2, max_robots=4, max_regions=4,
+                             max_product=500)
+    problem = ruled(problem, rng)
+    run = random_run(problem, rng)
+    first = next((k for k, (a, b) in enumerate(steps(run))
+                  if forbids(problem, problem.collisions, a, b)), None)
+    found = first_conflicts(problem, problem.collisions, run)
+    assert bool(found) == (first is not None)
+    if not found:
+        return
+    a, b = steps(run)[first]
+    merged = merge_rules(found)
+    for rule in found:
+        assert len(rule.robots) == 2 and rule.vertex != rule.swap
+        assert forbids(problem, [rule], a, b)
+    for c, d in steps(random_run(problem, rng, 12)) + steps(run):
+        some = any(forbids(problem, [r], c, d) for r in found)
+        assert forbids(problem, merged, c, d) == some
+        assert not some or forbids(problem, problem.collisions, c, d)
 
 
 def solve(engine, problem, lazy):
@@ -91,14 +138,18 @@ def test_rules_on_demand_give_the_optimum_of_all_rules(seed):
         alpha = problem.alpha
         assert math.isclose(out.plan.cost(alpha), eager.plan.cost(alpha),
                             rel_tol=1e-9, abs_tol=1e-9)
-        assert 1 <= out.stats["collision_rounds"] <= out.stats["collision_pairs"] + 1
-        assert out.stats["collision_pairs_enforced"] <= out.stats["collision_pairs"]
+        stats = out.stats
+        conflicts = stats["collision_conflicts_enforced"]
+        assert 1 <= stats["collision_rounds"] <= conflicts + 1
+        assert stats["collision_pairs_enforced"] <= min(stats["collision_pairs"],
+                                                        conflicts)
 
 
 def test_a_rule_met_by_the_first_plan_is_added_and_kept():
     """Two robots on a 1x3 corridor, each to reach the other's start: without
     rules they trade places (cost 4); the swap and vertex rules leave no plan,
-    found in a second round once the first plan's swap added the pair."""
+    found once the first plan's swap and the collisions after it are
+    forbidden, one conflict a round."""
     wts = {"r1": grid_wts(1, 3, 1), "r2": grid_wts(1, 3, 2)}
     task = And(G(F(ap("r1@2"))), G(F(ap("r2@1"))))
     free = Problem(("r1", "r2"), wts, task)
@@ -108,8 +159,10 @@ def test_a_rule_met_by_the_first_plan_is_added_and_kept():
     for engine in (symbolic, explicit):
         out = solve(engine, problem, lazy=True)
         assert out.plan is None
-        assert out.stats["collision_rounds"] == 2
-        assert out.stats["collision_pairs_enforced"] == 1
+        stats = out.stats
+        assert stats["collision_rounds"] == stats["collision_conflicts_enforced"] + 1
+        assert stats["collision_rounds"] >= 2
+        assert stats["collision_pairs_enforced"] == 1
 
 
 def test_pairs_no_plan_meets_stay_out():
@@ -124,6 +177,7 @@ def test_pairs_no_plan_meets_stay_out():
     verify(problem, out.plan)
     assert out.stats["collision_rounds"] == 1
     assert out.stats["collision_pairs_enforced"] == 0
+    assert out.stats["collision_conflicts_enforced"] == 0
     assert out.stats["collision_pairs"] == len(list(itertools.combinations(wts, 2)))
 
 

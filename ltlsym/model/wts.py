@@ -321,16 +321,54 @@ def pair_rules(problem: Problem) -> tuple[Collisions, ...]:
     return tuple(out)
 
 
-def first_broken(problem: Problem, rules: Iterable[Collisions], run: Sequence[Joint]
-                 ) -> list[Collisions]:
-    """The ``rules`` broken at the first state (or step) of ``run`` that
-    breaks any (none: ``run`` keeps them all)."""
+def first_conflicts(problem: Problem, rules: Iterable[Collisions],
+                    run: Sequence[Joint]) -> list[Collisions]:
+    """At the first state (or step) of ``run`` that breaks one of ``rules``,
+    each conflict as a rule of its own over the two robots: a vertex rule for
+    the shared region, every other region exempt, or a swap rule for the
+    edge's regions the broken rule does not exempt. Each forbids what ``run``
+    does there and only what its rule forbids (empty: ``run`` keeps them all)."""
     rules = list(rules)
     for k, a in enumerate(run):
         pos = dict(zip(problem.robots, a, strict=True))
         nxt = (dict(zip(problem.robots, run[k + 1], strict=True))
                if k + 1 < len(run) else None)
-        broken = [r for r in rules if _broken(r, pos, nxt) is not None]
-        if broken:
-            return broken
+        out = [c for r in rules for c in _conflicts(problem, r, pos, nxt)]
+        if out:
+            return out
     return []
+
+
+def _conflicts(problem: Problem, rule: Collisions, pos: Mapping,
+               nxt: Mapping | None) -> list[Collisions]:
+    """The conflicts of ``pos`` (and the step into ``nxt``) with ``rule``,
+    each as a rule over two robots that forbids just that conflict's regions."""
+    out = []
+    for k, i in enumerate(rule.robots):
+        for j in rule.robots[k + 1:]:
+            one = Collisions((i, j), rule.vertex, rule.swap, rule.exempt)
+            if _broken(one, pos, None) is not None:
+                out.append(_only(problem, (i, j), True, {pos[i]}))
+            elif _broken(one, pos, nxt) is not None:
+                out.append(_only(problem, (i, j), False,
+                                 {pos[i], pos[j]} - rule.exempt))
+    return out
+
+
+def _only(problem: Problem, robots: tuple[str, str], vertex: bool,
+          regions) -> Collisions:
+    """A vertex (or swap) rule over ``robots`` for ``regions`` alone."""
+    every = set(problem.wts[robots[0]].regions) | set(problem.wts[robots[1]].regions)
+    return Collisions(robots, vertex, not vertex, frozenset(every - set(regions)))
+
+
+def merge_rules(rules: Iterable[Collisions]) -> tuple[Collisions, ...]:
+    """``rules`` with the same robots and parts merged into one, exempt where
+    all of them are: it forbids what one of them does (a region or swap is
+    forbidden unless every rule exempts it)."""
+    out: dict[tuple, frozenset] = {}
+    for r in rules:
+        key = (r.robots, r.vertex, r.swap)
+        out[key] = out[key] & r.exempt if key in out else r.exempt
+    return tuple(Collisions(robots, vertex, swap, exempt)
+                 for (robots, vertex, swap), exempt in out.items())
