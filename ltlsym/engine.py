@@ -2,7 +2,10 @@
 
 An engine is a module with ``NAME``, ``OPTIONS`` (its options and their
 defaults), ``solve`` and ``nonempty`` (as dd's ``_abc.BDD`` states one
-interface for several BDD backends). Both engines answer the same question
+interface for several BDD backends). An engine with ``COST_BOUND = True``
+also takes ``solve(..., cost_bound=B)``: it may leave out plans dearer than
+``B``, and sets ``stats["beyond_bound"]`` when the plan it returns (or none)
+may therefore not be the optimum. Both engines answer the same question
 and must agree on every problem: the optimal plan for an
 :class:`~ltlsym.objective.Objective` over the problem's wTSs as given (full or
 reduced by pruning), and its emptiness.

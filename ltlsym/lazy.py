@@ -17,6 +17,10 @@ again; each round forbids a conflict the rules forbid and the relaxation did
 not, so the loop ends, at worst with the rules whole. A vertex rule over many
 robots and regions costs a BDD exponential in them (a node per set of regions
 taken); the conflicts a plan actually meets are usually few.
+
+Each round's optimum is a lower bound of the next: an engine that takes a
+``cost_bound`` (``COST_BOUND``, :mod:`ltlsym.engine`) is given the last
+optimum, and solves again without it when the bound was too low.
 """
 
 from __future__ import annotations
@@ -48,19 +52,32 @@ class LazyCollisions:
                                      **options)
         enforced: list = []
         started = time.perf_counter()
-        rounds = 0
+        rounds = misses = 0
+        bound = None
         while True:
             limits.check()
             rounds += 1
             relaxed = dataclasses.replace(problem, collisions=merge_rules(enforced))
-            out = self.engine.solve(relaxed, objective, alpha=alpha, limits=limits,
-                                    **options)
-            found = [] if out.plan is None else first_conflicts(
-                problem, problem.collisions, out.plan.run() + out.plan.suffix[:1])
-            if not found:
-                out.stats.update(_stats(problem, enforced, rounds, started))
+            out = self._bounded(relaxed, objective, bound, alpha, limits, options)
+            if out.stats.get("beyond_bound"):
+                misses += 1
+                out = self._bounded(relaxed, objective, None, alpha, limits, options)
+            plan = out.plan
+            found = [] if plan is None else first_conflicts(
+                problem, problem.collisions, plan.run() + plan.suffix[:1])
+            if plan is None or not found:
+                out.stats.update(_stats(problem, enforced, rounds, started),
+                                 collision_bound_misses=misses)
                 return out
             enforced += found
+            bound = plan.cost(alpha)
+
+    def _bounded(self, problem, objective, bound, alpha, limits, options) -> Outcome:
+        """The engine's solve, given ``bound`` if it takes one."""
+        if bound is not None and getattr(self.engine, "COST_BOUND", False):
+            options = {**options, "cost_bound": bound}
+        return self.engine.solve(problem, objective, alpha=alpha, limits=limits,
+                                 **options)
 
 
 def _stats(problem: Problem, enforced: list, rounds: int, started: float) -> dict:

@@ -164,7 +164,7 @@ class CycleSearch:
             for j, m in enumerate(self.enc.marks):
                 if need >> j & 1:
                     term &= bdd.var(m)
-                elif avoid >> j & 1:
+                if avoid >> j & 1:  # a mark needed and avoided: no term
                     term &= ~bdd.var(m)
             out |= term
         return out

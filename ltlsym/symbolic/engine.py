@@ -29,6 +29,8 @@ from .meet import MeetSearch
 from .relations import DEFAULT_CLUSTER_CLASSES, DEFAULT_CLUSTER_NODES, Transitions
 
 NAME = "symbolic"
+COST_BOUND = True
+"""``solve`` takes ``cost_bound`` (:mod:`ltlsym.engine`)."""
 OPTIONS = {"backend": None, "reorder": False, "robot_order": None,
            "cluster_nodes": DEFAULT_CLUSTER_NODES,
            "cluster_classes": DEFAULT_CLUSTER_CLASSES, "split": True}
@@ -115,10 +117,12 @@ def _bdd_memory(fn):
 
 @_bdd_memory
 def solve(problem, objective: Objective, *, alpha, limits=NO_LIMITS,
-          **options) -> Outcome:
+          cost_bound: float | None = None, **options) -> Outcome:
     """The minimal-cost plan of ``problem``'s wTSs (as given) for ``objective``
     (or an automaton for the whole of ``phi``). ``options``: :data:`OPTIONS`;
-    an unknown one is refused."""
+    an unknown one is refused. ``cost_bound``: the split cycle search leaves
+    out plans dearer than it; ``stats["beyond_bound"]`` then says that the
+    plan returned (or none) may not be the optimum, which is above the bound."""
     alpha = check_alpha(alpha)
     _check(options)
     clock = _Clock()
@@ -136,18 +140,29 @@ def solve(problem, objective: Objective, *, alpha, limits=NO_LIMITS,
     clock.lap(stats, "prefix")
 
     fp = FixpointStats()
-    fair, cores = fair_states(trans, m.terms(), reach, limits, fp)
-    stats["fair_states"] = count_states(bdd, fair, nbits)
+    if cost_bound is not None and m.universal and not any(
+            avoid for _, avoid in objective.acceptance):
+        # no automaton, no mark to avoid: the cycle search tests the marks
+        # itself and the bound prunes its layers; fair states would only prune
+        fair = cores = reach
+    else:
+        fair, cores = fair_states(trans, m.terms(), reach, limits, fp)
+        stats["fair_states"] = count_states(bdd, fair, nbits)
     stats["fixpoint_iterations"] = fp.iterations + prefix.iterations
     clock.lap(stats, "fair")
 
     plan = None
     if (m.init & fair) != bdd.false:
-        (v, q0), cycle = cheapest_cycle(m, prefix, fair, cores, alpha, limits, stats,
-                                        clock)
-        path = prefix_path(enc, trans, prefix, v, q0, m.init, limits)
-        plan = canonical_plan(problem, path[:-1], cycle)
-        clock.lap(stats, "witness")
+        found = cheapest_cycle(m, prefix, fair, cores, alpha, limits, stats, clock,
+                               cost_bound)
+        if found is not None:
+            (v, q0), cycle = found
+            path = prefix_path(enc, trans, prefix, v, q0, m.init, limits)
+            plan = canonical_plan(problem, path[:-1], cycle)
+            clock.lap(stats, "witness")
+        if cost_bound is not None:
+            stats["beyond_bound"] = plan is None or \
+                plan.cost(alpha) > cost_bound + 1e-9 * max(1.0, abs(cost_bound))
     stats["images"] = trans.images
     stats.update(m.be.statistics())
     return Outcome(plan, stats)
@@ -171,15 +186,16 @@ def nonempty(problem, objective: Objective, *, limits=NO_LIMITS,
 
 
 def cheapest_cycle(m: _Model, prefix, fair, cores, alpha, limits, stats: dict,
-                   clock: _Clock):
+                   clock: _Clock, cost_bound: float | None = None):
     """The entry ``(joint, q0)`` and the cycle of the optimum: the search split
-    at its frozen state where that applies (:mod:`ltlsym.symbolic.meet`), else
-    the one-way search (:mod:`ltlsym.symbolic.cycle`)."""
+    at its frozen state where that applies (:mod:`ltlsym.symbolic.meet`, within
+    ``cost_bound``), else the one-way search (:mod:`ltlsym.symbolic.cycle`);
+    ``None`` when a bound is given and neither finds a plan."""
     cycle = CycleSearch(m.enc, m.trans, m.objective, prefix, fair, cores, alpha, limits)
     if cycle.codes is not None:
         stats["cycle_profiles"] = len(cycle.codes.profiles.table)
     if m.split and MeetSearch.applies(cycle):
-        split = MeetSearch(cycle)
+        split = MeetSearch(cycle, cost_bound)
         met = split.run()
         witness = None if met is None else (lambda: split.witness(met))
     else:
@@ -187,6 +203,8 @@ def cheapest_cycle(m: _Model, prefix, fair, cores, alpha, limits, stats: dict,
         witness = None if search is None else (lambda: cycle.witness(search))
     stats.update({f"cycle_{k}": v for k, v in cycle.stats.items()})
     clock.lap(stats, "cycle")
+    if witness is None and cost_bound is not None:
+        return None
     if witness is None:
         raise AssertionError("symbolic engine: a fair initial state but no cycle")
     return witness()

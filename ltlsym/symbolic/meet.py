@@ -21,6 +21,7 @@ import itertools
 import math
 from dataclasses import dataclass
 
+from .bound import StepBound
 from .cycle import CycleSearch, Point
 from .encoding import CUR, FRZ, MOVED, PHASE
 from .lasso import Search, layers, robots_pre, split_by_cost, walk_back
@@ -47,8 +48,11 @@ class MeetSearch:
         """A frozen required mark, and no profile to carry along the cycle."""
         return cycle.codes is None and cycle.frozen is not None
 
-    def __init__(self, cycle: CycleSearch):
+    def __init__(self, cycle: CycleSearch, bound: float | None = None):
+        """``bound``: leave out the states of plans dearer than it
+        (:class:`~ltlsym.symbolic.bound.StepBound`)."""
         self.cycle, self.bdd, self.enc = cycle, cycle.bdd, cycle.enc
+        self.care = None if bound is None else StepBound(cycle, bound)
         self.stats = cycle.stats
         self.codes = None
         self.halves = (Search(), Search())  # forward, backward
@@ -64,13 +68,21 @@ class MeetSearch:
             (u for _, u in cycle.entries), lambda a, b: a | b))
 
     # -- the two halves ---------------------------------------------------------
-    def _forward(self, frontier, _cost):
+    def _forward(self, frontier, cost):
         c = self.cycle
-        return c.moves(c.trans.move_robots(frontier), c.walk_nxt, c.to_cur)
+        return self._within(0, cost, c.moves(c.trans.move_robots(frontier),
+                                             c.walk_nxt, c.to_cur))
 
-    def _backward(self, frontier, _cost):
+    def _backward(self, frontier, cost):
         c = self.cycle
-        return c.moves(c.trans.move_robots_back(frontier), c.walk, {})
+        return self._within(1, cost, c.moves(c.trans.move_robots_back(frontier),
+                                             c.walk, {}))
+
+    def _within(self, half: int, cost: float, steps: list) -> list:
+        """``steps`` (``[(increment, states)]``) inside the bound, if any."""
+        if self.care is None:
+            return steps
+        return [(inc, u & self.care.care(half, cost + inc)) for inc, u in steps]
 
     def _accepted_together(self):
         """``acc(m | m')``: the marks ``m`` of one half and ``m'`` (the mark
@@ -82,7 +94,7 @@ class MeetSearch:
             for j, (m, n) in enumerate(zip(enc.marks, enc.mark_copies, strict=True)):
                 if need >> j & 1:
                     term &= bdd.var(m) | bdd.var(n)
-                elif avoid >> j & 1:
+                if avoid >> j & 1:  # a mark needed and avoided: no term
                     term &= ~bdd.var(m) & ~bdd.var(n)
             out |= term
         return out
