@@ -69,22 +69,23 @@ class LazyCollisions:
                 out.stats.update(_stats(problem, enforced, rounds, started),
                                  collision_bound_misses=misses)
                 return out
-            enforced += found
+            enforced += dict.fromkeys(r for r in found if r not in enforced)
             bound = plan.cost(alpha)
 
     def _bounded(self, problem, objective, bound, alpha, limits, options) -> Outcome:
         """The engine's solve, given ``bound`` if it takes one."""
+        options = {k: v for k, v in options.items() if k != "cost_bound"}
         if bound is not None and getattr(self.engine, "COST_BOUND", False):
-            options = {**options, "cost_bound": bound}
+            options["cost_bound"] = bound
         return self.engine.solve(problem, objective, alpha=alpha, limits=limits,
                                  **options)
 
 
 def _stats(problem: Problem, enforced: list, rounds: int, started: float) -> dict:
     """Rounds, robot pairs under a rule, pairs and conflicts forbidden."""
-    pairs = {(i, j) for r in problem.collisions
+    pairs = {frozenset((i, j)) for r in problem.collisions
              for k, i in enumerate(r.robots) for j in r.robots[k + 1:]}
     return {"collision_rounds": rounds, "collision_pairs": len(pairs),
-            "collision_pairs_enforced": len({r.robots for r in enforced}),
+            "collision_pairs_enforced": len({frozenset(r.robots) for r in enforced}),
             "collision_conflicts_enforced": len(enforced),
             "seconds_collision_rounds": time.perf_counter() - started}

@@ -1,6 +1,6 @@
 """A cost bound on the symbolic engine's cycle search (ltlsym.symbolic.bound):
 at or above the optimum it changes nothing but the work; below it the engine
-says so."""
+says so; where it does not prune, the answer is exact."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from profiles import examples
 from ltlsym.api import objective
 from ltlsym.limits import Limits
 from ltlsym.ltl.syntax import And, F, G, Or, ap
-from ltlsym.model.builders import grid_wts
+from ltlsym.model.builders import graph_wts, grid_wts
 from ltlsym.model.wts import Problem
 from ltlsym.plan import verify
 from ltlsym.symbolic import engine as symbolic
@@ -37,23 +37,55 @@ def test_a_bound_at_or_above_the_optimum_gives_the_optimum(seed):
     rng = random.Random(seed)
     problem = random_problem(rng, max_robots=3, max_regions=6, max_product=200,
                              recurrence=rng.random() < 0.7)
+    check_bounds(problem, rng)
+
+
+def check_bounds(problem, rng) -> None:
+    """Bounds at, above and below the optimum of ``problem``."""
     alpha = problem.alpha
     exact = solve(problem)
     if exact.plan is None:
-        assert solve(problem, rng.uniform(0, 20)).plan is None
+        out = solve(problem, rng.uniform(0, 20))
+        assert out.plan is None or out.stats["beyond_bound"]
         return
     best = exact.plan.cost(alpha)
     for bound in (best, best + rng.choice([0.25, 1, 5]), 1.5 * best):
         out = solve(problem, bound)
-        assert not out.stats["beyond_bound"]
+        assert not out.stats.get("beyond_bound")
         verify(problem, out.plan)
         assert math.isclose(out.plan.cost(alpha), best, rel_tol=1e-9, abs_tol=1e-9)
-    if best > 0:
-        out = solve(problem, best - rng.choice([1e-3, 0.5, best]))
-        assert out.stats["beyond_bound"]
-        if out.plan is not None:
-            verify(problem, out.plan)
-            assert out.plan.cost(alpha) >= best - 1e-9
+    out = solve(problem, best - rng.choice([1e-3, 0.5, best]))
+    if out.stats.get("cycle_bounded"):  # pruned: the engine must say so
+        assert out.stats["beyond_bound"] or best == 0
+    else:  # nothing left out: the exact answer
+        assert out.plan is not None
+        assert math.isclose(out.plan.cost(alpha), best, rel_tol=1e-9, abs_tol=1e-9)
+
+
+def ring(n: int, start: int, shortcut: int):
+    """A one-way ring ``1 -> 2 -> ... -> n -> 1`` with stays and one costly
+    one-way chord ``shortcut -> 1``: the fewest steps from ``a`` to ``b`` and
+    from ``b`` to ``a`` differ."""
+    edges = [(k, k % n + 1) for k in range(1, n + 1)] + [(shortcut, 1, 3)]
+    return graph_wts(list(range(1, n + 1)), edges, start, directed=True)
+
+
+@settings(max_examples=examples(40), deadline=None)
+@given(seed=st.integers(0, 10**6))
+def test_bounds_on_one_way_rings(seed):
+    """Robots on one-way rings (distances differ by direction, so a half
+    that took the other half's distances would cut plans): each visits its
+    own region, all meet at one region; bounds at, above and below the
+    optimum, for several ``alpha``."""
+    rng = random.Random(seed)
+    n = rng.randint(4, 7)
+    names = [f"r{k}" for k in range(rng.randint(1, 3))]
+    wts = {r: ring(n, rng.randint(1, n), rng.randint(2, n - 1)) for r in names}
+    meet = rng.randint(1, n)
+    task = And(*(G(F(ap(f"{r}@{rng.randint(1, n)}"))) for r in names),
+               G(F(And(*(ap(f"{r}@{meet}") for r in names)))))
+    alpha = rng.choice([0.25, 0.5, 1, 2, 3])
+    check_bounds(Problem(tuple(names), wts, task, alpha=alpha), rng)
 
 
 def team(n=5):

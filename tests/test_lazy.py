@@ -20,7 +20,7 @@ from ltlsym.explicit import engine as explicit
 from ltlsym.lazy import LazyCollisions
 from ltlsym.limits import Limits
 from ltlsym.ltl.syntax import And, F, G, ap
-from ltlsym.model.builders import grid_wts
+from ltlsym.model.builders import graph_wts, grid_wts
 from ltlsym.model.wts import (
     Collisions,
     Problem,
@@ -163,6 +163,23 @@ def test_a_rule_met_by_the_first_plan_is_added_and_kept():
         assert stats["collision_rounds"] == stats["collision_conflicts_enforced"] + 1
         assert stats["collision_rounds"] >= 2
         assert stats["collision_pairs_enforced"] == 1
+        if engine is symbolic:  # round 2's bound, round 1's 4, was too low
+            assert stats["collision_bound_misses"] >= 1
+
+
+def test_a_swap_conflict_keeps_what_its_rule_exempts():
+    """Robots trading regions 1 and 2 under a swap rule that exempts 1 and 4:
+    the conflict's rule forbids that trade, and still allows trading 1 and 4
+    (both exempt)."""
+    wts = graph_wts([1, 2, 4], [(1, 2), (1, 4)], 1)
+    rule = Collisions(("r1", "r2"), False, True, frozenset({1, 4}))
+    problem = Problem(("r1", "r2"), {"r1": wts, "r2": dataclasses.replace(
+        wts, initial=2)}, And(G(F(ap("r1@2")))), collisions=(rule,))
+    (found,) = first_conflicts(problem, problem.collisions, [(1, 2), (2, 1)])
+    narrow = dataclasses.replace(problem, collisions=(found,))
+    assert collision(narrow, (1, 2), (2, 1)) is not None
+    assert collision(narrow, (1, 4), (4, 1)) is None
+    assert collision(problem, (1, 4), (4, 1)) is None
 
 
 def test_pairs_no_plan_meets_stay_out():

@@ -61,16 +61,24 @@ class StepBound:
         frozen = cycle.marks[cycle.frozen] & cycle.walk
         owned = _owned_marks(cycle)
         self.tables = [[_RobotTable(cycle, r, frozen, owned.get(r, ()), back)
-                        for r in problem.robots] for back in (False, True)]
+                        for r in problem.robots] for back in (False, True)
+                       ] if self.unit > 0 else [[], []]
         self._memo: dict = {}
+
+    @property
+    def prunes(self) -> bool:
+        """Does the bound leave anything out (no: every step may be free)?"""
+        return self.unit > 0
 
     def care(self, half: int, cost: float):
         """The states half ``half`` (0 forward, 1 backward) may keep at layer
-        cost ``cost``: for every robot, ``C (s_i + alpha r_i) <= bound - cost``."""
+        cost ``cost``: for every robot, ``C max(alpha r_i, p_i) <= bound -
+        cost``."""
         bdd = self.cycle.bdd
         if self.unit <= 0:
             return bdd.true
-        room = (self.bound - cost) / self.unit + TOL
+        room = (self.bound - cost) / self.unit
+        room += TOL * max(1.0, abs(room))
         key = (half, round(room, 9))
         u = self._memo.get(key)
         if u is None:
@@ -99,42 +107,55 @@ def _owned_marks(cycle) -> dict[str, list[int]]:
 
 
 class _RobotTable:
-    """``max(alpha r_i(y, w, M), p_i(y, w))`` for one robot and half, as the
-    unions of the cubes ``(y, w, M)`` at or below each value."""
+    """``max(alpha r_i(y, w, M), p_i(y, w)) <= room`` for one robot and half,
+    as the intersection of one threshold set per part (``home``: ``alpha``
+    times the fewest steps to ``w``; ``join``: ``p_i``; per owned mark, the
+    steps through it, or the mark set): linear in the marks."""
 
     def __init__(self, cycle, robot: str, frozen, marks: Iterable[int], back: bool):
         enc, alpha = cycle.enc, cycle.alpha
         wts = enc.problem.wts[robot]
-        var = enc.robot_vars[robot]
-        marks = list(marks)
         start = fewest_steps(wts, {wts.initial: 0})
         targets = [_regions_where(cycle, robot, cycle.marks[j]) for j in marks]
-        rows = []
+        parts: list[list] = [[], []] + [[] for _ in targets]
         for w in _regions_where(cycle, robot, frozen):
             home = fewest_steps(wts, {w: 0}, back=not back)
-            via = [fewest_steps(wts, {a: home[a] for a in t if a in home},
-                                back=not back) for t in targets]
             join = fewest_steps(wts, {x: start[x] + alpha * home[x] for x in start
                                       if x in home}, back=not back, step=alpha)
-            at_w = enc.code(var, wts.index[w], FRZ)
-            for x in wts.regions:
-                for unset in range(1 << len(marks)):
-                    rest = max([home.get(x, INF)] + [v.get(x, INF) for k, v in
-                                                      enumerate(via) if unset >> k & 1])
-                    value = max(alpha * rest, join.get(x, INF))
-                    if value < INF:
-                        rows.append((value, x, at_w, unset))
-        rows.sort(key=lambda row: row[0])
+            parts[0].append((w, {x: alpha * d for x, d in home.items()}))
+            parts[1].append((w, join))
+            for k, t in enumerate(targets):
+                via = fewest_steps(wts, {a: home[a] for a in t if a in home},
+                                   back=not back)
+                parts[2 + k].append((w, {x: alpha * d for x, d in via.items()}))
         bdd = enc.bdd
+        self.parts = [_Threshold(enc, robot, rows) for rows in parts]
+        self.marks = [None, None] + [bdd.var(enc.marks[j]) for j in marks]
+        self.true = bdd.true
+
+    def within(self, room: float):
+        """The states ``(y, w, M)`` (this robot's bits) whose value is at most
+        ``room``."""
+        u = self.true
+        for part, mark in zip(self.parts, self.marks, strict=True):
+            v = part.within(room)
+            u &= v if mark is None else (v | mark)
+        return u
+
+
+class _Threshold:
+    """``value(y, w) <= room`` for a table ``[(w, {y: value})]``: the unions
+    of the cubes ``(y, w)`` at or below each value."""
+
+    def __init__(self, enc, robot: str, rows: list):
+        wts, var, bdd = enc.problem.wts[robot], enc.robot_vars[robot], enc.bdd
+        cells = sorted((value, y, w) for w, values in rows
+                       for y, value in values.items() if value < INF)
         self.values: list[float] = []
         self.unions: list = []
         u = bdd.false
-        for value, x, at_w, unset in rows:
-            cube = enc.code(var, wts.index[x], CUR) & at_w
-            for k, j in enumerate(marks):
-                m = bdd.var(enc.marks[j])
-                cube &= ~m if unset >> k & 1 else m
-            u |= cube
+        for value, y, w in cells:
+            u |= enc.code(var, wts.index[y], CUR) & enc.code(var, wts.index[w], FRZ)
             if self.values and self.values[-1] == value:
                 self.unions[-1] = u
             else:
@@ -143,7 +164,6 @@ class _RobotTable:
         self.false = bdd.false
 
     def within(self, room: float):
-        """The cubes whose value is at most ``room``."""
         k = bisect.bisect_right(self.values, room)
         return self.false if k == 0 else self.unions[k - 1]
 

@@ -121,8 +121,9 @@ def solve(problem, objective: Objective, *, alpha, limits=NO_LIMITS,
     """The minimal-cost plan of ``problem``'s wTSs (as given) for ``objective``
     (or an automaton for the whole of ``phi``). ``options``: :data:`OPTIONS`;
     an unknown one is refused. ``cost_bound``: the split cycle search leaves
-    out plans dearer than it; ``stats["beyond_bound"]`` then says that the
-    plan returned (or none) may not be the optimum, which is above the bound."""
+    out plans dearer than it (``stats["cycle_bounded"]``), and
+    ``stats["beyond_bound"]`` says when the plan returned (or none) may
+    therefore not be the optimum, which is then above the bound."""
     alpha = check_alpha(alpha)
     _check(options)
     clock = _Clock()
@@ -160,7 +161,7 @@ def solve(problem, objective: Objective, *, alpha, limits=NO_LIMITS,
             path = prefix_path(enc, trans, prefix, v, q0, m.init, limits)
             plan = canonical_plan(problem, path[:-1], cycle)
             clock.lap(stats, "witness")
-        if cost_bound is not None:
+        if cost_bound is not None and stats.get("cycle_bounded"):
             stats["beyond_bound"] = plan is None or \
                 plan.cost(alpha) > cost_bound + 1e-9 * max(1.0, abs(cost_bound))
     stats["images"] = trans.images

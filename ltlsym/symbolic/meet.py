@@ -53,6 +53,9 @@ class MeetSearch:
         (:class:`~ltlsym.symbolic.bound.StepBound`)."""
         self.cycle, self.bdd, self.enc = cycle, cycle.bdd, cycle.enc
         self.care = None if bound is None else StepBound(cycle, bound)
+        if self.care is not None and not self.care.prunes:
+            self.care = None
+        cycle.stats["bounded"] = self.care is not None
         self.stats = cycle.stats
         self.codes = None
         self.halves = (Search(), Search())  # forward, backward
