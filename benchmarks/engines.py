@@ -274,10 +274,12 @@ def ratios(rows: list[dict]) -> list[str]:
     return out
 
 
-def nusmv_rows(binary: str | None, robots: int, n: int, budget: float) -> list[dict]:
+def nusmv_rows(binary: str | None, robots: int, n: int, budget: float,
+               skip: frozenset = frozenset()) -> list[dict]:
     """The instance exported to SMV (``benchmarks/nusmv.py``) and checked by
-    NuSMV with ``-dynamic`` and ``-dynamic -dcx`` (CPU time of the child);
-    NuSMV decides existence only, so a row has no cost."""
+    NuSMV with ``-dynamic`` and ``-dynamic -dcx`` (CPU time of the child),
+    except the configurations in ``skip``; NuSMV decides existence only, so a
+    row has no cost."""
     if not binary:
         return []
     import nusmv
@@ -290,9 +292,14 @@ def nusmv_rows(binary: str | None, robots: int, n: int, budget: float) -> list[d
         problem = family_problem(robots, n)
     smv, out = nusmv.to_smv(problem), []
     for dcx in (False, True):
+        label = "NuSMV -dcx" if dcx else "NuSMV"
+        if label in skip:
+            out.append({"engine": label, "robots": robots, "grid": n,
+                        "status": "skipped"})
+            continue
         got = nusmv.run_nusmv(binary, smv, budget, dcx)
-        out.append({"engine": "NuSMV -dcx" if dcx else "NuSMV", "robots": robots,
-                    "grid": n, **got, "cost": None})
+        out.append({"engine": label, "robots": robots, "grid": n, **got,
+                    "cost": None})
     return out
 
 
@@ -369,8 +376,11 @@ def main(argv=None) -> int:
             if row["status"] != "ok" and robots > 0:
                 failed.add(label)
             print(table([row]).splitlines()[-1], flush=True)
-        for row in nusmv_rows(args.nusmv, robots, n, args.budget):
+        skip = frozenset() if args.no_skip else frozenset(failed)
+        for row in nusmv_rows(args.nusmv, robots, n, args.budget, skip):
             rows.append(row)
+            if row["status"] not in ("ok", "skipped") and robots > 0:
+                failed.add(row["engine"])
             print(table([row]).splitlines()[-1], flush=True)
     print()
     print(table(rows))

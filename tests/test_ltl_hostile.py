@@ -6,8 +6,6 @@ generous wall-clock and memory bound."""
 
 from __future__ import annotations
 
-import os
-import resource
 import subprocess
 import sys
 import tempfile
@@ -30,28 +28,39 @@ ROOT = Path(__file__).resolve().parents[1]
 MB = 1 << 20
 
 
+LAUNCH = """
+import os, resource, sys
+report, memory, cpu = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+pid = os.fork()
+if pid == 0:
+    resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
+    resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu))
+    os.execv(sys.executable, [sys.executable, *sys.argv[4:]])
+_, status, usage = os.wait4(pid, 0)
+with open(report, "w") as f:
+    f.write(f"{os.waitstatus_to_exitcode(status)} {usage.ru_maxrss}")
+"""
+
+
 def run_limited(args: list[str], wall: float = 30.0, memory: int = 2048 * MB):
     """``python args...`` in a child under RLIMIT_AS = ``memory`` and a CPU
-    limit: ``(exit code, stdout, stderr, wall seconds, peak RSS bytes)``."""
-    def limit():
-        resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
-        cpu = int(wall) + 1
-        resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu))
+    limit: ``(exit code, stdout, stderr, wall seconds, peak RSS bytes)``.
 
-    with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
+    The child is forked by a small launcher, not by this process: Linux
+    counts the memory of the process that forks into the child's peak RSS,
+    and the test process grows with the tests before."""
+    with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err, \
+            tempfile.TemporaryDirectory() as tmp:
+        report = Path(tmp) / "report"
         started = time.monotonic()
-        proc = subprocess.Popen([sys.executable, *args], stdout=out, stderr=err,
-                                stdin=subprocess.DEVNULL, cwd=ROOT,
-                                preexec_fn=limit, text=True)
-        try:
-            _, status, usage = os.wait4(proc.pid, 0)
-        finally:
-            proc.returncode = 0  # reaped above; keeps Popen from waiting again
+        subprocess.run([sys.executable, "-c", LAUNCH, str(report), str(memory),
+                        str(int(wall) + 1), *args], stdout=out, stderr=err,
+                       stdin=subprocess.DEVNULL, cwd=ROOT, text=True, check=True)
         seconds = time.monotonic() - started
         out.seek(0)
         err.seek(0)
-        code = os.waitstatus_to_exitcode(status)
-        return code, out.read(), err.read(), seconds, usage.ru_maxrss * 1024
+        code, maxrss = (int(v) for v in report.read_text().split())
+        return code, out.read(), err.read(), seconds, maxrss * 1024
 
 
 def _cli(*argv: str, **kw):
