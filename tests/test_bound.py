@@ -45,8 +45,7 @@ def check_bounds(problem, rng) -> None:
     alpha = problem.alpha
     exact = solve(problem)
     if exact.plan is None:
-        out = solve(problem, rng.uniform(0, 20))
-        assert out.plan is None or out.stats["beyond_bound"]
+        assert solve(problem, rng.uniform(0, 20)).plan is None
         return
     best = exact.plan.cost(alpha)
     for bound in (best, best + rng.choice([0.25, 1, 5]), 1.5 * best):

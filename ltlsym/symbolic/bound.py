@@ -73,10 +73,8 @@ class StepBound:
     def care(self, half: int, cost: float):
         """The states half ``half`` (0 forward, 1 backward) may keep at layer
         cost ``cost``: for every robot, ``C max(alpha r_i, p_i) <= bound -
-        cost``."""
+        cost`` (only when it ``prunes``)."""
         bdd = self.cycle.bdd
-        if self.unit <= 0:
-            return bdd.true
         room = (self.bound - cost) / self.unit
         room += TOL * max(1.0, abs(room))
         key = (half, round(room, 9))

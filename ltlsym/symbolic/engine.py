@@ -141,10 +141,9 @@ def solve(problem, objective: Objective, *, alpha, limits=NO_LIMITS,
     clock.lap(stats, "prefix")
 
     fp = FixpointStats()
-    if cost_bound is not None and m.universal and not any(
-            avoid for _, avoid in objective.acceptance):
-        # no automaton, no mark to avoid: the cycle search tests the marks
-        # itself and the bound prunes its layers; fair states would only prune
+    if cost_bound is not None and _bound_replaces_fair(m, objective, alpha):
+        # the cycle search tests the marks itself and the bound prunes the
+        # split search's layers; fair states would only prune too
         fair = cores = reach
     else:
         fair, cores = fair_states(trans, m.terms(), reach, limits, fp)
@@ -184,6 +183,13 @@ def nonempty(problem, objective: Objective, *, limits=NO_LIMITS,
     fair, _ = fair_states(m.trans, m.terms(), reach, limits)
     count = count_states(m.be.bdd, reach, m.enc.num_state_bits)
     return (m.init & fair) != m.be.bdd.false, count
+
+
+def _bound_replaces_fair(m: _Model, objective: Objective, alpha) -> bool:
+    """No automaton, no mark to avoid, and a required mark to split the cycle
+    search at (``alpha > 0``): the bound will prune the halves."""
+    return (m.universal and m.split and alpha > 0 and objective.required != 0
+            and not any(avoid for _, avoid in objective.acceptance))
 
 
 def cheapest_cycle(m: _Model, prefix, fair, cores, alpha, limits, stats: dict,
