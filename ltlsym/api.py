@@ -83,7 +83,7 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     rules whole). Every plan returned has passed
     :func:`ltlsym.plan.verify` against the full model.
     """
-    from .plan import verify
+    from .plan import verify, verify_bound
 
     alpha = check_alpha(problem.alpha if alpha is None else alpha)
     eng = engine_module(engine)
@@ -115,6 +115,7 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
                       status="resource limit", message=str(exc))
     if outcome.plan is not None:
         verify(problem, outcome.plan)
+        verify_bound(outcome.plan.cost(alpha), outcome.lower_bound)
     stats = _base_stats(problem, obj, started, translate_s)
     stats.update(outcome.stats)
     stats["seconds"] = time.perf_counter() - started
@@ -123,7 +124,8 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     result = Result(problem.name, outcome.plan is not None, engine, prune, alpha,
                     outcome.plan, stats,
                     world=None if outcome.plan is None else world_steps(problem,
-                                                                        outcome.plan))
+                                                                        outcome.plan),
+                    bound=outcome.lower_bound)
     if explain and outcome.plan is None:
         from .explain import explained
 

@@ -33,7 +33,8 @@ log = logging.getLogger(__name__)
 
 SPEC_SUFFIXES = (".yaml", ".yml")
 ROW_KEYS = ("name", "path", "status", "satisfiable", "cost", "prefix_cost",
-            "suffix_cost", "alpha", "engine", "pruned", "optimal_over",
+            "suffix_cost", "lower_bound", "gap", "alpha", "engine", "pruned",
+            "optimal_over",
             "nba_states", "product_states", "reachable_states", "seconds",
             "expect", "expect_met", "exit_code", "error", "explanation",
             "settings")
@@ -163,8 +164,10 @@ def result_fields(result) -> dict:
     stats = result.stats or {}
     return {"status": result.status, "satisfiable": result.satisfiable,
             "cost": _num(result.cost), "prefix_cost": _num(result.prefix_cost),
-            "suffix_cost": _num(result.suffix_cost), "alpha": _num(result.alpha),
-            "engine": result.engine, "pruned": result.pruned,
+            "suffix_cost": _num(result.suffix_cost),
+            "lower_bound": _num(result.lower_bound), "gap": _num(result.gap),
+            "alpha": _num(result.alpha), "engine": result.engine,
+            "pruned": result.pruned,
             "optimal_over": result.optimal_over,
             "nba_states": stats.get("nba_states"),
             "product_states": stats.get("product_states"),

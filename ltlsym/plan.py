@@ -63,6 +63,7 @@ class Result:
     message: str = ""
     explanation: tuple[str, ...] | None = None
     world: dict | None = None  # map workspaces: the plan in metres (docs/maps.md)
+    bound: float | None = None  # a proven lower bound below cost; None: optimal
 
     @property
     def optimal_over(self) -> str:
@@ -71,6 +72,21 @@ class Result:
     @property
     def cost(self) -> float | None:
         return None if self.plan is None else self.plan.cost(self.alpha)
+
+    @property
+    def lower_bound(self) -> float | None:
+        """A proven lower bound on the optimum over ``optimal_over`` (the cost
+        itself when the plan is proven optimal); ``None`` without a plan."""
+        if self.plan is None:
+            return None
+        cost = self.plan.cost(self.alpha)
+        return cost if self.bound is None else min(self.bound, cost)
+
+    @property
+    def gap(self) -> float | None:
+        """``(cost - lower_bound) / cost``: 0 for a proven optimum (docs/semantics.md,
+        "Certified, not only exact"); ``None`` without a plan."""
+        return optimality_gap(self.cost, self.lower_bound)
 
     @property
     def prefix_cost(self) -> float | None:
@@ -86,7 +102,8 @@ class Result:
                "engine": self.engine, "pruned": self.pruned,
                "optimal_over": self.optimal_over, "alpha": _num(self.alpha),
                "cost": _num(self.cost), "prefix_cost": _num(self.prefix_cost),
-               "suffix_cost": _num(self.suffix_cost)}
+               "suffix_cost": _num(self.suffix_cost),
+               "lower_bound": _num(self.lower_bound), "gap": _num(self.gap)}
         if self.plan is not None:
             robots = list(self.plan.robots)
             out["robots"] = robots
@@ -128,13 +145,28 @@ def _num(x):
     return x
 
 
+def optimality_gap(cost: float | None, lower_bound: float | None) -> float | None:
+    """``(cost - lower_bound) / cost``, 0 when both are 0 (or the bound is the
+    cost); ``None`` when either is unknown."""
+    if cost is None or lower_bound is None:
+        return None
+    if cost <= lower_bound or cost == 0:
+        return 0
+    return (cost - lower_bound) / cost
+
+
 @dataclass
 class Outcome:
-    """What an engine returns: an optimal plan over the model it was given (or
-    ``None`` when that product has no accepting lasso) and its statistics."""
+    """What an engine returns: a plan over the model it was given (or ``None``
+    when that product has no accepting lasso) and its statistics.
+
+    ``lower_bound`` is ``None`` when the plan is optimal over that model;
+    otherwise a proven lower bound on that optimum, below the plan's cost
+    (a method that cannot prove its plan optimal: docs/semantics.md)."""
 
     plan: Plan | None
     stats: dict = field(default_factory=dict)
+    lower_bound: float | None = None
 
 
 def canonical(prefix: list[Joint], cycle: list[Joint]) -> tuple[list, list]:
@@ -190,6 +222,19 @@ def _check_collisions(problem, run: list[Joint]) -> None:
         if broken is not None:
             raise VerificationError(f"collision at step {k} ({a} -> {run[k + 1]}): "
                                     f"{broken}")
+
+
+def verify_bound(cost: float, lower_bound: float | None) -> None:
+    """A lower bound an engine claims is finite, non-negative and not above the
+    cost of the plan it came with."""
+    if lower_bound is None:
+        return
+    if not (math.isfinite(lower_bound) and lower_bound >= 0):
+        raise VerificationError(f"the lower bound {lower_bound} is not a finite "
+                                f"number >= 0")
+    if lower_bound > cost and not _close(lower_bound, cost):
+        raise VerificationError(f"the lower bound {lower_bound} is above the "
+                                f"plan's cost {cost}")
 
 
 def verify(problem, plan: Plan) -> None:

@@ -732,7 +732,7 @@ def solve_pruned(problem: Problem, objective, engine, *, alpha, limits,
     stats.update(_prune_stats(problem, objective, red, choice, order))
     stats["seconds_prune"] = prune_s
     stats["seconds_final_solve"] = time.perf_counter() - t0
-    return Outcome(outcome.plan, stats)
+    return Outcome(outcome.plan, stats, outcome.lower_bound)
 
 
 def _sizes(red: Reduction) -> dict[str, int]:

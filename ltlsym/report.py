@@ -49,7 +49,8 @@ def render_plan(result: Result) -> str:
         return "\n".join(lines)
     plan = result.plan
     lines.append(f"cost {num(result.cost)} = prefix {num(plan.prefix_cost)} "
-                 f"+ {num(result.alpha)} x suffix {num(plan.suffix_cost)}")
+                 f"+ {num(result.alpha)} x suffix {num(plan.suffix_cost)}; "
+                 f"{certificate(result)}")
     width = max(len(r) for r in plan.robots)
     for robot in plan.robots:
         pre, suf = plan.path_of(robot)
@@ -62,6 +63,15 @@ def render_plan(result: Result) -> str:
     if result.pruned:
         lines += pruning(result.stats)
     return "\n".join(lines)
+
+
+def certificate(result: Result) -> str:
+    """How close to the optimum a plan is proven: "proven optimal" (gap 0) or
+    its proven lower bound and gap (docs/semantics.md, "Certified, not only
+    exact")."""
+    if not result.gap:
+        return "proven optimal (gap 0)"
+    return f"lower bound {num(result.lower_bound)}, gap {100 * result.gap:.2f} %"
 
 
 def pruning(stats: dict) -> list[str]:

@@ -121,3 +121,52 @@ def test_plan_json_of_numpy_stats(plan):
                     {"reachable_states": np.int64(5), "seconds": np.float64(0.25)})
     data = json.loads(result.to_json())
     assert data["stats"] == {"reachable_states": 5, "seconds": 0.25}
+
+
+# --- lower bound and gap (docs/semantics.md, "Certified, not only exact") -------
+
+def test_a_plan_without_a_bound_is_proven_optimal(plan):
+    result = Result("s", True, "symbolic", False, 1, plan)
+    assert result.lower_bound == result.cost == plan.cost(1)
+    assert result.gap == 0
+    data = json.loads(result.to_json())
+    assert data["lower_bound"] == data["cost"] and data["gap"] == 0
+
+
+def test_a_bound_below_the_cost_gives_the_relative_gap(plan):
+    result = Result("s", True, "symbolic", False, 2, plan, bound=10)
+    cost = plan.prefix_cost + 2 * plan.suffix_cost
+    assert result.lower_bound == 10
+    assert result.gap == pytest.approx((cost - 10) / cost)
+    assert json.loads(result.to_json())["gap"] == pytest.approx((cost - 10) / cost)
+
+
+def test_no_plan_has_neither_bound_nor_gap():
+    data = Result("s", False, "explicit", False, 1, None).to_dict()
+    assert data["lower_bound"] is None and data["gap"] is None
+
+
+@pytest.mark.parametrize("bound", [float("nan"), float("inf"), -1.0, 100.0])
+def test_a_claimed_bound_above_the_cost_or_not_finite_is_refused(bound):
+    from ltlsym.plan import verify_bound
+
+    with pytest.raises(VerificationError, match="lower bound"):
+        verify_bound(99.0, bound)
+    verify_bound(99.0, 99.0 - 1e-12)
+    verify_bound(99.0, None)
+
+
+def test_solve_refuses_an_engine_whose_bound_is_above_its_plan(problem, monkeypatch):
+    import ltlsym
+    from ltlsym.explicit import engine as explicit
+    from ltlsym.plan import Outcome
+
+    real = explicit.solve
+
+    def overclaiming(*args, **kwargs):
+        out = real(*args, **kwargs)
+        return Outcome(out.plan, out.stats, out.plan.cost(kwargs["alpha"]) + 1)
+
+    monkeypatch.setattr(explicit, "solve", overclaiming)
+    with pytest.raises(VerificationError, match="above the plan's cost"):
+        ltlsym.solve(problem, engine="explicit", prune=False)
