@@ -14,9 +14,11 @@ from .errors import ResourceLimit
 from .limits import Limits, out_of_memory
 from .ltl.syntax import Formula
 from .plan import Outcome, Result
+from .quantize import CostGrid, check_resolution
 
-ENGINES = {"explicit": "ltlsym.explicit.engine", "symbolic": "ltlsym.symbolic.engine"}
-DEFAULT_ENGINE = "symbolic"
+ENGINES = {"auto": "ltlsym.auto", "explicit": "ltlsym.explicit.engine",
+           "symbolic": "ltlsym.symbolic.engine"}
+DEFAULT_ENGINE = "auto"
 
 
 def parse(text: str) -> Formula:
@@ -68,7 +70,8 @@ def objective(problem, nba=None, limits: Limits | None = None):
 def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
           timeout: float | None = None, max_memory: int | None = None,
           compare_full: bool = False, nba=None, explain: bool = False,
-          lazy_collisions: bool = True, **options) -> Result:
+          lazy_collisions: bool = True, cost_resolution="auto", **options
+          ) -> Result:
     """Minimal-cost plan for ``problem`` (or a proof that none exists).
 
     The optimum is over every plan of the team (docs/semantics.md), whatever
@@ -80,7 +83,11 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     ``lazy_collisions`` the engine forbids the collision rules' conflicts
     (two robots in one region, or trading one edge) as its plans meet them
     (:mod:`ltlsym.lazy`: the same optimum, with far smaller BDDs than the
-    rules whole). Every plan returned has passed
+    rules whole). ``cost_resolution`` (``"auto"``, ``"exact"`` or a grid
+    step) is for engines whose search walks cost layers (the symbolic one):
+    with many distinct real-valued costs, ``"auto"`` solves on refined cost
+    grids and returns the best plan with a proven ``lower_bound``
+    (:mod:`ltlsym.quantize`). Every plan returned has passed
     :func:`ltlsym.plan.verify` against the full model.
     """
     from .plan import verify, verify_bound
@@ -88,10 +95,12 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     alpha = check_alpha(problem.alpha if alpha is None else alpha)
     eng = engine_module(engine)
     _check_options(eng, engine, prune, options)
+    resolution = check_resolution(cost_resolution)
     if lazy_collisions:
         from .lazy import LazyCollisions
 
         eng = LazyCollisions(eng)
+    eng = CostGrid(eng, resolution)
     limits = Limits(timeout, max_memory)
     started = time.perf_counter()
     try:
@@ -121,7 +130,8 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     stats["seconds"] = time.perf_counter() - started
     from .model.waypoints import world_steps
 
-    result = Result(problem.name, outcome.plan is not None, engine, prune, alpha,
+    ran = outcome.stats.get("engine", engine)  # auto: the engine it chose
+    result = Result(problem.name, outcome.plan is not None, ran, prune, alpha,
                     outcome.plan, stats,
                     world=None if outcome.plan is None else world_steps(problem,
                                                                         outcome.plan),

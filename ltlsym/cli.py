@@ -78,6 +78,17 @@ def alpha(text: str) -> float:
     return int(value) if value.is_integer() else value
 
 
+def resolution(text: str) -> float | str:
+    """``--cost-resolution``: ``auto``, ``exact`` or a grid step > 0."""
+    if text in ("auto", "exact"):
+        return text
+    value = _number(text, "auto, exact or a number")
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: a cost resolution is auto, exact or a finite number > 0")
+    return value
+
+
 def memory(text: str) -> int:
     """``--max-memory``: a size as :func:`ltlsym.limits.parse_size` reads it."""
     try:
@@ -176,6 +187,11 @@ def _solve_options(p: argparse.ArgumentParser, default_timeout) -> None:
                    help="BDD backend of the symbolic engine (default: cudd if present)")
     p.add_argument("--reorder", action="store_true",
                    help="dynamic BDD reordering (symbolic engine; default off)")
+    p.add_argument("--cost-resolution", type=resolution, default="auto",
+                   metavar="auto|exact|STEP",
+                   help="real-valued costs in the symbolic engine: on refined cost "
+                        "grids with a proven bound (auto, the default), as they are "
+                        "(exact), or on one grid of this step")
     p.add_argument("--no-explain", dest="explain", action="store_false",
                    help="do not look for the conjuncts that make a spec unsatisfiable")
 
@@ -189,6 +205,8 @@ def _engine_options(args) -> dict:
         out["backend"] = args.backend
     if args.reorder:
         out["reorder"] = True
+    if args.cost_resolution != "auto":
+        out["cost_resolution"] = args.cost_resolution
     return out
 
 

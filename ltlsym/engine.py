@@ -5,7 +5,10 @@ defaults), ``solve`` and ``nonempty`` (as dd's ``_abc.BDD`` states one
 interface for several BDD backends). An engine with ``COST_BOUND = True``
 also takes ``solve(..., cost_bound=B)``: it may leave out plans dearer than
 ``B``, and sets ``stats["beyond_bound"]`` when the plan it returns (or none)
-may therefore not be the optimum. Both engines answer the same question
+may therefore not be the optimum. An engine with ``COST_LAYERS = True``
+searches one cost layer per distinct cost: :func:`ltlsym.solve` hands it
+real-valued costs on a grid (:mod:`ltlsym.quantize`), and its plan then
+carries a lower bound. Both engines answer the same question
 and must agree on every problem: the optimal plan for an
 :class:`~ltlsym.objective.Objective` over the problem's wTSs as given (full or
 reduced by pruning), and its emptiness.

@@ -36,7 +36,9 @@ def sizes(stats: dict) -> str:
 
 def render_plan(result: Result) -> str:
     """A result for people: per robot the prefix then the repeated suffix."""
-    lines = [f"spec {result.spec}: engine {result.engine}, "
+    choice = result.stats.get("engine_choice")
+    lines = [f"spec {result.spec}: engine {result.engine}"
+             f"{' (auto)' if choice else ''}, "
              f"optimum over the {result.optimal_over}, alpha {num(result.alpha)}"]
     if result.status != "ok":
         lines.append(result.message or result.status)
@@ -62,6 +64,8 @@ def render_plan(result: Result) -> str:
                  f"{sizes(result.stats)}; {result.stats.get('seconds', 0):.3f} s")
     if result.pruned:
         lines += pruning(result.stats)
+    if choice:
+        lines.append(f"engine auto chose {choice}")
     return "\n".join(lines)
 
 

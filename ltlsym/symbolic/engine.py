@@ -31,6 +31,9 @@ from .relations import DEFAULT_CLUSTER_CLASSES, DEFAULT_CLUSTER_NODES, Transitio
 NAME = "symbolic"
 COST_BOUND = True
 """``solve`` takes ``cost_bound`` (:mod:`ltlsym.engine`)."""
+COST_LAYERS = True
+"""The searches walk one layer per distinct cost: real-valued costs go through
+:class:`ltlsym.quantize.CostGrid` (:mod:`ltlsym.engine`)."""
 OPTIONS = {"backend": None, "reorder": False, "robot_order": None,
            "cluster_nodes": DEFAULT_CLUSTER_NODES,
            "cluster_classes": DEFAULT_CLUSTER_CLASSES, "split": True}
