@@ -348,7 +348,7 @@ def test_rows_record_their_settings(tmp_path):
     assert row["settings"] == {"engine": "explicit", "prune": False, "timeout": 30,
                                "explain": True, "alpha": 2}
     assert batch.job_settings(None, True, None, False, {}) == {
-        "engine": "symbolic", "prune": True, "timeout": None, "explain": False}
+        "engine": "auto", "prune": True, "timeout": None, "explain": False}
 
 
 def check_cli(*args: str) -> subprocess.CompletedProcess:
@@ -357,7 +357,7 @@ def check_cli(*args: str) -> subprocess.CompletedProcess:
 
 @pytest.mark.parametrize("first, second, named", [
     (["--alpha", "3"], [], "alpha 3; this run has alpha null"),
-    (["--engine", "explicit"], [], 'engine "explicit"; this run has engine "symbolic"'),
+    (["--engine", "explicit"], [], 'engine "explicit"; this run has engine "auto"'),
     (["--no-prune"], [], "prune false; this run has prune true"),
     (["--timeout", "30"], [], "timeout 30; this run has timeout 600"),
     ([], ["--max-memory", "1G"], "max_memory null; this run has max_memory 1073741824"),
