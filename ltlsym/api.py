@@ -9,10 +9,10 @@ from __future__ import annotations
 import importlib
 import time
 
-from .engine import check_alpha
 from .errors import ResourceLimit
 from .limits import Limits, out_of_memory
 from .ltl.syntax import Formula
+from .options import check_engine, check_solve_options, check_timeout
 from .plan import Outcome, Result
 
 ENGINES = {"explicit": "ltlsym.explicit.engine", "symbolic": "ltlsym.symbolic.engine"}
@@ -50,9 +50,7 @@ def load_spec(path):
 
 def engine_module(name: str):
     """The engine module (the contract of :mod:`ltlsym.engine`)."""
-    if name not in ENGINES:
-        raise ValueError(f"unknown engine {name!r} (choose from {', '.join(ENGINES)})")
-    return importlib.import_module(ENGINES[name])
+    return importlib.import_module(ENGINES[check_engine(name, ENGINES)])
 
 
 def objective(problem, nba=None, limits: Limits | None = None):
@@ -66,7 +64,7 @@ def objective(problem, nba=None, limits: Limits | None = None):
 
 
 def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
-          timeout: float | None = None, max_memory: int | None = None,
+          timeout: float | None = None, max_memory: int | str | None = None,
           compare_full: bool = False, nba=None, explain: bool = False,
           lazy_collisions: bool = True, **options) -> Result:
     """Minimal-cost plan for ``problem`` (or a proof that none exists).
@@ -81,18 +79,25 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     (two robots in one region, or trading one edge) as its plans meet them
     (:mod:`ltlsym.lazy`: the same optimum, with far smaller BDDs than the
     rules whole). Every plan returned has passed
-    :func:`ltlsym.plan.verify` against the full model.
+    :func:`ltlsym.plan.verify` against the full model. Every option is
+    checked first (:mod:`ltlsym.options`: ``OptionError``, the command's
+    words); ``max_memory`` is bytes or a size such as ``"2G"``.
     """
     from .plan import verify
 
-    alpha = check_alpha(problem.alpha if alpha is None else alpha)
+    checked = check_solve_options({
+        "alpha": problem.alpha if alpha is None else alpha, "timeout": timeout,
+        "max_memory": max_memory, "prune": prune, "compare_full": compare_full,
+        "explain": explain, "lazy_collisions": lazy_collisions})
+    alpha, timeout = checked["alpha"], checked["timeout"]
+    memory: int | None = checked["max_memory"]
     eng = engine_module(engine)
     _check_options(eng, engine, prune, options)
     if lazy_collisions:
         from .lazy import LazyCollisions
 
         eng = LazyCollisions(eng)
-    limits = Limits(timeout, max_memory)
+    limits = Limits(timeout, memory)
     started = time.perf_counter()
     try:
         obj = objective(problem, nba, limits)
@@ -127,7 +132,8 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     if explain and outcome.plan is None:
         from .explain import explained
 
-        left = None if timeout is None else timeout - (time.perf_counter() - started)
+        left = None if timeout is None else max(
+            timeout - (time.perf_counter() - started), 0.0)
         result = explained(problem, result, timeout=left)
     return result
 
@@ -136,10 +142,12 @@ def explain_unsat(problem, engine: str = DEFAULT_ENGINE,
                   timeout: float | None = None):
     """Why ``problem`` has no plan: the texts of a minimal set of ``phi``'s
     top-level conjuncts (task conjuncts, group requirements) that is already
-    unsatisfiable; ``None`` when ``problem`` has a plan (see ltlsym.explain)."""
+    unsatisfiable; ``None`` when ``problem`` has a plan (see ltlsym.explain).
+    ``engine`` and ``timeout`` are checked as :func:`solve` checks them."""
     from .explain import explain_unsat as _explain_unsat
 
-    return _explain_unsat(problem, engine, timeout=timeout)
+    engine_module(engine)
+    return _explain_unsat(problem, engine, timeout=check_timeout(timeout))
 
 
 def _check_options(eng, name: str, prune: bool, options: dict) -> None:

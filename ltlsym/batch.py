@@ -27,6 +27,7 @@ import time
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any, Literal
 
 log = logging.getLogger(__name__)
@@ -83,6 +84,12 @@ def check_spec(path: str, engine: str | None = None, prune: bool = True,
     """Load, solve and judge one spec; always returns a row, never raises."""
     started = time.monotonic()
     row = _empty_row(path)
+    try:
+        engine, prune, timeout, explain, solve_options = checked_settings(
+            engine, prune, timeout, explain, solve_options)
+    except Exception as exc:  # a refused option: a row with exit code 2
+        _fail_row(row, exc)
+        return row
     row["settings"] = job_settings(engine, prune, timeout, explain, solve_options)
     with _hard_deadline(timeout):
         try:
@@ -92,6 +99,21 @@ def check_spec(path: str, engine: str | None = None, prune: bool = True,
             _fail_row(row, exc)
     row["seconds"] = round(time.monotonic() - started, 6)
     return row
+
+
+def checked_settings(engine: str | None, prune, timeout, explain,
+                     solve_options: dict | None) -> tuple:
+    """The job's options checked as ``ltlsym.solve`` checks them
+    (:mod:`ltlsym.options`, ``OptionError``) and in normal form (``max_memory``
+    in bytes, ``timeout=inf`` as ``None``), so that rows record one form."""
+    from .api import engine_module
+    from .options import check_flag, check_solve_options, check_timeout
+
+    if engine is not None:
+        engine_module(engine)
+    options = check_solve_options(dict(solve_options or {}))
+    return (engine, check_flag(prune, "prune"), check_timeout(timeout),
+            check_flag(explain, "explain"), options)
 
 
 def job_settings(engine: str | None, prune: bool, timeout: float | None,
@@ -324,26 +346,141 @@ def resume_rows(path: str | os.PathLike, settings: dict,
 def _parse_row(line: bytes) -> tuple[Any, str | None]:
     """``(row, None)`` for a well-formed row, else ``(None, what is wrong)``."""
     try:
-        row = json.loads(line)
-    except ValueError:
-        return None, "not JSON"
+        row = json.loads(line, parse_constant=_no_constant)
+    except ValueError as exc:
+        return None, ("not JSON" if not isinstance(exc, _NotJson)
+                      else f"not JSON ({exc})")
     if not isinstance(row, dict):
         return None, "not a JSON object"
+    problem = row_problem(row)
+    return (None, problem) if problem else (row, None)
+
+
+class _NotJson(ValueError):
+    pass
+
+
+def _no_constant(name: str):
+    raise _NotJson(f"{name} is not a JSON number")
+
+
+COST_KEYS = ("cost", "prefix_cost", "suffix_cost", "alpha")
+COUNT_KEYS = ("nba_states", "product_states", "reachable_states")
+
+
+def row_problem(row: dict) -> str | None:
+    """What makes ``row`` no row of ``ltlsym check`` (``None`` when it is one):
+    a key missing, a value of the wrong kind, a number that is not finite, or
+    fields that contradict each other (no plan with a cost, a negative cost,
+    ``cost != prefix_cost + alpha * suffix_cost``, an ``expect_met`` or an
+    exit code that its own ``expect`` and answer do not give). ``--resume``
+    refuses such a row and the runner never writes one."""
     missing = [k for k in ROW_KEYS if k not in row]
     if missing:
-        return None, f"not a row of ltlsym check (no {', '.join(missing)})"
+        return f"not a row of ltlsym check (no {', '.join(missing)})"
     code = row["exit_code"]
     if type(code) is not int or code not in (0, 1, 2, 3):
-        return None, f"exit_code {code!r} is not 0, 1, 2 or 3"
+        return f"exit_code {_shown(code)} is not 0, 1, 2 or 3"
     if code not in STATUSES.get(row["status"], ()):
-        return None, f"status {row['status']!r} does not go with exit_code {code}"
+        return f"status {_shown(row['status'])} does not go with exit_code {code}"
     if not isinstance(row["path"], str):
-        return None, f"path {row['path']!r} is not text"
+        return f"path {_shown(row['path'])} is not text"
     if not isinstance(row["settings"], dict):
-        return None, f"settings {row['settings']!r} is not an object"
-    if row["satisfiable"] not in (True, False, None):
-        return None, f"satisfiable {row['satisfiable']!r} is not true, false or null"
-    return row, None
+        return f"settings {_shown(row['settings'])} is not an object"
+    if row["satisfiable"] not in (True, False, None) or \
+            type(row["satisfiable"]) not in (bool, type(None)):
+        return f"satisfiable {_shown(row['satisfiable'])} is not true, false or null"
+    return _numbers_problem(row) or _answer_problem(row) or _expect_problem(row)
+
+
+def _numbers_problem(row: dict) -> str | None:
+    """Costs, counts and seconds: null or finite numbers, none negative."""
+    for key in (*COST_KEYS, *COUNT_KEYS, "seconds"):
+        v = row[key]
+        if v is None:
+            continue
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            return f"{key} {_shown(v)} is not a number"
+        if isinstance(v, float) and not math.isfinite(v):
+            return f"{key} {_shown(v)} is not a finite number"
+        if v < 0:
+            return f"{key} {_shown(v)} is negative"
+        if key in COUNT_KEYS and not isinstance(v, int):
+            return f"{key} {_shown(v)} is not a whole number"
+    return None
+
+
+def _answer_problem(row: dict) -> str | None:
+    """The answer and its costs agree: a cost exactly for a plan, and
+    ``cost == prefix_cost + alpha * suffix_cost``."""
+    costs = [row[k] for k in ("cost", "prefix_cost", "suffix_cost")]
+    if row["satisfiable"] is not True:
+        if any(c is not None for c in costs):
+            what = "unsatisfiable" if row["satisfiable"] is False else "undecided"
+            return f"an {what} spec with a cost"
+        if row["status"] == "ok" and row["satisfiable"] is None:
+            return "status 'ok' without an answer (satisfiable null)"
+        return None
+    if any(c is None for c in costs) or row["alpha"] is None:
+        return "a plan without its costs (cost, prefix_cost, suffix_cost, alpha)"
+    cost, prefix, suffix = costs
+    total = prefix + row["alpha"] * suffix
+    if not math.isclose(cost, total, rel_tol=1e-9, abs_tol=1e-9):
+        return (f"cost {_shown(cost)} is not prefix_cost + alpha * suffix_cost "
+                f"= {_shown(total)}")
+    return None
+
+
+def _expect_problem(row: dict) -> str | None:
+    """``expect``, ``expect_met`` and the exit code of a solved row agree."""
+    expect = row["expect"]
+    if expect is not None:
+        if not isinstance(expect, dict) or set(expect) - {"satisfiable", "cost"}:
+            return f"expect {_shown(expect)} is not an expectation"
+        sat, cost = expect.get("satisfiable"), expect.get("cost")
+        if type(sat) not in (bool, type(None)):
+            return f"expect.satisfiable {_shown(sat)} is not true, false or null"
+        if cost is not None and (isinstance(cost, bool) or not isinstance(
+                cost, (int, float)) or not math.isfinite(cost) or cost < 0):
+            return f"expect.cost {_shown(cost)} is not a finite number >= 0"
+    met = row["expect_met"]
+    if type(met) not in (bool, type(None)):
+        return f"expect_met {_shown(met)} is not true, false or null"
+    if row["status"] != "ok":
+        return None if met is None else (f"expect_met {_shown(met)} on a spec "
+                                         "that was not solved")
+    answer = SimpleNamespace(satisfiable=row["satisfiable"], cost=row["cost"])
+    want = None if expect is None else SimpleNamespace(
+        satisfiable=expect.get("satisfiable"), cost=expect.get("cost"))
+    if met != expect_met(want, answer):
+        return (f"expect_met {_shown(met)} but the row's answer gives "
+                f"{_shown(expect_met(want, answer))}")
+    if row["exit_code"] != exit_code(want, answer):
+        return (f"exit_code {row['exit_code']} but the row's answer gives "
+                f"{exit_code(want, answer)}")
+    return None
+
+
+def _shown(value) -> str:
+    """A row's value in a message, short."""
+    from .errors import clip
+
+    return clip(repr(value), 60)
+
+
+def sound_row(row: dict, settings: dict | None = None) -> dict:
+    """``row`` when :func:`row_problem` finds nothing wrong with it, else an
+    internal-error row for its spec (exit code 1) that says what was wrong:
+    a result file never holds a row that contradicts itself."""
+    problem = row_problem(row) if isinstance(row, dict) else "not a mapping"
+    if problem is None:
+        return row
+    path = row.get("path") if isinstance(row, dict) else None
+    out = _empty_row(path if isinstance(path, str) else "?")
+    kept = row.get("settings") if isinstance(row, dict) else None
+    out["settings"] = kept if isinstance(kept, dict) else dict(settings or {})
+    out.update(exit_code=1, error=f"internal error: a row not written: {problem}")
+    return out
 
 
 def _settings_differ(old: dict, new: dict) -> str | None:
@@ -359,7 +496,8 @@ def _settings_differ(old: dict, new: dict) -> str | None:
 
 
 class RowWriter:
-    """Appends rows to a JSON-lines file, one ``os.write`` per complete line on
+    """Appends rows to a JSON-lines file (strict JSON: ``NaN`` and ``inf`` are
+    refused with ``ValueError``), one ``os.write`` per complete line on
     an ``O_APPEND`` descriptor, then ``fsync``: a crash leaves whole lines. A
     write that fails (a full disk) is undone: the file is cut back to its last
     complete line and the ``OSError`` (naming the file) goes on up."""
@@ -372,7 +510,7 @@ class RowWriter:
 
     def write(self, row: dict) -> None:
         assert self.fd is not None, "write after close"
-        data = (json.dumps(row, sort_keys=False) + "\n").encode()
+        data = (json.dumps(row, allow_nan=False) + "\n").encode()  # JSON only
         size = os.fstat(self.fd).st_size
         try:
             view = memoryview(data)
@@ -515,10 +653,14 @@ def run_batch(paths: Iterable[str | os.PathLike], executor: Executor | None = No
     ``resume`` the specs already there are not run again and their rows are
     returned as read (refused, :class:`~ltlsym.errors.InputError`, when a row
     is malformed or was made with other settings: :func:`resume_rows`). Rows
-    come back in the order of ``paths``.
+    come back in the order of ``paths``. The options are checked first, as
+    ``ltlsym.solve`` checks them (``OptionError``). A row that would say
+    something impossible (:func:`row_problem`: a bug) is never written; an
+    internal-error row saying why takes its place.
     """
+    args = checked_settings(engine, prune, timeout, explain, solve_options)
+    timeout = args[2]
     specs = expand_paths(paths)
-    args = (engine, prune, timeout, explain, dict(solve_options))
     settings = job_settings(*args)
     previous = (resume_rows(output, settings, specs)
                 if resume and output is not None else {})
@@ -532,6 +674,9 @@ def run_batch(paths: Iterable[str | os.PathLike], executor: Executor | None = No
     rows: dict[str, dict] = {}
 
     def finish(row: dict, running: int) -> None:
+        if isinstance(row, dict) and row.get("settings") is None:
+            row["settings"] = settings  # a lost or abandoned job's row
+        row = sound_row(row, settings)
         rows[row["path"]] = row
         log.info("check: %s: exit %s, %.3f s", row.get("name"), row.get("exit_code"),
                  row.get("seconds") or 0.0)
@@ -638,12 +783,21 @@ class _NullProgress(Progress):
         pass
 
 
-def worker_count(jobs: int, specs: int) -> int:
-    """``--jobs`` capped at the number of specs (at least 1): a batch of 8
-    specs never starts 1000 workers."""
+def worker_count(jobs: int, specs: int, cpus: int | None = None) -> int:
+    """``--jobs`` capped at the number of specs and at ``cpus`` (at least 1):
+    a batch of 8 specs never starts 1000 workers."""
     if jobs < 1:
         raise ValueError(f"--jobs must be at least 1, not {jobs}")
-    return max(1, min(jobs, specs))
+    return max(1, min(jobs, specs, jobs if cpus is None else cpus))
+
+
+def available_cpus() -> int:
+    """The CPUs this process may run on (its affinity mask, as ``taskset`` and
+    containers set it), at least 1."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # not Linux
+        return os.cpu_count() or 1
 
 
 PR_SET_PDEATHSIG = 1
@@ -865,11 +1019,12 @@ def _fmt_num(v) -> str:
     if isinstance(v, bool) or v is None:
         return str(v)
     if isinstance(v, float):
-        return str(int(v)) if v.is_integer() else f"{v:.4g}"
+        return str(int(v)) if v.is_integer() and abs(v) < 2**53 else f"{v:.4g}"
     return str(v)
 
 
 def _num(x):
-    if isinstance(x, float) and x.is_integer():
+    """A whole float as an int (``27.0`` -> ``27``) where that is exact."""
+    if isinstance(x, float) and x.is_integer() and abs(x) < 2**53:
         return int(x)
     return x

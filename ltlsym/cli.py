@@ -14,7 +14,6 @@ import contextlib
 import errno
 import importlib.util
 import logging
-import math
 import os
 import signal
 import sys
@@ -24,9 +23,10 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import NoReturn
 
-from . import api, report
-from .errors import InputError, LtlsymError
-from .limits import Limits, enforced, parse_size
+from . import __version__, api, report
+from .errors import InputError, LtlsymError, OptionError, clip, clip_repr
+from .limits import Limits, enforced, parse_size  # noqa: F401  (cli.parse_size)
+from .options import check_alpha, check_jobs, check_max_memory, check_timeout
 
 log = logging.getLogger(__name__)
 
@@ -57,33 +57,24 @@ class _Parser(argparse.ArgumentParser):
     """argparse with usage errors on one line (exit 2), no usage block."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: {message} (see {self.prog} --help)\n")
+        self.exit(2, f"{self.prog}: {clip(message, MAX_ERROR_LINE)} (see {self.prog} "
+                  "--help)\n")
 
 
 def seconds(text: str) -> float | None:
     """``--timeout``: seconds > 0; ``inf`` means no limit (``None``)."""
-    value = _number(text, "a number of seconds")
-    if math.isnan(value) or value <= 0:
-        raise argparse.ArgumentTypeError(
-            f"{text!r}: a time limit must be > 0 seconds (inf: no limit)")
-    return None if math.isinf(value) else value
+    return _checked(text, check_timeout, _number(text, "a number of seconds"))
 
 
 def alpha(text: str) -> float:
     """``--alpha``: a finite number >= 0 (integers stay integers)."""
-    value = _number(text, "a number")
-    if not math.isfinite(value) or value < 0:
-        raise argparse.ArgumentTypeError(
-            f"{text!r}: alpha must be a finite number >= 0")
-    return int(value) if value.is_integer() else value
+    value = _checked(text, check_alpha, _number(text, "a number"))
+    return int(value) if float(value).is_integer() else value
 
 
 def memory(text: str) -> int:
     """``--max-memory``: a size as :func:`ltlsym.limits.parse_size` reads it."""
-    try:
-        return parse_size(text)
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
+    return _checked(text, check_max_memory, text)
 
 
 def jobs(text: str) -> int:
@@ -91,20 +82,49 @@ def jobs(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: not a whole number") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r}: needs at least 1 job")
-    return value
+        raise argparse.ArgumentTypeError(f"{_echo(text)}: not a whole number") \
+            from None
+    return _checked(text, check_jobs, value)
+
+
+def file_name(text: str) -> str:
+    """A file or directory argument: not empty (``--plot ''`` is no picture)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"{text!r}: needs a file name")
+    return text
+
+
+def _checked(text: str, check, value):
+    """``check(value)`` (:mod:`ltlsym.options`), its refusal as argparse's, in
+    the library's words."""
+    try:
+        return check(value)
+    except OptionError as err:
+        raise argparse.ArgumentTypeError(f"{_echo(text)}: {err.reason}") from None
+
+
+def _echo(text: str) -> str:
+    return clip_repr(text)
 
 
 def _number(text: str, what: str) -> float:
     try:
         return float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: not {what}") from None
+        raise argparse.ArgumentTypeError(f"{_echo(text)}: not {what}") from None
 
 
 # --- the parser --------------------------------------------------------------
+
+
+def version() -> str:
+    """The installed distribution's version, else the package's own."""
+    from importlib import metadata
+
+    try:
+        return metadata.version("ltlsym")
+    except metadata.PackageNotFoundError:
+        return __version__
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -113,6 +133,7 @@ def _parser() -> argparse.ArgumentParser:
                         help="log each phase with its seconds on stderr (-vv: more)")
     top = _Parser(prog="ltlsym", parents=[common], description="LTL model "
                   "checking and optimal planning for teams of mobile robots")
+    top.add_argument("--version", action="version", version=f"ltlsym {version()}")
     sub = top.add_subparsers(dest="command", required=True)
 
     tr = sub.add_parser("translate", parents=[common],
@@ -126,14 +147,14 @@ def _parser() -> argparse.ArgumentParser:
                      help="states, edges, accepting states and time")
 
     pl = sub.add_parser("plan", parents=[common], help="the optimal plan of one spec")
-    pl.add_argument("spec")
+    pl.add_argument("spec", type=file_name)
     _solve_options(pl, default_timeout=None)
     pl.add_argument("--json", action="store_true", help="the plan JSON")
-    pl.add_argument("--plot", metavar="FILE",
+    pl.add_argument("--plot", metavar="FILE", type=file_name,
                     help="draw the plan (png, svg or pdf; needs the plot extra)")
-    pl.add_argument("--animate", metavar="FILE.gif",
+    pl.add_argument("--animate", metavar="FILE.gif", type=file_name,
                     help="a GIF of the prefix and two turns of the suffix")
-    pl.add_argument("--waypoints", metavar="FILE.yaml",
+    pl.add_argument("--waypoints", metavar="FILE.yaml", type=file_name,
                     help="write each robot's poses in the map frame (map "
                     "workspaces; docs/maps.md)")
     pl.add_argument("--compare-full", action="store_true",
@@ -142,17 +163,17 @@ def _parser() -> argparse.ArgumentParser:
 
     ck = sub.add_parser("check", parents=[common],
                         help="solve specs and compare with their expect")
-    ck.add_argument("specs", nargs="+", metavar="SPEC_OR_DIR")
+    ck.add_argument("specs", nargs="+", metavar="SPEC_OR_DIR", type=file_name)
     _solve_options(ck, default_timeout=CHECK_TIMEOUT)
     ck.add_argument("--jobs", "-j", type=jobs, default=1, metavar="N",
                     help="solve in N worker processes (default 1: in this "
-                    "process; never more than there are specs)")
+                    "process; never more than there are specs or CPUs)")
     ck.add_argument("--scheduler", metavar="ADDRESS",
                     help="run on a dask.distributed cluster: tcp://HOST:PORT, or "
                     "'local' for a local cluster of --jobs workers (dask extra)")
     ck.add_argument("--format", choices=("table", "json", "jsonl"), default="table",
                     help="what to print on stdout (default: table)")
-    ck.add_argument("--output", "-o", metavar="FILE.jsonl",
+    ck.add_argument("--output", "-o", metavar="FILE.jsonl", type=file_name,
                     help="append one JSON line per finished spec")
     ck.add_argument("--resume", action="store_true",
                     help="skip the specs already in --output (same settings only)")
@@ -379,7 +400,6 @@ def cmd_check(args) -> int:
         expand_paths,
         format_rows,
         run_batch,
-        worker_count,
     )
 
     specs = expand_paths(args.specs)
@@ -392,7 +412,7 @@ def cmd_check(args) -> int:
     options = {} if args.alpha is None else {"alpha": args.alpha}
     options.update(_engine_options(args))
     progress = None if args.quiet else Progress(sys.stderr)
-    n = worker_count(args.jobs, len(specs))
+    n = _jobs(args.jobs, len(specs), args.scheduler)
     log.info("check: %d specs, %s", len(specs), f"scheduler {args.scheduler}"
              if args.scheduler else f"{n} worker processes" if n > 1
              else "in this process")
@@ -413,6 +433,22 @@ def cmd_check(args) -> int:
         raise
     print(format_rows(rows, args.format))
     return batch_exit_code(rows)
+
+
+def _jobs(jobs: int, specs: int, scheduler: str | None) -> int:
+    """``--jobs`` capped at the specs and, on this machine, at the CPUs this
+    process may run on (a warning says so): more workers than CPUs only
+    share them, at the memory of one process each."""
+    from .batch import available_cpus, worker_count
+
+    if scheduler not in (None, "local"):  # a cluster's workers are its own
+        return worker_count(jobs, specs)
+    cpus = available_cpus()
+    n = worker_count(jobs, specs, cpus)
+    if n < worker_count(jobs, specs):
+        log.warning("--jobs %d: this machine has %d CPUs for ltlsym; running %d "
+                    "workers", jobs, cpus, n)
+    return n
 
 
 COMMANDS = {"translate": cmd_translate, "plan": cmd_plan, "check": cmd_check}
@@ -492,9 +528,15 @@ def _quiet_streams() -> None:
     os.close(devnull)
 
 
+MAX_ERROR_LINE = 400
+"""Characters of one line of an error message at most (a backstop: echoes of
+input are windowed where they are made)."""
+
+
 def _fail(message: str, code: int) -> int:
+    text = "\n".join(clip(line, MAX_ERROR_LINE) for line in message.splitlines())
     with contextlib.suppress(OSError, ValueError):
-        print(f"ltlsym: {message}", file=sys.stderr)
+        print(f"ltlsym: {text}", file=sys.stderr)
     return code
 
 

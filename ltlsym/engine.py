@@ -13,13 +13,13 @@ reduced by pruning), and its emptiness.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from typing import Protocol
 
 from .limits import Limits
 from .model.wts import Problem
 from .objective import Objective
+from .options import check_alpha  # noqa: F401  (the engines' check of alpha)
 from .plan import Outcome
 
 
@@ -48,9 +48,3 @@ def check_options(engine: Engine, options: Mapping, extra: Mapping[str, object],
                          f"(valid options: {names})")
 
 
-def check_alpha(alpha) -> float:
-    """``alpha`` (the suffix's weight) must be a finite number ``>= 0``."""
-    if isinstance(alpha, bool) or not isinstance(alpha, int | float) \
-            or not math.isfinite(alpha) or alpha < 0:
-        raise ValueError(f"alpha must be a finite number >= 0, got {alpha!r}")
-    return alpha

@@ -55,6 +55,9 @@ HEADROOM = 24 * 2**20
 the cap itself is checked on the resident set by :meth:`Limits.check`, the data
 limit catches what no check sees (one huge allocation) with room to unwind."""
 
+MAX_MEMORY = 2**60
+"""The largest memory cap (1 EiB): beyond, the process limits overflow."""
+
 _SIZE = re.compile(r"\s*(\d+(?:\.\d*)?|\.\d+)\s*(?:([kmgt])(i?b)?|(b)?)\s*",
                    re.IGNORECASE)
 _SCALE = {"k": 2**10, "m": 2**20, "g": 2**30, "t": 2**40}
@@ -68,13 +71,24 @@ def parse_size(text: str) -> int:
     """
     m = _SIZE.fullmatch(text)
     if m is None:
-        raise ValueError(f"not a memory size: {text!r} (e.g. 512M, 2G, 200MB, "
-                         "1.5GiB)")
+        raise SizeError(text, "e.g. 512M, 2G, 200MB, 1.5GiB")
     scale = _SCALE[m.group(2).lower()] if m.group(2) else 1
-    size = int(float(m.group(1)) * scale)
+    number = float(m.group(1)) * scale  # inf for a number beyond a float
+    if number > MAX_MEMORY:
+        raise SizeError(text, f"must be at most {MAX_MEMORY >> 60} EiB")
+    size = int(number)
     if size <= 0:
-        raise ValueError(f"not a memory size: {text!r} (must be > 0)")
+        raise SizeError(text, "must be > 0")
     return size
+
+
+class SizeError(ValueError):
+    """A text that is not a memory size; ``why`` says what a size is."""
+
+    def __init__(self, text: str, why: str):
+        self.text, self.why = text, why
+        shown = repr(text) if len(text) <= 40 else repr(text[:36]) + "..."
+        super().__init__(f"not a memory size: {shown} ({why})")
 
 
 def format_size(n: float) -> str:
@@ -162,9 +176,9 @@ class Limits:
                                          or self.timeout < 0):
             raise ValueError(f"a timeout is a number of seconds >= 0, "
                              f"got {self.timeout!r}")
-        if self.max_memory is not None and self.max_memory <= 0:
-            raise ValueError(f"a memory cap is a number of bytes > 0, "
-                             f"got {self.max_memory!r}")
+        if self.max_memory is not None and not 0 < self.max_memory <= MAX_MEMORY:
+            raise ValueError(f"a memory cap is a number of bytes > 0 and at most "
+                             f"2**60, got {self.max_memory!r}")
 
     @classmethod
     def for_process(cls, timeout: float | None = None,

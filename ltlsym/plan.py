@@ -122,8 +122,9 @@ def _plain(x):
 
 
 def _num(x):
-    """Integral floats print as integers (``30``, not ``30.0``)."""
-    if isinstance(x, float) and x.is_integer():
+    """Integral floats print as integers (``30``, not ``30.0``) where that is
+    exact (below 2**53: ``1e30`` stays ``1e+30``, not 31 digits of noise)."""
+    if isinstance(x, float) and x.is_integer() and abs(x) < 2**53:
         return int(x)
     return x
 

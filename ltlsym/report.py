@@ -7,14 +7,19 @@ from __future__ import annotations
 
 from .plan import Result
 
+EXACT = 2**53
+"""Floats below this that are whole numbers print as the integer they are;
+beyond, a float's digits past the 16th are noise (``1e30`` is not
+``1000000000000000019884624838656``)."""
+
 
 def num(x) -> str:
     """A cost as text: integers without ``.0``, others to 6 significant digits."""
     if x is None:
         return "-"
-    if isinstance(x, bool):
+    if isinstance(x, bool | int):
         return str(x)
-    if float(x).is_integer():
+    if float(x).is_integer() and abs(x) < EXACT:
         return str(int(x))
     return f"{x:.6g}"
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
-from ..errors import HoaError
+from ..errors import HoaError, clip, clip_repr
 from ..ltl import syntax as S
 from ..ltl.budget import active, checkpoint
 from ..ltl.syntax import Formula
@@ -197,9 +197,7 @@ class _Stream:
     def error(self, message: str, tok: _Tok | None = None) -> HoaError:
         tok = tok or self.peek()
         found = tok.text or "end of input"
-        if len(found) > 40:
-            found = found[:40] + "..."
-        return HoaError(f"line {tok.line}: {message} (found {found!r})")
+        return HoaError(f"line {tok.line}: {message} (found {clip_repr(found, 44)})")
 
     def expect(self, kind: str, text: str | None = None, what: str = "") -> _Tok:
         tok = self.peek()
@@ -318,7 +316,7 @@ class _LabelParser:
         if tok.kind == "alias":
             self.s.next()
             if tok.text not in self.aliases:
-                raise HoaError(f"line {tok.line}: undefined alias {tok.text}")
+                raise HoaError(f"line {tok.line}: undefined alias {clip(tok.text)}")
             return self.aliases[tok.text]
         raise self.s.error("expected a label: an AP index, t, f, @alias or '('")
 
@@ -375,7 +373,7 @@ def _read_header(s: _Stream, max_states: int) -> _Header:
         elif key == "name:":
             h.name = _unquote(s.expect("string", what="a quoted name"))
         elif key[0].isupper() and key not in _KNOWN:
-            raise HoaError(f"line {tok.line}: unsupported header {key}")
+            raise HoaError(f"line {tok.line}: unsupported header {clip(key)}")
         else:  # acc-name, tool, properties and other lower-case headers: ignored
             while s.peek().kind not in ("header", "sep", "eof"):
                 s.next()
@@ -395,8 +393,8 @@ def _read_acceptance(s: _Stream, h: _Header) -> None:
         return
     m = re.fullmatch(r"Inf\((\d+)\)", cond)
     if m is None:
-        raise HoaError(f"line {line}: unsupported acceptance condition {cond!r}: "
-                       "only Büchi (Inf(0)), t and f are supported")
+        raise HoaError(f"line {line}: unsupported acceptance condition "
+                       f"{clip_repr(cond)}: only Büchi (Inf(0)), t and f are supported")
     if len(m.group(1)) > MAX_DIGITS or int(m.group(1)) >= h.num_sets:
         raise HoaError(f"line {line}: acceptance set {m.group(1)[:20]} not declared")
     h.condition = "inf"

@@ -19,7 +19,7 @@ from typing import cast
 from lark import Lark, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedToken
 
-from ..errors import LtlSyntaxError
+from ..errors import LtlSyntaxError, caret, clip_repr
 from . import syntax as S
 
 _GRAMMAR = Path(__file__).with_name("grammar.lark")
@@ -40,14 +40,9 @@ class LtlDepthError(LtlSyntaxError):
     def _render(self) -> str:
         lines = self.text.splitlines() or [""]
         shown = lines[self.line - 1] if 0 < self.line <= len(lines) else ""
-        if len(shown) > 160:  # show the neighbourhood of the column only
-            start = max(0, self.column - 80)
-            shown, column = shown[start:start + 160], self.column - start
-        else:
-            column = self.column
         where = f"{self.source}: " if self.source else ""
         return (f"{where}syntax error at line {self.line}, column {self.column}: "
-                f"expected {self.expected}\n  {shown}\n  {' ' * (column - 1)}^")
+                f"expected {self.expected}\n{caret(shown, self.column)}")
 
 
 def _checked(node: S.Formula, token) -> S.Formula:
@@ -165,7 +160,7 @@ def _error(text: str, err: Exception, source: str | None) -> LtlSyntaxError:
         return LtlSyntaxError(text, line, column,
                               f"{expected}, found end of input", source)
     return LtlSyntaxError(text, token.line, token.column,
-                          f"{expected}, found {str(token)!r}", source)
+                          f"{expected}, found {clip_repr(str(token))}", source)
 
 
 def parse(text: str, source: str | None = None) -> S.Formula:

@@ -31,7 +31,7 @@ from yaml.composer import Composer
 from yaml.constructor import SafeConstructor
 from yaml.resolver import Resolver
 
-from ..errors import LtlSyntaxError, SpecError, SpecErrors
+from ..errors import LtlSyntaxError, SpecError, SpecErrors, caret, clip_repr
 from ..limits import NO_LIMITS, Limits, Ticker, format_size, out_of_memory
 from ..ltl.syntax import Formula, atoms, true
 from .builders import graph_wts, grid_wts, with_initial
@@ -282,6 +282,7 @@ class _Source:
     lines: dict[str, int] = field(default_factory=dict)
     duplicates: list[tuple[str, str, int]] = field(default_factory=list)
     task_line: int | None = None
+    task_written: str | None = None  # the task's plain YAML scalar as written
 
 
 def _read_yaml(text: str, file: str | None, caps: Caps = CAPS,
@@ -301,6 +302,7 @@ def _read_yaml(text: str, file: str | None, caps: Caps = CAPS,
                 _check_aliases(node, caps, Ticker(limits, 4096))
                 _marks(node, info.lines, info.duplicates)
                 info.task_line = _task_line(node)
+                info.task_written = _task_written(node)
             data = None if node is None else loader.construct_document(node)
         finally:
             loader.dispose()
@@ -333,6 +335,17 @@ def _task_line(node) -> int | None:
             if knode.value == "task" and isinstance(vnode, yaml.ScalarNode):
                 block = vnode.style in ("|", ">")
                 return vnode.start_mark.line + (2 if block else 1)
+    return None
+
+
+def _task_written(node) -> str | None:
+    """The ``task`` scalar as written when it is plain (unquoted): what tells
+    the formula ``true`` from YAML 1.1's other booleans (``on``, ``no``)."""
+    if isinstance(node, yaml.MappingNode):
+        for knode, vnode in node.value:
+            if knode.value == "task" and isinstance(vnode, yaml.ScalarNode) \
+                    and not vnode.style:  # None, or "" from libyaml
+                return vnode.value
     return None
 
 
@@ -1087,12 +1100,15 @@ def _check_task(chk: _Checker, data: Mapping, robots: dict | None) -> Formula | 
     if "task" not in data:
         return true
     text = data["task"]
+    if isinstance(text, bool) and chk.info.task_written in ("true", "false"):
+        text = chk.info.task_written  # the constants of LTL, as YAML reads them
     if not isinstance(text, str):
-        if isinstance(text, bool):
-            text = "true" if text else "false"
-        else:
-            chk.error("task", f"task must be an LTL formula (text), got {_show(text)}")
-            return None
+        written = chk.info.task_written
+        shown = (f"the boolean {text} (YAML reads an unquoted {_short(written)} "
+                 "as one; quote the formula)") if isinstance(text, bool) \
+            and written is not None else _show(text)
+        chk.error("task", f"task must be an LTL formula (text), got {shown}")
+        return None
     if len(text) > chk.caps.task_chars:
         chk.error("task", f"the task has {len(text):,} characters, more than the cap "
                   f"of {chk.caps.task_chars:,}")
@@ -1119,7 +1135,7 @@ def _syntax_error(chk: _Checker, text: str, err: LtlSyntaxError) -> str:
     lines = text.splitlines() or [""]
     shown = lines[err.line - 1] if 0 < err.line <= len(lines) else ""
     return (f"syntax error at line {err.line}, column {err.column} of the formula"
-            f"{where}{expected}\n    {shown}\n    {' ' * (err.column - 1)}^")
+            f"{where}{expected}\n{caret(shown, err.column, '    ')}")
 
 
 def formula_depth(f: Formula) -> int:
@@ -1143,17 +1159,18 @@ def _check_atoms(chk: _Checker, f: Formula, text: str, robots: dict) -> bool:
         robot, sep, place = name.partition("@")
         at, line = ("", None) if chk.full else _locate(text, name, chk.info.task_line)
         if not sep or not robot or not place:
-            chk.error("task", f"{at}proposition {name!r} is not robot@place", line)
+            chk.error("task", f"{at}proposition {clip_repr(name)} is not "
+                      "robot@place", line)
             ok = False
         elif robot not in robots:
-            chk.error("task", f"{at}unknown robot {robot!r} in {name!r}; robots: "
-                      + _names(robots), line)
+            chk.error("task", f"{at}unknown robot {clip_repr(robot)} in "
+                      f"{clip_repr(name)}; robots: " + _names(robots), line)
             ok = False
         elif robots[robot][0].size and not robots[robot][0].has_place(place):
             ws = robots[robot][0]
             why = " (an obstacle)" if place in ws.obstacles else ""
-            chk.error("task", f"{at}no region or label {place!r}{why} in the "
-                      f"workspace of {robot!r} ({name!r})", line)
+            chk.error("task", f"{at}no region or label {clip_repr(place)}{why} in the "
+                      f"workspace of {clip_repr(robot)} ({clip_repr(name)})", line)
             ok = False
     return ok
 
