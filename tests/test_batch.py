@@ -555,3 +555,157 @@ def test_quick_results_go_to_a_folder_of_their_own(bench_run, tmp_path):
     assert (quick / "engines.json").read_text() == "{}"
     assert {p.name: p.read_bytes() for p in bench_run.RESULTS.iterdir()} == before
     assert bench_run.QUICK_RESULTS != bench_run.RESULTS
+
+
+# --- strict result files --------------------------------------------------------
+
+RELAY = str(SPECS / "relay.yaml")
+
+
+@pytest.fixture(scope="module")
+def sat_row() -> dict:
+    """A solved row with a plan, its expectation met (cost 21)."""
+    row = batch.check_spec(RELAY, "explicit", False, None, False, {})
+    assert row["satisfiable"] and row["expect_met"] and row["exit_code"] == 0
+    return row
+
+
+def resume_refusal(tmp_path, row_line: str, spec: str) -> str:
+    """The ``InputError`` of ``run_batch(..., resume=True)`` over a file whose
+    second line is ``row_line``."""
+    out = tmp_path / "rows.jsonl"
+    first = json.dumps(batch.check_spec(str(SPECS / "oneway.yaml"), "explicit",
+                                        False, None, False, {}))
+    out.write_text(first + "\n" + row_line + "\n")
+    with pytest.raises(InputError) as exc:
+        run_batch([spec], output=out, resume=True, engine="explicit", prune=False,
+                  explain=False)
+    message = str(exc.value)
+    assert message.startswith(f"--resume: {out}: line 2: ") and "\n" not in message
+    return message
+
+
+@pytest.mark.parametrize("key, text, problem", [
+    ("cost", "NaN", "not JSON (NaN is not a JSON number)"),
+    ("cost", "Infinity", "not JSON (Infinity is not a JSON number)"),
+    ("prefix_cost", "-Infinity", "not JSON (-Infinity is not a JSON number)"),
+    ("cost", "1e400", "cost inf is not a finite number"),
+    ("seconds", "NaN", "not JSON (NaN is not a JSON number)")])
+def test_resume_refuses_non_finite_numbers(tmp_path, sat_row, key, text, problem):
+    line = json.dumps({**sat_row, key: 0}).replace(f'"{key}": 0', f'"{key}": {text}')
+    assert problem in resume_refusal(tmp_path, line, RELAY)
+
+
+@pytest.mark.parametrize("change, problem", [
+    ({"cost": -5, "prefix_cost": -5, "suffix_cost": 0}, "cost -5 is negative"),
+    ({"cost": 22}, "cost 22 is not prefix_cost + alpha * suffix_cost = 21"),
+    ({"alpha": 2}, "cost 21 is not prefix_cost + alpha * suffix_cost = 39"),
+    ({"satisfiable": False}, "an unsatisfiable spec with a cost"),
+    ({"satisfiable": None}, "an undecided spec with a cost"),
+    ({"cost": None}, "a plan without its costs"),
+    ({"expect_met": False}, "expect_met False but the row's answer gives True"),
+    ({"expect": {"satisfiable": True, "cost": 30}},
+     "expect_met True but the row's answer gives False"),
+    ({"expect": {"satisfiable": "yes", "cost": None}}, "expect.satisfiable 'yes'"),
+    ({"expect": [1]}, "expect [1] is not an expectation"),
+    ({"exit_code": 1}, "exit_code 1 but the row's answer gives 0"),
+    ({"seconds": -1}, "seconds -1 is negative"),
+    ({"product_states": 1.5}, "product_states 1.5 is not a whole number"),
+    ({"cost": "21"}, "cost '21' is not a number"),
+    ({"nba_states": True}, "nba_states True is not a number"),
+    ({"status": "resource limit", "exit_code": 3}, "an undecided spec")])
+def test_resume_refuses_rows_that_contradict_themselves(tmp_path, sat_row, change,
+                                                        problem):
+    if change.get("status") == "resource limit":
+        change = {**change, "satisfiable": None}
+    assert problem in resume_refusal(tmp_path, json.dumps({**sat_row, **change}),
+                                     RELAY)
+
+
+def test_resume_refuses_an_unsatisfiable_row_with_a_negative_cost(tmp_path):
+    """The case as found: unsatisfiable, cost -5, expectation met."""
+    row = batch.check_spec(WALLED, "explicit", False, None, False, {})
+    bad = {**row, "cost": -5, "expect_met": True}
+    assert "cost -5 is negative" in resume_refusal(tmp_path, json.dumps(bad), WALLED)
+
+
+def test_resume_through_the_cli_refuses_a_nan_cost(tmp_path, sat_row):
+    out = tmp_path / "rows.jsonl"
+    out.write_text(json.dumps({**sat_row, "cost": float("nan")}) + "\n")
+    run = check_cli(RELAY, "-o", str(out), "--resume", "--engine", "explicit",
+                    "--no-prune", "--no-explain", "--timeout", "inf")
+    assert run.returncode == 2 and "Traceback" not in run.stderr
+    assert run.stderr.splitlines() == [
+        f"ltlsym: --resume: {out}: line 1: not JSON (NaN is not a JSON number); "
+        "not resuming (run with the same settings, delete the line, or use "
+        "another --output)"]
+
+
+def test_every_row_the_batch_makes_is_sound(reference):
+    """Held out: the rows of 32 generated variants and the bundled specs, every
+    outcome among them, pass the checks ``--resume`` applies."""
+    assert [r["name"] for r in reference if batch.row_problem(r)] == []
+    strict = format_rows(reference, "jsonl")
+    back = [json.loads(line, parse_constant=_refuse) for line in strict.splitlines()]
+    assert not differences(back, reference)
+
+
+def _refuse(name):
+    raise AssertionError(f"{name} in a row")
+
+
+@pytest.mark.parametrize("change", [
+    {"cost": float("nan")}, {"cost": float("inf")}, {"satisfiable": False},
+    {"cost": -1.0, "prefix_cost": -1.0, "suffix_cost": 0},
+    {"expect_met": False}])
+def test_a_row_that_contradicts_itself_is_never_written(tmp_path, monkeypatch,
+                                                         sat_row, change):
+    monkeypatch.setattr(batch, "check_spec", lambda path, *a: {**sat_row, **change})
+    out = tmp_path / "rows.jsonl"
+    (row,) = run_batch([RELAY], output=out, engine="explicit", prune=False,
+                       explain=False)
+    assert row["exit_code"] == 1 and row["status"] == "error"
+    assert row["error"].startswith("internal error: a row not written: ")
+    (written,) = [json.loads(line, parse_constant=_refuse)
+                  for line in out.read_text().splitlines()]
+    assert written == row and batch.row_problem(written) is None
+    assert batch.resume_rows(out, row["settings"], [RELAY])  # resumable as is
+
+
+def test_the_writer_refuses_nan(tmp_path):
+    path = tmp_path / "rows.jsonl"
+    with RowWriter(path) as w:
+        w.write({"a": 1})
+        with pytest.raises(ValueError):
+            w.write({"a": float("nan")})
+    assert path.read_bytes() == b'{"a": 1}\n'
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"prune": "no"}, "prune='no': prune must be True or False"),
+    ({"explain": 1}, "explain=1: explain must be True or False"),
+    ({"timeout": 0}, "timeout=0: a time limit must be > 0 seconds"),
+    ({"max_memory": "8388608T"}, "must be at most 1 EiB"),
+    ({"alpha": float("inf")}, "alpha=inf: alpha must be a finite number >= 0"),
+    ({"engine": "quick"}, "engine='quick': unknown engine")])
+def test_run_batch_checks_its_options_first(kwargs, message):
+    from ltlsym.errors import OptionError
+
+    with pytest.raises(OptionError) as exc:
+        run_batch([WALLED], **kwargs)
+    assert message in str(exc.value)
+    row = batch.check_spec(WALLED, kwargs.get("engine", "explicit"),
+                           kwargs.get("prune", False), kwargs.get("timeout"),
+                           kwargs.get("explain", False),
+                           {k: v for k, v in kwargs.items()
+                            if k in ("alpha", "max_memory")})
+    assert row["exit_code"] == 2 and message in row["error"]
+
+
+def test_a_size_text_is_recorded_in_bytes_as_the_command_records_it(tmp_path):
+    row = batch.check_spec(WALLED, "explicit", False, None, False,
+                           {"max_memory": "2G"})
+    assert row["exit_code"] == 0 and row["settings"]["max_memory"] == 2**31
+    run = check_cli(WALLED, "--engine", "explicit", "--no-prune", "--no-explain",
+                    "--timeout", "inf", "--max-memory", "2G", "--format", "json")
+    assert json.loads(run.stdout)[0]["settings"] == row["settings"]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import json
 import os
@@ -494,3 +495,120 @@ def test_the_readme_tour_prints_what_ltlsym_plan_prints(capsys):
     assert main(["plan", PAPER]) == 0
     printed = capsys.readouterr().out.splitlines()
     assert printed[:len(shown)] == shown
+
+
+# --- options: one check with the library, windowed echoes, --version, -j --------
+
+
+def refusal(capsys, argv) -> str:
+    """The one stderr line of a command line that argparse refuses (exit 2)."""
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    return one_line(capsys.readouterr().err)
+
+
+@pytest.mark.parametrize("flag, text, reason", [
+    ("--max-memory", "8388608T", "must be at most 1 EiB"),
+    ("--max-memory", "9" * 400 + "G", "must be at most 1 EiB"),
+    ("--max-memory", "1048577T", "must be at most 1 EiB"),
+    ("--alpha", "1e20", "alpha must be at most 1e+15"),
+    ("--alpha", "1e400", "alpha must be a finite number >= 0"),
+    ("--timeout", "-0", "a time limit must be > 0 seconds")])
+def test_out_of_range_options_exit_2_with_one_line(capsys, flag, text, reason):
+    line = refusal(capsys, ["plan", PAPER, flag, text])
+    assert line.startswith(f"ltlsym plan: argument {flag}: ") and reason in line
+    assert len(line) < 300
+
+
+def test_the_largest_memory_cap_is_accepted(capsys):
+    assert main(["plan", PAPER, *EXPLICIT, "--max-memory", "1048576T"]) == 0
+    assert "cost 27" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv", [
+    ["plan", PAPER, "--plot", ""], ["plan", PAPER, "--animate", " "],
+    ["plan", PAPER, "--waypoints", ""], ["plan", ""], ["check", ""],
+    ["check", PAPER, "-o", ""]])
+def test_an_empty_file_name_is_refused(capsys, argv):
+    assert "needs a file name" in refusal(capsys, argv)
+
+
+def test_version_is_the_package_version(capsys):
+    import ltlsym
+
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
+    assert capsys.readouterr().out.strip() == f"ltlsym {ltlsym.__version__}"
+
+
+def test_version_from_a_child():
+    run = run_child(ltlsym_argv("--version"), timeout=60)
+    assert run.code == 0 and run.out.startswith("ltlsym ") and run.err == ""
+
+
+@pytest.mark.parametrize("cpus, jobs, specs, workers", [
+    (2, 64, 3, 2), (2, 2, 3, 2), (4, 64, 3, 3), (1, 8, 3, 1)])
+def test_jobs_are_capped_at_the_cpus_with_a_warning(capsys, monkeypatch, cpus, jobs,
+                                                    specs, workers):
+    from ltlsym import batch
+
+    monkeypatch.setattr(batch, "available_cpus", lambda: cpus)
+    paths = [PAPER, str(SPECS / "walled.yaml"), str(SPECS / "oneway.yaml")][:specs]
+    seen = []
+    monkeypatch.setattr(batch, "executor_for", _fake_executor(seen))
+    assert main(["check", *paths, "-j", str(jobs), "-q", *EXPLICIT]) == 0
+    err = capsys.readouterr().err
+    assert seen == [workers]
+    warned = [line for line in err.splitlines() if "warning" in line]
+    if workers < min(jobs, specs):
+        assert warned == [f"ltlsym: warning: --jobs {jobs}: this machine has {cpus} "
+                          f"CPUs for ltlsym; running {workers} workers"]
+    else:
+        assert warned == []
+
+
+def _fake_executor(seen):
+    """An ``executor_for`` that records the worker count and runs in process."""
+    @contextlib.contextmanager
+    def executor_for(jobs, scheduler=None, log_level=0):
+        seen.append(jobs)
+        yield None
+    return executor_for
+
+
+def test_available_cpus_is_the_affinity_mask():
+    from ltlsym import batch
+
+    assert batch.available_cpus() == len(os.sched_getaffinity(0))
+
+
+def test_a_90k_formula_with_a_syntax_error_echoes_a_window(capsys):
+    formula = " & ".join(f"G F a{k}" for k in range(9000)) + " & & b"
+    assert main(["translate", formula]) == 2
+    err = capsys.readouterr().err
+    head, shown, mark = err.rstrip("\n").split("\n")
+    assert f"column {len(formula) - 2}" in head and "found '&'" in head
+    assert len(err) < 600
+    col = mark.index("^")
+    assert shown[col - 2:col + 3] == "& & b" and shown.lstrip().startswith("...")
+
+
+def test_a_huge_token_is_echoed_short(capsys):
+    assert main(["translate", "a & " + '"' + "x" * 100_000 + '" b']) == 2
+    assert len(capsys.readouterr().err) < 600
+
+
+def test_a_huge_bad_choice_is_echoed_short(capsys):
+    line = refusal(capsys, ["plan", PAPER, "--engine", "x" * 100_000])
+    assert "--engine" in line and len(line) < 500
+
+
+@pytest.mark.parametrize("cost, text", [
+    (1e30, "1e+30"), (1.7976931348623157e308, "1.79769e+308"), (27.0, "27"),
+    (2.0**53 - 1, str(2**53 - 1)), (2.5, "2.5"), (10**20, str(10**20))])
+def test_costs_print_without_fake_digits(cost, text):
+    from ltlsym.report import num
+
+    assert num(cost) == text

@@ -22,8 +22,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from profiles import examples
 
-from ltlsym.errors import ResourceLimit
+import ltlsym
+from ltlsym import options
+from ltlsym.errors import ECHO_WIDTH, InputError, OptionError, ResourceLimit, window
 from ltlsym.limits import (
     NO_LIMITS,
     Limits,
@@ -397,3 +402,156 @@ def test_memory_room_is_what_is_left_under_the_tightest_cap():
     assert memory_room() is None
     assert memory_room(Limits(max_memory=10**15)) > 10**14
     assert memory_room(Limits(max_memory=1)) == 0
+
+
+# --- the options of the library: one check, the command's words ---------------
+
+PAPER = ROOT / "specs" / "paper.yaml"
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return ltlsym.load_spec(PAPER)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"max_memory": "8388608T"},
+     "max_memory='8388608T': not a memory size (must be at most 1 EiB)"),
+    ({"max_memory": 2**70}, "not a memory size (must be at most 1 EiB)"),
+    ({"max_memory": 0}, "max_memory=0: not a memory size (must be > 0)"),
+    ({"max_memory": "lots"}, "max_memory='lots': not a memory size (e.g. 512M"),
+    ({"max_memory": True}, "max_memory=True: not a memory size (a number of bytes"),
+    ({"max_memory": float("inf")}, "not a memory size (must be a finite number"),
+    ({"alpha": 10**400}, "alpha=<an integer of about 401 digits>: alpha must be "
+     "at most 1e+15"),
+    ({"alpha": float("nan")}, "alpha=nan: alpha must be a finite number >= 0"),
+    ({"alpha": -1}, "alpha=-1: alpha must be a finite number >= 0"),
+    ({"alpha": "2"}, "alpha='2': alpha must be a finite number >= 0, not str"),
+    ({"alpha": True}, "alpha=True: alpha must be a finite number >= 0, not bool"),
+    ({"timeout": 0}, "timeout=0: a time limit must be > 0 seconds (inf: no limit)"),
+    ({"timeout": -0.5}, "timeout=-0.5: a time limit must be > 0 seconds"),
+    ({"timeout": float("nan")}, "timeout=nan: a time limit must be > 0 seconds"),
+    ({"timeout": "5"}, "timeout='5': a time limit must be > 0 seconds (inf: no "
+     "limit), not str"),
+    ({"prune": "no"}, "prune='no': prune must be True or False"),
+    ({"prune": 0}, "prune=0: prune must be True or False"),
+    ({"compare_full": "yes"}, "compare_full='yes': compare_full must be True or"),
+    ({"explain": None}, "explain=None: explain must be True or False"),
+    ({"lazy_collisions": 1}, "lazy_collisions=1: lazy_collisions must be True"),
+    ({"engine": "fast"}, "engine='fast': unknown engine (choose from explicit, "
+     "symbolic)"),
+    ({"engine": 3}, "engine=3: unknown engine")])
+def test_solve_refuses_a_bad_option_with_one_message(paper, kwargs, message):
+    with pytest.raises(OptionError) as exc:
+        ltlsym.solve(paper, **kwargs)
+    assert isinstance(exc.value, ValueError) and isinstance(exc.value, InputError)
+    assert exc.value.exit_code == 2 and "\n" not in str(exc.value)
+    assert message in str(exc.value) and str(exc.value).startswith(
+        f"{next(iter(kwargs))}=")
+
+
+@pytest.mark.parametrize("kwargs", [
+    {"max_memory": "2G"}, {"max_memory": "1.5GiB"}, {"max_memory": 2**31},
+    {"timeout": float("inf")}, {"timeout": 10**400}, {"timeout": 60},
+    {"alpha": 1.0}, {"alpha": 10**15}])
+def test_solve_takes_what_the_command_takes(paper, kwargs):
+    result = ltlsym.solve(paper, engine="explicit", **kwargs)
+    assert result.status == "ok" and result.satisfiable
+    assert result.alpha == kwargs.get("alpha", 1)
+
+
+def test_explain_unsat_checks_its_options(paper):
+    with pytest.raises(OptionError, match="timeout=0: a time limit must be > 0"):
+        ltlsym.explain_unsat(paper, timeout=0)
+    with pytest.raises(OptionError, match="engine='x': unknown engine"):
+        ltlsym.explain_unsat(paper, engine="x")
+
+
+@pytest.mark.parametrize("flag, text, option, value", [
+    ("--timeout", "0", "timeout", 0), ("--timeout", "nan", "timeout", float("nan")),
+    ("--alpha", "-2", "alpha", -2), ("--alpha", "1e20", "alpha", 1e20),
+    ("--alpha", "inf", "alpha", float("inf")),
+    ("--max-memory", "8388608T", "max_memory", "8388608T"),
+    ("--max-memory", "0", "max_memory", 0), ("--max-memory", "2X", "max_memory", "2X")])
+def test_the_command_and_the_library_refuse_in_the_same_words(paper, capsys, flag,
+                                                              text, option, value):
+    from ltlsym.cli import main
+
+    with pytest.raises(OptionError) as exc:
+        ltlsym.solve(paper, **{option: value})
+    with pytest.raises(SystemExit):
+        main(["plan", str(PAPER), flag, text])
+    line = capsys.readouterr().err.strip()
+    assert f"argument {flag}: {text!r}: {exc.value.reason} (see" in line
+
+
+def test_engines_check_alpha_with_the_same_check():
+    from ltlsym import engine
+
+    assert engine.check_alpha is options.check_alpha
+
+
+VALUES = st.one_of(st.none(), st.booleans(), st.integers(), st.floats(),
+                   st.text(max_size=30), st.lists(st.integers(), max_size=2),
+                   st.integers(min_value=-(10**500), max_value=10**500),
+                   st.sampled_from(["2G", "512M", "inf", "1e400", "nan"]))
+
+
+@settings(max_examples=examples(300))
+@given(value=VALUES)
+def test_every_check_returns_a_normal_value_or_an_option_error(value):
+    """Whatever a script passes, a check answers with a usable value or an
+    ``OptionError``, never a TypeError or an OverflowError."""
+    for check, ok in ((options.check_alpha, _alpha_ok),
+                      (options.check_timeout, _timeout_ok),
+                      (options.check_max_memory, _memory_ok),
+                      (lambda v: options.check_flag(v, "prune"),
+                       lambda v: isinstance(v, bool)),
+                      (options.check_jobs, lambda v: isinstance(v, int) and v >= 1)):
+        try:
+            got = check(value)
+        except OptionError as err:
+            assert "\n" not in str(err) and len(str(err)) < 300
+            continue
+        assert ok(got), (check, value, got)
+
+
+def _alpha_ok(v) -> bool:
+    return not isinstance(v, bool) and isinstance(v, int | float) and 0 <= v <= 1e15
+
+
+def _timeout_ok(v) -> bool:
+    return v is None or (isinstance(v, float) and 0 < v < float("inf"))
+
+
+def _memory_ok(v) -> bool:
+    return v is None or (type(v) is int and 0 < v <= 2**60)
+
+
+@settings(max_examples=examples(300))
+@given(line=st.text(alphabet="ab &|()", max_size=3000), data=st.data())
+def test_a_window_shows_the_column_and_stays_short(line, data):
+    column = data.draw(st.integers(1, len(line) + 1))
+    shown, col = window(line, column)
+    assert len(shown) <= ECHO_WIDTH + 6
+    if column <= len(line):
+        assert shown[col - 1] == line[column - 1]
+    if len(line) <= ECHO_WIDTH:
+        assert (shown, col) == (line, column)
+
+
+@settings(max_examples=examples(100))
+@given(size=st.integers(200, 100_000), where=st.floats(0, 1))
+def test_a_syntax_error_anywhere_in_a_long_formula_is_echoed_short(size, where):
+    from ltlsym.errors import LtlSyntaxError
+    from ltlsym.ltl.parser import parse
+
+    parts = ["G F a"] * (size // 8)
+    parts.insert(int(where * len(parts)), "& )")
+    text = " & ".join(parts)
+    with pytest.raises(LtlSyntaxError) as exc:
+        parse(text)
+    msg = str(exc.value)
+    assert len(msg) < 500
+    head, shown, mark = msg.split("\n")
+    assert shown[mark.index("^")] == text[exc.value.column - 1]

@@ -820,3 +820,59 @@ def test_the_pure_python_yaml_reader_has_the_same_caps(tmp_path, monkeypatch):
         (tmp_path / "bad.yaml").write_text(text)
         with pytest.raises(SpecErrors, match=words):
             load_spec(tmp_path / "bad.yaml")
+
+
+# ---------------------------------------------------------------- the task's type
+
+
+@pytest.mark.parametrize("written", ["off", "no", "yes", "on", "True", "FALSE",
+                                     "Off", "NO", "On"])
+def test_a_task_yaml_reads_as_a_boolean_is_refused(tmp_path, written):
+    """YAML 1.1 reads off / no / yes / on (any case) as booleans: a task written
+    so is refused with its key path and line, not planned as ``false``."""
+    text = BASE.replace("task: G F r@13 & G F g@14", f"task: {written}")
+    data = yaml.safe_load(text)
+    e = one_error(tmp_path, text, "task", "must be an LTL formula (text)")
+    if isinstance(data["task"], bool):
+        assert f"the boolean {data['task']}" in e.reason and repr(written) in e.reason
+        assert "quote the formula" in e.reason
+    assert e.line == text.splitlines().index(f"task: {written}") + 1
+
+
+@pytest.mark.parametrize("written, want", [("true", "true"), ("false", "false"),
+                                           ("'true'", "true")])
+def test_the_constants_true_and_false_are_tasks(tmp_path, written, want):
+    path = tmp_path / "ok.yaml"
+    path.write_text(BASE.replace("task: G F r@13 & G F g@14", f"task: {written}"))
+    assert str(load_spec(path).task) == want
+
+
+@pytest.mark.parametrize("task", [12, 1.5, [1], {"a": 1}, None, True])
+def test_a_task_that_is_not_text_is_refused_from_a_dict(task):
+    data = yaml.safe_load(BASE)
+    data["task"] = task
+    with pytest.raises(SpecErrors) as info:
+        problem_from_dict(data, "mem")
+    (e,) = info.value.errors
+    assert e.path == "task" and "must be an LTL formula (text)" in e.reason
+
+
+def test_a_long_formula_with_a_syntax_error_echoes_a_window(tmp_path):
+    """90k characters with an error near the end: the message shows a few
+    hundred characters around the column and the caret under the culprit."""
+    body = " & ".join(f"G F r@{13 + k % 2}" for k in range(7000))
+    text = BASE.replace("task: G F r@13 & G F g@14", f"task: {body} & & G F g@14")
+    e = one_error(tmp_path, text, "task", "syntax error", "found '&'")
+    head, shown, mark = e.reason.split("\n")
+    column = len(body) + 4
+    assert f"column {column} of the formula" in head
+    assert len(e.reason) < 600 and len(shown) < 200
+    assert shown[mark.index("^")] == "&" and shown[mark.index("^") - 2] == "&"
+    assert shown.strip().startswith("...")
+
+
+def test_a_huge_proposition_is_echoed_short(tmp_path):
+    name = "x" * 50_000
+    text = BASE.replace("G F g@14", f"G F {name}@14")
+    e = one_error(tmp_path, text, "task", "unknown robot")
+    assert len(str(e)) < 400
