@@ -876,3 +876,111 @@ def test_a_huge_proposition_is_echoed_short(tmp_path):
     text = BASE.replace("G F g@14", f"G F {name}@14")
     e = one_error(tmp_path, text, "task", "unknown robot")
     assert len(str(e)) < 400
+
+
+# ---------------------------------------------------------------- meet_at labels
+
+HETERO = (SPECS / "heterogeneous.yaml").read_text()
+
+
+def hetero(tmp_path, meet_at: str, ground_labels: str = "",
+           drone_labels: str = "{16: [roof]}", name: str = "meet.yaml"):
+    """heterogeneous.yaml with other meeting places and labels."""
+    text = HETERO.replace("meet_at: [6, 11]", f"meet_at: {meet_at}")
+    text = text.replace("labels: {16: [roof]}", f"labels: {drone_labels}")
+    if ground_labels:
+        text = text.replace("  move_cost: 1\n", f"  move_cost: 1\n  labels: "
+                            f"{ground_labels}\n", 1)
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_a_label_in_meet_at_stands_for_its_regions(tmp_path):
+    """``door`` labels 6, 11 and 2 on the ground and 6, 11 on the drone's
+    graph (which has no 2): the group meets in 6 or 11, as written by id."""
+    labelled = load_spec(hetero(tmp_path, "[door]", "{2: [door], 6: [door], "
+                                "11: [door]}", "{16: [roof], 6: [door], 11: [door]}"))
+    by_id = load_spec(SPECS / "heterogeneous.yaml")
+    assert labelled.groups == by_id.groups == (Group(("u", "v", "d"), (6, 11)),)
+    assert labelled.formula is by_id.formula  # phi_com is the same formula
+
+
+def test_labels_and_ids_mix_in_meet_at_without_duplicates(tmp_path):
+    p = load_spec(hetero(tmp_path, "[11, door]", "{6: [door], 11: [door]}",
+                         "{16: [roof], 6: [door], 11: [door]}"))
+    assert p.groups[0].meet_at == (11, 6)
+
+
+def test_a_label_only_some_members_have_is_refused(tmp_path):
+    e = one_error(tmp_path, hetero(tmp_path, "[door]", "{6: [door]}").read_text(),
+                  "groups[0].meet_at[0]", "meeting place 'door'",
+                  "workspace of d")
+    assert e.line is not None
+
+
+def test_a_label_with_no_region_in_common_is_refused(tmp_path):
+    one_error(tmp_path, hetero(tmp_path, "[door]", "{2: [door]}",
+                               "{16: [roof], 1: [door]}").read_text(),
+              "groups[0].meet_at[0]", "label 'door' names no region that every "
+              "member has", "u: 2", "d: 1")
+
+
+def test_a_label_written_twice_is_a_duplicate(tmp_path):
+    one_error(tmp_path, hetero(tmp_path, "[door, door]", "{6: [door]}",
+                               "{16: [roof], 6: [door]}").read_text(),
+              "groups[0].meet_at[1]", "duplicate meeting region 'door'")
+
+
+def test_an_unknown_meeting_name_is_still_refused(tmp_path):
+    one_error(tmp_path, hetero(tmp_path, "[window]").read_text(),
+              "groups[0].meet_at[0]", "meeting region 'window' is not a region")
+
+
+@pytest.mark.parametrize("engine", ["explicit", "symbolic"])
+@pytest.mark.parametrize("prune", [False, True])
+def test_both_engines_and_pruning_meet_at_a_label(tmp_path, engine, prune):
+    """The label spec and the spec with its regions by id give one optimum,
+    whichever engine, pruned or not; the plan meets in a labelled region."""
+    import ltlsym
+
+    labelled = load_spec(hetero(tmp_path, "[door]", "{6: [door], 11: [door]}",
+                                "{16: [roof], 6: [door], 11: [door]}"))
+    by_id = load_spec(SPECS / "heterogeneous.yaml")
+    got = ltlsym.solve(labelled, engine=engine, prune=prune)
+    want = ltlsym.solve(by_id, engine=engine, prune=prune)
+    assert got.satisfiable and got.cost == want.cost
+    if not prune:
+        assert got.cost == 29
+    assert any(len(set(s)) == 1 and s[0] in (6, 11) for s in got.plan.suffix)
+
+
+def test_a_label_meeting_on_one_grid_for_everyone(tmp_path):
+    """Robots sharing a workspace: a label in meet_at is every region of it;
+    the bundled paper spec with its meeting regions labelled is the same
+    problem."""
+    text = (SPECS / "paper.yaml").read_text()
+    assert "meet_at: [17, 19]" in text
+    text = text.replace("meet_at: [17, 19]", "meet_at: [hub]").replace(
+        "  stay_cost: 1\n", "  stay_cost: 1\n  labels: {17: [hub], 19: [hub]}\n", 1)
+    path = tmp_path / "paper-hub.yaml"
+    path.write_text(text)
+    assert load_spec(path).groups == load_spec(SPECS / "paper.yaml").groups
+
+
+def test_a_map_place_in_meet_at_is_every_region_in_it(tmp_path):
+    """A box place of a map workspace as meeting place: any one of its free
+    cells, all robots in the same one."""
+    maps = SPECS / "maps"
+    floor = maps / "floorplan" / "floorplan.yaml"
+    text = (maps / "patrol.yaml").read_text().replace(
+        "map: floorplan/floorplan.yaml", f"map: {floor}")
+    text = text.replace("    desk_b: [4.5, 3.5]\n",
+                        "    desk_b: [4.5, 3.5]\n    hall: [[2.0, 1.0], [5.0, 2.0]]\n")
+    path = tmp_path / "hall.yaml"
+    path.write_text(text.replace("meet_at: [[3.5, 1.5]]", "meet_at: [hall]"))
+    p = load_spec(path)
+    hall = p.wts["a"].regions_of("hall")
+    assert len(hall) >= 2 and 61 in hall
+    assert set(p.groups[0].meet_at) == set(hall)
+    assert len(p.groups[0].meet_at) == len(hall)

@@ -14,7 +14,16 @@ from pathlib import Path
 
 from ..errors import SpecErrors
 from . import maps
-from .spec import PLACE, _check_costs, _check_labels, _Checker, _show, _Workspace, join
+from .spec import (
+    PLACE,
+    _check_costs,
+    _check_labels,
+    _Checker,
+    _show,
+    _Workspace,
+    by_label,
+    join,
+)
 from .wts import WTS, Region
 
 MAP_WORKSPACE_KEYS = ("map", "cell", "inflate", "moves", "unknown", "labels",
@@ -183,6 +192,7 @@ def check_map_workspace(chk: _Checker, ws, path: str) -> MapWorkspace:
 
     out = MapWorkspace(path, regions, build, blocked, names, grid.rows * grid.cols,
                        grid=grid)
+    out.labelled = by_label(labels)
     if len(chk.errors) > before:
         out.build = None
     return out

@@ -536,6 +536,8 @@ class _Workspace:
     labels: frozenset[str] = frozenset()
     cells: int = 0                          # rows * cols of a grid, else 0
     _wts: WTS | None = None
+    labelled: dict[str, frozenset[Region]] = field(default_factory=dict)
+    """The regions of each label (and map place), for ``meet_at: [door]``."""
 
     @property
     def size(self) -> int:
@@ -563,6 +565,13 @@ class _Workspace:
     def has_place(self, place: str) -> bool:
         return self.has_id(place) or place in self.labels
 
+    def regions_labelled(self, label: str) -> list[Region]:
+        """The regions carrying ``label``, in the workspace's region order."""
+        found = self.labelled.get(label, frozenset())
+        if self.names:
+            return [q for q in self.names.values() if q in found]
+        return sorted(found)  # a grid's regions are integers
+
     def wts(self, start: Region) -> WTS:
         """The wTS from ``start``: built the first time, then shared."""
         if self._wts is None:
@@ -589,6 +598,15 @@ def _check_costs(chk: _Checker, ws: Mapping, path: str, grid: bool,
     if stay_cost is not None:
         chk.number(stay_cost, join(path, "stay_cost"), "stay_cost")
     return move_cost, stay, stay_cost
+
+
+def by_label(labels: Mapping) -> dict[str, frozenset[Region]]:
+    """``{region: labels}`` turned round: ``{label: regions}``."""
+    out: dict[str, set] = {}
+    for q, names in labels.items():
+        for name in names:
+            out.setdefault(name, set()).add(q)
+    return {name: frozenset(qs) for name, qs in out.items()}
 
 
 def _check_labels(chk: _Checker, ws: Mapping, path: str, space, obstacles=None):
@@ -661,6 +679,7 @@ def _check_grid(chk: _Checker, ws: Mapping, path: str) -> _Workspace:
                        cells=rows * cols)
     labels = _check_labels(chk, ws, path, space)
     space.labels = frozenset().union(*labels.values())
+    space.labelled = by_label(labels)
     limits = chk.limits
 
     def make(start) -> WTS:  # an int: region() of a grid gives ints
@@ -731,6 +750,7 @@ def _check_graph(chk: _Checker, ws: Mapping, path: str) -> _Workspace:
     coords = _check_coords(chk, ws, path, space)
     labels = _check_labels(chk, ws, path, space)
     space.labels = frozenset().union(*labels.values())
+    space.labelled = by_label(labels)
     order = tuple(regions.values())
     limits = chk.limits
 
@@ -967,25 +987,60 @@ def _names(robots, most: int = 20) -> str:
 
 def _check_meet_at(chk: _Checker, g: Mapping, path: str, members: list[str],
                    robots: dict) -> list[Region]:
+    """The group's meeting regions: region ids, points of a map, and labels
+    or map places, each of which stands for every region that carries it in
+    the workspace of every member (the group meets in one of them)."""
     places: list[Region] = []
     mpath = join(path, "meet_at")
     if "meet_at" in g and chk.seq(g["meet_at"], mpath, "meet_at"):
         if not g["meet_at"]:
             chk.error(mpath, "a group needs at least one meeting region")
+        written: set[str] = set()
         for j, q in enumerate(g["meet_at"]):
             qpath = index(mpath, j)
-            if any(str(q) == str(p) for p in places):
-                chk.error(qpath, f"duplicate meeting region {q!r}")
+            if str(q) in written or (_is_region_of(q, members, robots) and any(
+                    str(q) == str(p) for p in places)):
+                chk.error(qpath, f"duplicate meeting region {_short(q)}")
                 continue
-            missing = [r for r in members if robots[r][0].size
-                       and robots[r][0].region(q) is None]
-            if missing:
-                chk.error(qpath, f"meeting region {_short(q)} is not a region of the "
-                          f"workspace of {', '.join(missing)}{_id_hint(q)}")
-                continue
-            if members and robots[members[0]][0].size:
-                places.append(robots[members[0]][0].region(q))
+            written.add(str(q))
+            found = _meeting_regions(chk, qpath, q, members, robots)
+            places += [p for p in found if all(str(p) != str(o) for o in places)]
     return places
+
+
+def _is_region_of(q, members: list[str], robots: dict) -> bool:
+    return bool(members) and all(robots[r][0].region(q) is not None
+                                 for r in members)
+
+
+def _meeting_regions(chk: _Checker, qpath: str, q, members: list[str],
+                     robots: dict) -> list[Region]:
+    """The regions ``meet_at`` item ``q`` stands for (errors reported)."""
+    spaces = [robots[r][0] for r in members]
+    if not members or not all(ws.size for ws in spaces):
+        return []  # the members' own errors say why
+    if _is_region_of(q, members, robots):
+        return [spaces[0].region(q)]
+    if isinstance(q, str) and any(q in ws.labelled for ws in spaces):
+        lacking = [r for r, ws in zip(members, spaces, strict=True)
+                   if q not in ws.labelled]
+        if lacking:
+            chk.error(qpath, f"meeting place {_short(q)} is no region or label of "
+                      f"the workspace of {', '.join(lacking)}")
+            return []
+        common = [p for p in spaces[0].regions_labelled(q)
+                  if all(any(str(p) == str(o) for o in ws.labelled[q])
+                         for ws in spaces[1:])]
+        if not common:
+            each = "; ".join(f"{r}: {_region_list(ws.labelled[q])}"
+                             for r, ws in zip(members, spaces, strict=True))
+            chk.error(qpath, f"label {_short(q)} names no region that every member "
+                      f"has ({each}): the group meets in one region")
+        return common
+    missing = [r for r, ws in zip(members, spaces, strict=True) if ws.region(q) is None]
+    chk.error(qpath, f"meeting region {_short(q)} is not a region of the "
+              f"workspace of {', '.join(missing)}{_id_hint(q)}")
+    return []
 
 
 def _check_group_graph(chk: _Checker, raw: list, groups: list[Group], robots: dict):
