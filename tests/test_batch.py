@@ -709,3 +709,23 @@ def test_a_size_text_is_recorded_in_bytes_as_the_command_records_it(tmp_path):
     run = check_cli(WALLED, "--engine", "explicit", "--no-prune", "--no-explain",
                     "--timeout", "inf", "--max-memory", "2G", "--format", "json")
     assert json.loads(run.stdout)[0]["settings"] == row["settings"]
+
+
+COSTS = st.floats(0, 1e12, allow_nan=False) | st.integers(0, 10**12)
+
+
+@settings(max_examples=examples(200), deadline=None)
+@given(prefix=COSTS, suffix=COSTS, alpha=st.floats(0, 1e6) | st.integers(0, 10),
+       shift=st.floats(1e-6, 1e6), want=st.booleans())
+def test_a_row_is_sound_exactly_when_its_cost_adds_up(sat_row, prefix, suffix, alpha,
+                                                      shift, want):
+    cost = prefix + alpha * suffix
+    expect = {"satisfiable": True, "cost": cost if want else None}
+    row = {**sat_row, "prefix_cost": prefix, "suffix_cost": suffix, "alpha": alpha,
+           "cost": cost, "expect": expect, "expect_met": True, "exit_code": 0}
+    assert batch.row_problem(row) is None
+    off = cost + shift * max(abs(cost), 1.0)
+    assert "is not prefix_cost + alpha * suffix_cost" in batch.row_problem(
+        {**row, "cost": off})
+    line = json.dumps(row, allow_nan=False).encode()
+    assert batch._parse_row(line) == (row, None)
