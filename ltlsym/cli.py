@@ -127,13 +127,23 @@ def version() -> str:
         return __version__
 
 
+class _Version(argparse.Action):
+    """``--version``, looked up only when asked for (the package metadata
+    takes a fifth of a second to read)."""
+
+    def __call__(self, parser, namespace, values, option_string=None) -> NoReturn:
+        print(f"ltlsym {version()}")
+        raise SystemExit(0)
+
+
 def _parser() -> argparse.ArgumentParser:
     common = _Parser(add_help=False)  # -v before or after the command
     common.add_argument("--verbose", "-v", action="count", default=argparse.SUPPRESS,
                         help="log each phase with its seconds on stderr (-vv: more)")
     top = _Parser(prog="ltlsym", parents=[common], description="LTL model "
                   "checking and optimal planning for teams of mobile robots")
-    top.add_argument("--version", action="version", version=f"ltlsym {version()}")
+    top.add_argument("--version", action=_Version, nargs=0,
+                     help="print ltlsym's version and exit")
     sub = top.add_subparsers(dest="command", required=True)
 
     tr = sub.add_parser("translate", parents=[common],
