@@ -12,7 +12,12 @@ import time
 from .errors import ResourceLimit
 from .limits import Limits, out_of_memory
 from .ltl.syntax import Formula
-from .options import check_engine, check_solve_options, check_timeout
+from .options import (
+    check_declared,
+    check_engine,
+    check_solve_options,
+    check_timeout,
+)
 from .plan import Outcome, Result
 
 ENGINES = {"explicit": "ltlsym.explicit.engine", "symbolic": "ltlsym.symbolic.engine"}
@@ -157,6 +162,7 @@ def _check_options(eng, name: str, prune: bool, options: dict) -> None:
     extra = PRUNE_OPTIONS if prune else {}
     where = f"engine {name!r}" + (" with pruning" if prune else "")
     check_options(eng, options, extra, where)
+    check_declared(options, {**eng.OPTIONS, **extra})
 
 
 def _run(problem, obj, eng, alpha, limits, prune, options) -> Outcome:

@@ -156,3 +156,16 @@ def check_solve_options(options: Mapping) -> dict:
         if name in out:
             out[name] = check_flag(out[name], name)
     return out
+
+
+def check_declared(options: Mapping, declared: Mapping[str, object]) -> None:
+    """An engine's or pruning's options (``OPTIONS``: name -> default) of the
+    default's kind: ``True`` / ``False`` where the default is one, a whole
+    number where it is one (``reorder="no"`` is refused, not read as true)."""
+    for name, value in options.items():
+        default = declared.get(name)
+        if isinstance(default, bool):
+            check_flag(value, name)
+        elif isinstance(default, int) and (isinstance(value, bool) or not
+                                           isinstance(value, numbers.Integral)):
+            raise OptionError(name, value, f"{name} must be a whole number")

@@ -460,6 +460,18 @@ def test_solve_takes_what_the_command_takes(paper, kwargs):
     assert result.alpha == kwargs.get("alpha", 1)
 
 
+@pytest.mark.parametrize("kwargs, message", [
+    ({"reorder": "no"}, "reorder='no': reorder must be True or False"),
+    ({"split": 0}, "split=0: split must be True or False"),
+    ({"full_check": "yes"}, "full_check='yes': full_check must be True or False"),
+    ({"seed": "x"}, "seed='x': seed must be a whole number"),
+    ({"cluster_nodes": 2.5}, "cluster_nodes=2.5: cluster_nodes must be a whole")])
+def test_engine_and_pruning_options_keep_their_kind(paper, kwargs, message):
+    with pytest.raises(OptionError) as exc:
+        ltlsym.solve(paper, **kwargs)
+    assert message in str(exc.value)
+
+
 def test_explain_unsat_checks_its_options(paper):
     with pytest.raises(OptionError, match="timeout=0: a time limit must be > 0"):
         ltlsym.explain_unsat(paper, timeout=0)
