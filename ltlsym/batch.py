@@ -254,7 +254,9 @@ def _fail_row(row: dict, exc: Exception) -> None:
         row.update(status="error", exit_code=2)
     else:
         row.update(status="error", exit_code=1)
-        message = f"internal error: {type(exc).__name__}: {exc}"
+        from .errors import clip
+
+        message = f"internal error: {type(exc).__name__}: {clip(str(exc), 400)}"
     row["error"] = message
 
 

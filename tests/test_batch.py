@@ -729,3 +729,15 @@ def test_a_row_is_sound_exactly_when_its_cost_adds_up(sat_row, prefix, suffix, a
         {**row, "cost": off})
     line = json.dumps(row, allow_nan=False).encode()
     assert batch._parse_row(line) == (row, None)
+
+
+def test_an_internal_error_is_echoed_short(monkeypatch):
+    import ltlsym.api
+
+    def broken(path):
+        raise RuntimeError("x" * 100_000)
+
+    monkeypatch.setattr(ltlsym.api, "load_spec", broken)
+    row = batch.check_spec(WALLED, "explicit", False, None, False, {})
+    assert row["exit_code"] == 1 and row["error"].startswith("internal error: ")
+    assert len(row["error"]) < 500 and batch.row_problem(row) is None
