@@ -26,9 +26,9 @@ import math
 import time
 from collections.abc import Iterable
 
-from .errors import InputError
 from .limits import Limits, ResourceLimit
 from .model.wts import WTS, Problem
+from .options import check_cost_resolution
 from .plan import Outcome, canonical_plan
 
 EXACT_CLASSES = 6
@@ -101,24 +101,13 @@ def floored(problem: Problem, delta: float) -> Problem:
                                              for r, w in problem.wts.items()})
 
 
-def check_resolution(value) -> float | str:
-    """``cost_resolution``: ``"auto"``, ``"exact"`` or a grid step ``> 0``."""
-    if value in ("auto", "exact"):
-        return value
-    if isinstance(value, bool) or not isinstance(value, int | float) \
-            or not math.isfinite(value) or value <= 0:
-        raise InputError(f"cost_resolution must be 'auto', 'exact' or a finite "
-                         f"number > 0, got {value!r}")
-    return float(value)
-
-
 class CostGrid:
     """``engine`` with real-valued costs solved on refined cost grids; every
     other call is the engine's own."""
 
     def __init__(self, engine, resolution: float | str = "auto"):
         self.engine = engine
-        self.resolution = check_resolution(resolution)
+        self.resolution = check_cost_resolution(resolution)
 
     def __getattr__(self, name):
         return getattr(self.engine, name)

@@ -16,12 +16,12 @@ from profiles import examples
 
 import ltlsym
 from ltlsym.errors import InputError, ResourceLimit
+from ltlsym.options import check_cost_resolution
 from ltlsym.explicit import engine as explicit
 from ltlsym.limits import Limits
 from ltlsym.plan import Outcome, verify
 from ltlsym.quantize import (
     CostGrid,
-    check_resolution,
     exact_costs,
     floor_to,
     floored,
@@ -81,7 +81,7 @@ def test_few_or_gridded_costs_stay_exact_and_many_real_ones_do_not():
 @pytest.mark.parametrize("bad", [0, -1, float("nan"), float("inf"), "fine", True])
 def test_a_bad_cost_resolution_is_refused(bad):
     with pytest.raises(InputError, match="cost_resolution"):
-        check_resolution(bad)
+        check_cost_resolution(bad)
     with pytest.raises(InputError, match="cost_resolution"):
         ltlsym.solve(random_problem(random.Random(1)), cost_resolution=bad)
 
