@@ -27,8 +27,8 @@ from . import __version__, api, report
 from .errors import InputError, LtlsymError, OptionError, clip, clip_repr
 from .limits import Limits, enforced, parse_size  # noqa: F401  (cli.parse_size)
 from .options import (
-    RESOLUTION_REASON,
     check_alpha,
+    check_cost_resolution,
     check_jobs,
     check_max_memory,
     check_timeout,
@@ -82,10 +82,8 @@ def resolution(text: str) -> float | str:
     """``--cost-resolution``: ``auto``, ``exact`` or a grid step > 0."""
     if text in ("auto", "exact"):
         return text
-    value = _number(text, "auto, exact or a number")
-    if not math.isfinite(value) or value <= 0:
-        raise argparse.ArgumentTypeError(f"{text!r}: {RESOLUTION_REASON}")
-    return value
+    return _checked(text, check_cost_resolution,
+                    _number(text, "auto, exact or a number"))
 
 
 def memory(text: str) -> int:

@@ -16,9 +16,9 @@ from profiles import examples
 
 import ltlsym
 from ltlsym.errors import InputError, ResourceLimit
-from ltlsym.options import check_cost_resolution
 from ltlsym.explicit import engine as explicit
 from ltlsym.limits import Limits
+from ltlsym.options import check_cost_resolution
 from ltlsym.plan import Outcome, verify
 from ltlsym.quantize import (
     CostGrid,
