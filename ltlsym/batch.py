@@ -84,10 +84,12 @@ def check_spec(path: str, engine: str | None = None, prune: bool = True,
     started = time.monotonic()
     row = _empty_row(path)
     row["settings"] = job_settings(engine, prune, timeout, explain, solve_options)
+    options = dict(solve_options or {})
     with _hard_deadline(timeout):
         try:
-            _fill_row(row, path, engine, prune, timeout, explain,
-                      dict(solve_options or {}), started)
+            with _job_limits(timeout, options.get("max_memory"), started) as limits:
+                _fill_row(row, path, engine, prune, timeout, explain, options,
+                          started, limits)
         except Exception as exc:  # a job returns a row, whatever went wrong
             _fail_row(row, exc)
     row["seconds"] = round(time.monotonic() - started, 6)
@@ -108,12 +110,30 @@ def job_settings(engine: str | None, prune: bool, timeout: float | None,
     return json.loads(json.dumps(out))
 
 
-def _fill_row(row, path, engine, prune, timeout, explain, options, started):
-    from .api import DEFAULT_ENGINE, load_spec, solve
+@contextlib.contextmanager
+def _job_limits(timeout: float | None, max_memory: int | None, started: float):
+    """The job's limits, counted from its start, for every phase (loading
+    too, as ``ltlsym plan`` has them); enforced (:func:`ltlsym.limits.enforced`:
+    a data limit, an alarm) where the job runs in a main thread, as in this
+    process or a pool worker."""
+    from .limits import Limits, enforced
+
+    limits = Limits(timeout, max_memory, started=started)
+    if threading.current_thread() is not threading.main_thread():
+        yield limits
+        return
+    with enforced(limits):
+        yield limits
+
+
+def _fill_row(row, path, engine, prune, timeout, explain, options, started,
+              limits=None):
+    from .api import DEFAULT_ENGINE, solve
+    from .model.spec import load_spec
 
     engine = engine or DEFAULT_ENGINE
     row.update(engine=engine, pruned=bool(prune))
-    problem = load_spec(path)
+    problem = load_spec(path, limits=limits)
     row["name"] = problem.name
     if problem.expect is not None:
         row["expect"] = {"satisfiable": problem.expect.satisfiable,

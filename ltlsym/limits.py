@@ -143,9 +143,14 @@ _enforced: list[Limits] = []  # the limits of enclosing enforced() blocks
 def out_of_memory(limits: Limits | None = None) -> ResourceLimit:
     """The error for a ``MemoryError``: the cap of ``limits`` or of the
     innermost enforced block that has one (else plain "out of memory")."""
+    return memory_exceeded(memory_cap(limits))
+
+
+def memory_cap(limits: Limits | None = None) -> int | None:
+    """The memory cap of ``limits``, else of the innermost enforced block."""
     caps = [x.max_memory for x in (limits, *reversed(_enforced))
             if x is not None and x.max_memory is not None]
-    return memory_exceeded(caps[0] if caps else None)
+    return caps[0] if caps else None
 
 
 @dataclass

@@ -213,7 +213,9 @@ def test_code_that_ignores_the_deadline_is_stopped_by_the_alarm(monkeypatch):
 
     monkeypatch.setattr(batch, "_fill_row", spin)
     row = batch.check_spec(str(SPECS / "paper.yaml"), timeout=0.1)
-    assert row["exit_code"] == 3 and "hard time limit" in row["error"]
+    assert row["exit_code"] == 3, row
+    assert row["error"] == "resource limit reached: time limit of 0.1 s"
+    assert row["seconds"] < 0.1 + 0.3 + 1.0  # the job's own alarm, not 2 T + 1
     assert signal.getsignal(signal.SIGALRM) == signal.SIG_DFL  # restored
 
 

@@ -19,15 +19,25 @@ workspaces, docs/spec-format.md). Every step is vectorized with numpy; Pillow
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TypeGuard
+from typing import Any, TypeGuard
 
 import numpy as np
 import yaml
 
 from ..errors import SpecError, SpecErrors
+from ..files import UnreadableFile, open_regular, read_regular
+from ..limits import (
+    NO_LIMITS,
+    Limits,
+    format_size,
+    memory_cap,
+    memory_exceeded,
+    memory_room,
+)
 from .builders import _check_cost
 from .wts import WTS, Region
 
@@ -39,6 +49,14 @@ MAP_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh",
 MAP_REQUIRED = ("image", "resolution", "origin", "occupied_thresh", "free_thresh")
 UNKNOWN_AS = ("obstacle", "free")
 MAX_PIXELS = 64_000_000
+"""Pixels of a map image at most, checked from its header before decoding."""
+MAX_CELLS = 2_000_000
+"""Cells of a map's region grid at most (free or not), checked from the image
+header before decoding: each costs work and memory whether free or not."""
+MAP_FILE_BYTES = 2**20
+BAND_PIXELS = 1 << 20
+"""Pixels per band of rows when classifying, inflating and cutting into
+cells: temporaries stay a few bands' worth, not whole-image float arrays."""
 EPS = 1e-9  # slack on cell boundaries computed in floating point
 
 
@@ -105,10 +123,11 @@ def read_meta(path) -> MapMeta:
     """Read and check a map YAML; raises :class:`SpecErrors` (file, key, reason)."""
     file = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        text = read_regular(path, "map", MAP_FILE_BYTES).decode("utf-8")
         data = yaml.safe_load(text)
-    except FileNotFoundError:
-        raise SpecErrors([MapError(file, "", "no such map file")]) from None
+    except UnreadableFile as err:
+        reason = "no such map file" if err.reason == "no such file" else err.reason
+        raise SpecErrors([MapError(file, "", reason)]) from None
     except (OSError, UnicodeDecodeError) as err:
         raise SpecErrors([MapError(file, "", f"cannot read the map file: {err}")]) \
             from None
@@ -193,31 +212,116 @@ def read_image(path, source: str | None = None) -> tuple[np.ndarray, np.ndarray 
     """The image as ``(colour, alpha)``: colour channels as float64 ``(H, W, c)``
     in 0..255 (16-bit images scaled down), alpha ``(H, W)`` uint8 or ``None``.
     Errors name ``source`` (the map file) and its key ``image``."""
+    with _opened(path, source) as img:
+        return _channels(img)
+
+
+@contextmanager
+def _opened(path, source: str | None, limits: Limits = NO_LIMITS
+            ) -> Iterator[Any]:
+    """The decoded Pillow image of map image ``path``, refused before decoding
+    when it is not a regular file, has more than ``MAX_PIXELS`` pixels
+    (:class:`SpecErrors`, naming ``source`` and its key ``image``) or needs
+    more memory than is left under the limits (:class:`ResourceLimit`)."""
     Image = _pillow()
     where = Path(path)
     try:
-        with Image.open(where) as img:
-            if img.width * img.height > MAX_PIXELS:
-                raise SpecErrors([MapError(source, "image", f"{where} has "
-                                            f"{img.width}x{img.height} pixels; at most "
-                                            f"{MAX_PIXELS:,} are read")])
+        with open_regular(where, "map image") as fh, Image.open(fh) as img:
+            check_image_size(img.width, img.height, where, source)
+            check_image_memory(img, where, limits)
             img.load()
-            return _channels(img)
-    except FileNotFoundError:
-        reason = f"no such image file: {where}"
-    except IsADirectoryError:
-        reason = f"the image {where} is a directory"
-    except (OSError, ValueError, SyntaxError, Image.DecompressionBombError) as err:
-        reason = f"cannot read the image {where}: {err}"
+            yield img
+            return
+    except (UnreadableFile, OSError, ValueError, SyntaxError,
+            Image.DecompressionBombError) as err:
+        reason = _image_error(where, err)
     raise SpecErrors([MapError(source, "image", reason)])
+
+
+def _image_error(where: Path, err: Exception) -> str:
+    """Why map image ``where`` cannot be read, from the error opening it."""
+    if isinstance(err, UnreadableFile):
+        if err.reason == "no such file":
+            return f"no such image file: {where}"
+        if err.reason.startswith("is a directory"):
+            return f"the image {where} is a directory"
+        return f"the image {where} {err.reason}"
+    if isinstance(err, FileNotFoundError):
+        return f"no such image file: {where}"
+    return f"cannot read the image {where}: {err}"
+
+
+def check_image_size(width: int, height: int, where, source: str | None) -> None:
+    """Refuse an image of more than ``MAX_PIXELS`` pixels (from its header)."""
+    if width * height > MAX_PIXELS:
+        raise SpecErrors([MapError(source, "image", f"{where} has {width}x{height} "
+                                   f"pixels; at most {MAX_PIXELS:,} are read")])
+
+
+def decode_bytes(img) -> int:
+    """About the memory that decoding and classifying ``img`` takes (from its
+    header): the decoded image twice (Pillow's and numpy's copy, and a
+    conversion for palette and other modes), a class and a blocked byte per
+    pixel."""
+    depth = {"1": 1, "L": 1, "LA": 2, "RGB": 3, "RGBA": 4, "I;16": 2, "I;16B": 2,
+             "I;16L": 2, "I;16N": 2}.get(img.mode, 8)
+    return img.width * img.height * (2 * depth + 3)
+
+
+def check_image_memory(img, where, limits: Limits = NO_LIMITS) -> None:
+    """Raise :class:`ResourceLimit` before decoding when ``img`` needs more
+    memory than is left under the memory cap of ``limits`` (or an enforced one)."""
+    room = memory_room(limits)
+    need = decode_bytes(img)
+    if room is not None and need > room:
+        raise memory_exceeded(memory_cap(limits),
+                              f": the map image {where} ({img.width}x{img.height} "
+                              f"pixels) needs about {format_size(need)} to read, "
+                              f"{format_size(room)} are left")
+
+
+def image_size(path, source: str | None = None) -> tuple[int, int]:
+    """``(width, height)`` of a map image from its header (nothing decoded);
+    errors as :func:`read_image` gives them."""
+    Image = _pillow()
+    where = Path(path)
+    try:
+        with open_regular(where, "map image") as fh, Image.open(fh) as img:
+            return img.width, img.height
+    except (UnreadableFile, OSError, ValueError, SyntaxError,
+            Image.DecompressionBombError) as err:
+        reason = _image_error(where, err)
+    raise SpecErrors([MapError(source, "image", reason)])
+
+
+def grid_shape(width: int, height: int, resolution: float, cell: float
+               ) -> tuple[int, int]:
+    """``(rows, cols)`` of the cells of ``cell`` metres on an image of
+    ``width x height`` pixels of ``resolution`` metres (whole cells only)."""
+    k = cell / resolution
+    return (int(math.floor(height / k + EPS)), int(math.floor(width / k + EPS)))
 
 
 def _channels(img) -> tuple[np.ndarray, np.ndarray | None]:
     """Colour and alpha arrays of a Pillow image of any mode map_server reads."""
+    colour, alpha, scale = _raw_channels(img)
+    return _as_float(colour, scale), alpha
+
+
+def _as_float(colour: np.ndarray, scale: float | None) -> np.ndarray:
+    """Raw colour values as float64 in 0..255 (``scale``: 16-bit values)."""
+    if scale is not None:
+        return colour.astype(np.float64) * scale
+    return colour.astype(np.float64)
+
+
+def _raw_channels(img) -> tuple[np.ndarray, np.ndarray | None, float | None]:
+    """``(colour (H, W, c), alpha or None, scale)`` in the image's own integer
+    type; ``scale`` (16-bit images) takes the values to 0..255."""
     mode = img.mode
     if mode in ("I", "I;16", "I;16B", "I;16L", "I;16N"):
-        values = np.asarray(img, dtype=np.float64) * (255.0 / 65535.0)
-        return values[:, :, None], None
+        values = np.asarray(img)
+        return values[:, :, None], None, 255.0 / 65535.0
     if mode == "1":
         img = img.convert("L")
     elif mode == "P":
@@ -230,10 +334,10 @@ def _channels(img) -> tuple[np.ndarray, np.ndarray | None]:
         img = img.convert("RGB")
     data = np.asarray(img)
     if data.ndim == 2:
-        return data[:, :, None].astype(np.float64), None
+        return data[:, :, None], None, None
     if img.mode in ("LA", "RGBA"):
-        return data[:, :, :-1].astype(np.float64), data[:, :, -1]
-    return data.astype(np.float64), None
+        return data[:, :, :-1], data[:, :, -1], None
+    return data, None, None
 
 
 def classify(colour: np.ndarray, alpha: np.ndarray | None, meta: MapMeta
@@ -290,21 +394,40 @@ class OccupancyMap:
                 f"{self.width}x{self.height} px, {self.meta.resolution} m/px)")
 
 
-def read_map(path) -> OccupancyMap:
-    """Read a map YAML and its image, and classify the pixels as map_server does."""
+def read_map(path, limits: Limits | None = None) -> OccupancyMap:
+    """Read a map YAML and its image, and classify the pixels as map_server
+    does, band by band of rows (within ``limits``)."""
+    limits = NO_LIMITS if limits is None else limits
     meta = read_meta(path)
-    colour, alpha = read_image(meta.image, meta.source)
-    return OccupancyMap(meta, classify(colour, alpha, meta))
+    with _opened(meta.image, meta.source, limits) as img:
+        colour, alpha, scale = _raw_channels(img)
+    limits.check()
+    classes = np.empty(colour.shape[:2], np.uint8)
+    for a, b in bands(colour.shape[0], colour.shape[1]):
+        classes[a:b] = classify(_as_float(colour[a:b], scale),
+                                None if alpha is None else alpha[a:b], meta)
+        limits.check()
+    return OccupancyMap(meta, classes)
+
+
+def bands(height: int, width: int) -> Iterator[tuple[int, int]]:
+    """``[a, b)`` row ranges of about ``BAND_PIXELS`` pixels covering ``height``."""
+    step = max(1, BAND_PIXELS // max(width, 1))
+    for a in range(0, height, step):
+        yield a, min(a + step, height)
 
 
 # ---------------------------------------------------------------- cells
 
 
 def blocked_pixels(omap: OccupancyMap, inflate: float = 0.0,
-                   unknown: str = "obstacle") -> np.ndarray:
+                   unknown: str = "obstacle",
+                   limits: Limits | None = None) -> np.ndarray:
     """Pixels a robot of radius ``inflate`` metres may not be centred on: occupied
     pixels (and unknown ones with ``unknown="obstacle"``), and every pixel whose
-    centre lies within ``inflate`` metres of such a pixel's centre."""
+    centre lies within ``inflate`` metres of such a pixel's centre. The
+    distances are taken band by band of rows, each with a margin of the
+    radius (exact: a blocked pixel within the radius lies in the margin)."""
     if unknown not in UNKNOWN_AS:
         raise ValueError(f"unknown must be one of {', '.join(UNKNOWN_AS)}, "
                          f"got {unknown!r}")
@@ -319,7 +442,18 @@ def blocked_pixels(omap: OccupancyMap, inflate: float = 0.0,
     reach = math.floor(radius + EPS)
     if reach < 1:
         return blocked
-    return distance_transform_edt(~blocked) <= radius + EPS
+    limits = NO_LIMITS if limits is None else limits
+    height = blocked.shape[0]
+    out = np.empty_like(blocked)
+    for a, b in bands(height, blocked.shape[1]):
+        lo, hi = max(0, a - reach - 1), min(height, b + reach + 1)
+        near = blocked[lo:hi]
+        if near.any():
+            out[a:b] = (distance_transform_edt(~near) <= radius + EPS)[a - lo:b - lo]
+        else:
+            out[a:b] = False
+        limits.check()
+    return out
 
 
 def _spans(n_cells: int, k: float, limit: int) -> tuple[np.ndarray, np.ndarray]:
@@ -330,21 +464,28 @@ def _spans(n_cells: int, k: float, limit: int) -> tuple[np.ndarray, np.ndarray]:
     return start, stop
 
 
-def free_cells(blocked: np.ndarray, k: float) -> np.ndarray:
+def free_cells(blocked: np.ndarray, k: float,
+               limits: Limits | None = None) -> np.ndarray:
     """``free[r, c]`` of the cells of ``k`` pixels (row 0 at the top): a cell is
     free when no pixel it overlaps is blocked. Cells are anchored at the
     lower-left corner; only whole cells count (a strip narrower than a cell at
-    the top and right edges is left out)."""
+    the top and right edges is left out). One row of cells at a time: the
+    rows of pixels it overlaps folded into one, then counted per column span."""
+    limits = NO_LIMITS if limits is None else limits
     height, width = blocked.shape
-    rows, cols = int(math.floor(height / k + EPS)), int(math.floor(width / k + EPS))
+    rows, cols = grid_shape(width, height, 1.0, k)
     up = blocked[::-1]  # row 0 at the bottom, as the cells are anchored
-    table = np.zeros((height + 1, width + 1), np.int64)
-    np.cumsum(np.cumsum(up, axis=0), axis=1, out=table[1:, 1:])
     r0, r1 = _spans(rows, k, height)
     c0, c1 = _spans(cols, k, width)
-    count = (table[r1[:, None], c1[None, :]] - table[r0[:, None], c1[None, :]]
-             - table[r1[:, None], c0[None, :]] + table[r0[:, None], c0[None, :]])
-    return (count == 0)[::-1]
+    free = np.empty((rows, cols), bool)
+    counts = np.zeros(width + 1, np.int64)
+    every = max(1, BAND_PIXELS // max(width, 1))
+    for i in range(rows):
+        np.cumsum(up[r0[i]:r1[i]].any(axis=0), out=counts[1:])
+        free[i] = counts[c1] == counts[c0]
+        if i % every == 0:
+            limits.check()
+    return free[::-1]
 
 
 @dataclass(frozen=True, eq=False)
@@ -463,7 +604,7 @@ def _m(x: float) -> str:
 
 
 def abstract(omap: OccupancyMap, cell: float, inflate: float = 0.0,
-             unknown: str = "obstacle") -> MapGrid:
+             unknown: str = "obstacle", limits: Limits | None = None) -> MapGrid:
     """The cell abstraction of ``omap``; raises ``ValueError`` for a cell smaller
     than a pixel or larger than the map."""
     res = omap.meta.resolution
@@ -475,8 +616,8 @@ def abstract(omap: OccupancyMap, cell: float, inflate: float = 0.0,
     if k < 1 - EPS:
         raise ValueError(f"cell {_m(cell)} m is smaller than a pixel of the map "
                          f"(resolution {_m(res)} m)")
-    blocked = blocked_pixels(omap, inflate, unknown)
-    free = free_cells(blocked, k)
+    blocked = blocked_pixels(omap, inflate, unknown, limits)
+    free = free_cells(blocked, k, limits)
     if free.size == 0:
         raise ValueError(f"cell {_m(cell)} m is larger than the map "
                          f"({_m(omap.width * res)} x {_m(omap.height * res)} m)")

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import SpecErrors
+from ..files import UnreadableFile, check_readable
 from . import maps
 from .spec import PLACE, _check_costs, _check_labels, _Checker, _show, _Workspace, join
 from .wts import WTS, Region
@@ -90,11 +91,17 @@ def _grid(chk: _Checker, ws, path: str, options) -> maps.MapGrid | None:
     cell, inflate, _, unknown = options
     if file is None:
         return None
-    if not file.is_file():
-        chk.error(join(path, "map"), f"no such map file: {file}")
+    try:
+        check_readable(file, "map")
+    except UnreadableFile as err:
+        chk.error(join(path, "map"), f"no such map file: {file}"
+                  if err.reason == "no such file" else f"{file} {err.reason}")
         return None
     try:
-        omap = maps.read_map(file)
+        meta = maps.read_meta(file)
+        if not _cells_fit(chk, path, meta, cell):
+            return None
+        omap = maps.read_map(file, chk.limits)
     except SpecErrors as err:  # errors in the map file name that file
         for e in err.errors:
             if e.file is None:
@@ -103,10 +110,28 @@ def _grid(chk: _Checker, ws, path: str, options) -> maps.MapGrid | None:
                 chk.errors.append(e)
         return None
     try:
-        return maps.abstract(omap, cell, inflate, unknown)
+        return maps.abstract(omap, cell, inflate, unknown, chk.limits)
     except ValueError as err:
         chk.error(join(path, "cell"), str(err))
         return None
+
+
+def _cells_fit(chk: _Checker, path: str, meta: maps.MapMeta, cell: float) -> bool:
+    """Whether the cell grid of the map is within ``maps.MAX_CELLS`` cells, from
+    the image's header (before any pixel is decoded); else an error at
+    ``cell``."""
+    width, height = maps.image_size(meta.image, meta.source)
+    maps.check_image_size(width, height, meta.image, meta.source)
+    if cell < meta.resolution * (1 - maps.EPS):  # abstract() says why
+        return True
+    rows, cols = maps.grid_shape(width, height, meta.resolution, cell)
+    if rows * cols <= maps.MAX_CELLS:
+        return True
+    chk.error(join(path, "cell"), f"cell {cell} m cuts the {width}x{height} pixel "
+              f"map (resolution {meta.resolution:g} m) into {rows:,}x{cols:,} = "
+              f"{rows * cols:,} cells; at most {maps.MAX_CELLS:,} (take larger "
+              "cells)")
+    return False
 
 
 def _places(chk: _Checker, ws, path: str, grid: maps.MapGrid,

@@ -18,9 +18,7 @@ throughout, workspace building included.
 from __future__ import annotations
 
 import math
-import os
 import re
-import stat
 import sys
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -32,7 +30,8 @@ from yaml.constructor import SafeConstructor
 from yaml.resolver import Resolver
 
 from ..errors import LtlSyntaxError, SpecError, SpecErrors
-from ..limits import NO_LIMITS, Limits, Ticker, format_size, out_of_memory
+from ..files import UnreadableFile, read_regular
+from ..limits import NO_LIMITS, Limits, Ticker, out_of_memory
 from ..ltl.syntax import Formula, atoms, true
 from .builders import graph_wts, grid_wts, with_initial
 from .wts import WTS, Collisions, Expect, Group, Problem, Region
@@ -103,57 +102,15 @@ def read_spec_text(path, caps: Caps = CAPS) -> str:
     """The text of spec file ``path``: a regular file of at most
     ``caps.file_bytes`` bytes of UTF-8 (never blocks on a FIFO or a device)."""
     file = str(path)
-
-    def refused(reason: str) -> SpecErrors:
-        return SpecErrors([SpecError(file, "", reason)])
-
-    flags = os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0)
     try:
-        fd = os.open(path, flags)
-    except FileNotFoundError:
-        raise refused("no such file") from None
-    except IsADirectoryError:
-        raise refused("is a directory, not a spec file") from None
-    except OSError as err:
-        raise refused(f"cannot read: {err.strerror or err}") from None
-    try:
-        st = os.fstat(fd)
-        if stat.S_ISDIR(st.st_mode):
-            raise refused("is a directory, not a spec file")
-        if not stat.S_ISREG(st.st_mode):
-            raise refused(f"is {_file_kind(st.st_mode)}, not a regular file: a spec "
-                          "is read from a file")
-        data = b"" if st.st_size > caps.file_bytes else \
-            _read_at_most(fd, caps.file_bytes + 1)
-        if st.st_size > caps.file_bytes or len(data) > caps.file_bytes:
-            raise refused(f"is larger than the cap of {format_size(caps.file_bytes)}"
-                          " for a spec file")
-    except OSError as err:
-        raise refused(f"cannot read: {err.strerror or err}") from None
-    finally:
-        os.close(fd)
+        data = read_regular(path, "spec", caps.file_bytes)
+    except UnreadableFile as err:
+        raise SpecErrors([SpecError(file, "", err.reason)]) from None
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as err:
-        raise refused(f"cannot read: not UTF-8 text ({err.reason} at byte "
-                      f"{err.start})") from None
-
-
-def _read_at_most(fd: int, n: int) -> bytes:
-    chunks, left = [], n
-    while left > 0:
-        chunk = os.read(fd, min(left, 1 << 20))
-        if not chunk:
-            break
-        chunks.append(chunk)
-        left -= len(chunk)
-    return b"".join(chunks)
-
-
-def _file_kind(mode: int) -> str:
-    kinds = ((stat.S_ISFIFO, "a named pipe (FIFO)"), (stat.S_ISCHR, "a character "
-             "device"), (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"))
-    return next((kind for test, kind in kinds if test(mode)), "not a file")
+        raise SpecErrors([SpecError(file, "", f"cannot read: not UTF-8 text "
+                                    f"({err.reason} at byte {err.start})")]) from None
 
 
 # ---------------------------------------------------------------- YAML reading
