@@ -52,15 +52,16 @@ CONNECT_SECONDS = 5.0
 
 def expand_paths(paths: Iterable[str | os.PathLike]) -> list[str]:
     """Spec files named by ``paths``: files as given, directories expanded to
-    their ``*.yaml`` / ``*.yml`` (sorted, not recursive). Duplicates (same
-    resolved path) are kept once, first occurrence first. A path that does not
-    exist is kept, so its job reports it as bad input."""
+    their ``*.yaml`` / ``*.yml`` regular files (sorted, not recursive); an
+    entry of a directory that is not one (a FIFO, a directory, a symbolic link
+    loop, a dangling link) is skipped with a warning naming it. Duplicates
+    (same resolved path) are kept once, first occurrence first. A path named
+    itself is kept whatever it is, so its job reports it as bad input."""
     out: list[str] = []
     seen: set[str] = set()
     for p in paths:
         p = Path(p)
-        found = (sorted(c for c in p.iterdir() if c.suffix in SPEC_SUFFIXES
-                        and c.is_file()) if p.is_dir() else [p])
+        found = _specs_in(p) if _is_dir(p) else [p]
         for f in found:
             key = resolved(f)
             if key not in seen:
@@ -69,9 +70,40 @@ def expand_paths(paths: Iterable[str | os.PathLike]) -> list[str]:
     return out
 
 
+def _is_dir(p: Path) -> bool:
+    try:
+        return p.is_dir()
+    except OSError:  # a symbolic link loop, on some Pythons
+        return False
+
+
+def _specs_in(folder: Path) -> list[Path]:
+    """The spec files of ``folder``; the entries with a spec's suffix that are
+    not regular files are logged as skipped, one warning each."""
+    from .files import not_regular, refusal
+
+    out = []
+    for c in sorted(folder.iterdir()):
+        if c.suffix not in SPEC_SUFFIXES:
+            continue
+        try:
+            why = not_regular(os.stat(c).st_mode, "spec")
+        except OSError as err:
+            why = refusal(c, err, "spec")
+        if why is None:
+            out.append(c)
+        else:
+            log.warning("skipped %s: %s", c, why)
+    return out
+
+
 def resolved(path: str | os.PathLike) -> str:
-    """The key a spec is known by in an output file: its resolved path."""
-    return str(Path(path).resolve())
+    """The key a spec is known by in an output file: its resolved path (the
+    absolute path where it cannot be resolved: a symbolic link loop)."""
+    try:
+        return str(Path(path).resolve())
+    except (OSError, RuntimeError):
+        return os.path.abspath(path)
 
 
 # --- one job -----------------------------------------------------------------
@@ -295,10 +327,7 @@ def _alarm(signum, frame):
 def read_rows(path: str | os.PathLike) -> list[dict]:
     """The complete rows of a JSON-lines output file; a trailing partial line
     (no newline, or not valid JSON) is ignored."""
-    try:
-        data = Path(path).read_bytes()
-    except FileNotFoundError:
-        return []
+    data = _output_bytes(path)
     rows = []
     for line in data.split(b"\n")[:-1]:  # the last piece has no newline
         try:
@@ -321,10 +350,7 @@ def resume_rows(path: str | os.PathLike, settings: dict,
     (no newline) is left to :class:`RowWriter` to cut off."""
     from .errors import InputError
 
-    try:
-        data = Path(path).read_bytes()
-    except FileNotFoundError:
-        return {}
+    data = _output_bytes(path)
     wanted = {resolved(p) for p in specs}
     rows: dict[str, dict] = {}
     for n, line in enumerate(data.split(b"\n")[:-1], start=1):
@@ -339,6 +365,20 @@ def resume_rows(path: str | os.PathLike, settings: dict,
                              "use another --output)")
         rows[row["path"]] = row
     return rows
+
+
+def _output_bytes(path: str | os.PathLike) -> bytes:
+    """The bytes of an output file (none when it does not exist yet); refused
+    (:class:`~ltlsym.files.UnreadableFile`, exit 2) when it is not a regular
+    file."""
+    from .files import UnreadableFile, read_regular
+
+    try:
+        return read_regular(path, "rows")
+    except UnreadableFile as err:
+        if err.reason == "no such file":
+            return b""
+        raise
 
 
 def _parse_row(line: bytes) -> tuple[Any, str | None]:

@@ -17,6 +17,7 @@ import logging
 import math
 import os
 import signal
+import stat
 import sys
 import tempfile
 import time
@@ -26,6 +27,7 @@ from typing import NoReturn
 
 from . import api, report
 from .errors import InputError, LtlsymError
+from .files import file_kind
 from .limits import Limits, enforced, parse_size
 
 log = logging.getLogger(__name__)
@@ -206,11 +208,18 @@ def check_writable(path: str, flag: str, *, replace: bool) -> None:
     """Refuse ``path`` before anything runs when it cannot be written: a missing
     directory, a directory, a read-only file or file system. ``replace``: the
     file will be written beside and renamed over (pictures), so the directory
-    must take a new file; otherwise it is opened to append (``--output``)."""
+    must take a new file; otherwise it is opened to append (``--output``).
+    A FIFO, a device or a socket is refused too: opening one may block, and
+    renaming over it would replace it."""
     p = Path(path)
     try:
         if p.is_dir():
             raise IsADirectoryError(errno.EISDIR, "is a directory", path)
+        if os.path.lexists(p):
+            mode = os.stat(p).st_mode
+            if not stat.S_ISREG(mode):
+                raise CommandError(f"{flag} {path}: cannot write: it is "
+                                   f"{file_kind(mode)}, not a regular file")
         if not p.parent.is_dir():
             raise FileNotFoundError(errno.ENOENT, f"no directory {p.parent}", path)
         if replace:

@@ -17,6 +17,7 @@ from pathlib import Path
 import yaml
 
 from ..errors import SpecError, SpecErrors
+from ..files import UnreadableFile, read_regular
 from .maps import MapGrid, map_of
 
 FORMAT = "ltlsym-waypoints/1"
@@ -119,7 +120,9 @@ def read_waypoints(path) -> dict:
     (file, key path, reason) for a file that is not one."""
     file = str(path)
     try:
-        data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+        data = yaml.safe_load(read_regular(path, "waypoint").decode("utf-8"))
+    except UnreadableFile as err:
+        raise SpecErrors([SpecError(file, "", err.reason)]) from None
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as err:
         raise SpecErrors([SpecError(file, "", f"cannot read: {err}")]) from None
     errors = []
