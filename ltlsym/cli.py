@@ -26,9 +26,9 @@ from pathlib import Path
 from typing import NoReturn
 
 from . import api, report
-from .errors import InputError, LtlsymError
+from .errors import InputError, LtlsymError, ResourceLimit
 from .files import file_kind
-from .limits import Limits, enforced, parse_size
+from .limits import Limits, enforced, out_of_memory, parse_size
 
 log = logging.getLogger(__name__)
 
@@ -263,6 +263,9 @@ def _check_pictures(args) -> None:
         return
     if importlib.util.find_spec("matplotlib") is None:
         raise InputError("plan pictures need matplotlib: pip install 'ltlsym[plot]'")
+    from . import viz
+
+    viz.preload()
     if args.plot:
         from matplotlib.backend_bases import FigureCanvasBase
 
@@ -300,7 +303,7 @@ def cmd_plan(args) -> int:
     _check_pictures(args)
     if args.waypoints:
         check_writable(args.waypoints, "--waypoints", replace=True)
-    with enforced(Limits.for_process(args.timeout, args.max_memory)):
+    with enforced(Limits.for_process(args.timeout, args.max_memory)) as limits:
         problem = api.load_spec(args.spec)
         _check_waypoints(problem, args.waypoints)
         t0 = time.perf_counter()
@@ -308,13 +311,17 @@ def cmd_plan(args) -> int:
                            alpha=args.alpha, timeout=args.timeout,
                            explain=args.explain, compare_full=args.compare_full,
                            **_engine_options(args))
-    log.info("solve: %.3f s (%s)", time.perf_counter() - t0,
-             _phase_seconds(result.stats))
-    print(result.to_json(indent=2) if args.json else report.render_plan(result))
-    if args.waypoints:
-        _waypoints(problem, result, args.waypoints)
-    if args.plot or args.animate:
-        _pictures(problem, result, args.plot, args.animate)
+        log.info("solve: %.3f s (%s)", time.perf_counter() - t0,
+                 _phase_seconds(result.stats))
+        print(result.to_json(indent=2) if args.json else report.render_plan(result))
+        sys.stdout.flush()
+        if args.waypoints:
+            _waypoints(problem, result, args.waypoints)
+        if (args.plot or args.animate) and result.status != "ok":
+            print("ltlsym: no picture drawn: the limit was reached while solving",
+                  file=sys.stderr)
+        elif args.plot or args.animate:  # drawing is inside the limits too
+            _pictures(problem, result, args.plot, args.animate, limits)
     if result.status != "ok":
         return 3
     return 0 if result.satisfiable else 1
@@ -350,18 +357,20 @@ def _waypoints(problem, result, path) -> None:
     print(f"waypoints: {path}", file=sys.stderr)
 
 
-def _pictures(problem, result, plot, animate) -> None:
-    """``--plot`` / ``--animate``: the plan drawn by :mod:`ltlsym.viz`, each file
-    written whole or not at all."""
+def _pictures(problem, result, plot, animate, limits=None) -> None:
+    """``--plot`` / ``--animate``: the plan drawn by :mod:`ltlsym.viz` within
+    ``limits``, each file written whole or not at all."""
     from . import viz
 
+    limits = limits or Limits()
     try:
         if plot:
-            _draw("--plot", plot, lambda tmp: viz.plot_plan(problem, result, tmp))
+            _draw("--plot", plot,
+                  lambda tmp: viz.plot_plan(problem, result, tmp, limits=limits))
             print(f"picture: {plot}", file=sys.stderr)
         if animate and result.plan is not None:
             _draw("--animate", animate,
-                  lambda tmp: viz.animate_plan(problem, result, tmp))
+                  lambda tmp: viz.animate_plan(problem, result, tmp, limits=limits))
             print(f"animation: {animate}", file=sys.stderr)
         elif animate:
             print("ltlsym: no plan to animate", file=sys.stderr)
@@ -376,7 +385,28 @@ def _draw(flag: str, path: str, draw) -> None:
             draw(tmp)
     except OSError as err:
         raise output_error(flag, path, err) from err
+    except MemoryError:
+        raise ResourceLimit(f"{out_of_memory()} while drawing {flag} {path} (the "
+                            "plan is above; no picture written)") from None
+    except Exception as err:
+        stop = _limit_in(err)
+        if stop is None:
+            raise
+        raise ResourceLimit(f"{stop} while drawing {flag} {path} (the plan is "
+                            "above; no picture written)") from None
     log.info("%s: %s, %.3f s", flag.lstrip("-"), path, time.perf_counter() - t0)
+
+
+def _limit_in(err: BaseException) -> ResourceLimit | None:
+    """The :class:`ResourceLimit` behind ``err`` (itself, or its cause or
+    context: a library may wrap the alarm's exception in its own)."""
+    seen = 0
+    while err is not None and seen < 20:
+        if isinstance(err, ResourceLimit):
+            return err
+        err = err.__cause__ or err.__context__  # type: ignore[assignment]
+        seen += 1
+    return None
 
 
 def cmd_check(args) -> int:

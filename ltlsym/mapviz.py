@@ -28,14 +28,21 @@ MAX_IDS = 400  # region ids are written on grids of at most this many regions
 MAX_LINES = 150  # the cell grid is drawn when it has at most this many per side
 
 
-def map_rgb(grid: MapGrid) -> np.ndarray:
-    """The map image as uint8 RGB: classes, with the inflated pixels shaded."""
-    classes = grid.occupancy.classes
+MAX_IMAGE_SIDE = 1500
+"""Pixels of the map image drawn on its long side at most (every n-th pixel
+of a larger map: the picture has fewer anyway)."""
+
+
+def map_rgb(grid: MapGrid, step: int = 1) -> np.ndarray:
+    """The map image as uint8 RGB: classes, with the inflated pixels shaded;
+    every ``step``-th pixel in each direction."""
+    classes = grid.occupancy.classes[::step, ::step]
+    blocked = grid.blocked[::step, ::step]
     out = np.empty(classes.shape + (3,), np.float32)
     out[...] = FREE_RGB
     out[classes == OCCUPIED] = OCCUPIED_RGB
     out[classes == UNKNOWN] = UNKNOWN_RGB
-    shade = grid.blocked & (classes != OCCUPIED)
+    shade = blocked & (classes != OCCUPIED)
     if grid.unknown == "obstacle":
         shade &= classes != UNKNOWN
     a = INFLATED_RGBA[3]
@@ -62,14 +69,15 @@ def _draw_cells(ax, grid: MapGrid, meet: set[Region]) -> None:
     from matplotlib.collections import LineCollection
 
     extent = _cell_extent(grid)
-    blocked = np.zeros((grid.rows, grid.cols, 4))
+    blocked = np.zeros((grid.rows, grid.cols, 4), np.float32)
     blocked[~grid.free] = BLOCKED_CELL_RGBA
     for q in meet:
         if 1 <= int(q) <= grid.rows * grid.cols:
             r, c = grid.cell_of(int(q))
             blocked[r, c] = MEET_RGBA
-    ax.imshow(blocked, extent=extent, origin="upper", interpolation="nearest",
-              zorder=0.5, gid="map:cells")
+    step = _step(grid.rows, grid.cols)
+    ax.imshow(blocked[::step, ::step], extent=extent, origin="upper",
+              interpolation="nearest", zorder=0.5, gid="map:cells")
     if max(grid.rows, grid.cols) > MAX_LINES:
         return
     x_min, x_max, y_min, y_max = extent
@@ -110,10 +118,16 @@ def draw_map(ax, wts: WTS, meet: set[Region]) -> None:
     """A map workspace: image, inflation, cells, grid, meeting regions, names."""
     grid = grid_of(wts)
     x_min, x_max, y_min, y_max = grid.occupancy.extent()
-    ax.imshow(map_rgb(grid), extent=(x_min, x_max, y_min, y_max), origin="upper",
-              interpolation="nearest", zorder=0, gid="map:image")
+    step = _step(grid.occupancy.height, grid.occupancy.width)
+    ax.imshow(map_rgb(grid, step), extent=(x_min, x_max, y_min, y_max),
+              origin="upper", interpolation="nearest", zorder=0, gid="map:image")
     _draw_cells(ax, grid, meet)
     _draw_names(ax, wts, grid)
+
+
+def _step(height: int, width: int) -> int:
+    """Every how many pixels an image of ``height x width`` is drawn."""
+    return max(1, -(-max(height, width) // MAX_IMAGE_SIDE))
 
 
 def cell_patch(wts: WTS, xy, **style):

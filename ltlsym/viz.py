@@ -21,6 +21,19 @@ loop; ``phase`` is ``prefix`` or ``suffix``) and ``stays:<robot>:<phase>:<q>``
 ``meeting:<q>`` (a star); in the animation also ``robot:<robot>``,
 ``robot-name:<robot>``, ``meeting-now:<q>`` (a ring shown on the steps where a
 group meets at ``q``) and ``caption``.
+
+Large workspaces are drawn coarser, never larger: a picture has at most
+``MAX_SIDE`` pixels a side and ``MAX_PIXELS`` in all (panels shrink to fit);
+a grid of more than ``MAX_CELL_PATCHES`` cells is one image (gid
+``grid:cells``) instead of one patch per cell, a graph of more than that many
+nodes one scatter (``graph:nodes``); region ids and labels are written only
+where they fit (``MAX_TEXTS``); each robot draws at most ``MAX_MARKS`` arrows
+and stay loops (shared out over the team); a graph without coordinates of
+more than ``MAX_SPRING`` nodes is laid out on a circle. A figure that still has
+more than ``MAX_ARTISTS`` artists, or an animation of more than
+``MAX_FRAMES`` frames, is refused (:class:`PictureTooLarge`, exit 2). Every
+loop checks the active limits (``limits.check()``), so ``--timeout`` and
+``--max-memory`` hold while drawing.
 """
 
 from __future__ import annotations
@@ -31,6 +44,8 @@ from collections.abc import Callable, Mapping, Sequence
 from typing import Any, NamedTuple
 
 from . import mapviz
+from .errors import InputError
+from .limits import NO_LIMITS, Limits, Ticker
 from .model.wts import WTS, Problem, Region
 
 COLORS = ("#d62728", "#2ca02c", "#1f77b4", "#ff7f0e", "#9467bd", "#8c564b",
@@ -40,8 +55,32 @@ STAR_FILL = "#ffb000"
 OBSTACLE_FILL = "#4d4d4d"
 
 
+MAX_SIDE = 6000
+"""Pixels of a picture's long side at most (at the dpi it is saved with)."""
+MAX_PIXELS = 16_000_000
+MAX_PANEL_INCHES = 24.0
+"""A grid panel's long side at most: cells shrink below an inch to fit."""
+MAX_CELL_PATCHES = 2_500
+"""Grid cells (graph nodes) drawn one patch each at most; above, one image."""
+MAX_TEXTS = 400
+"""Region ids (and labelled regions) written at most; above, none (labels:
+each name once)."""
+MIN_TEXT_INCHES = 0.3
+"""Region ids need cells at least this wide."""
+MAX_MARKS = 2_000
+"""Arrowheads and stay loops of the whole team at most (shared out evenly)."""
+MAX_SPRING = 500
+"""Graph nodes laid out by forces at most (the layout is quadratic)."""
+MAX_ARTISTS = 20_000
+MAX_FRAMES = 600
+
+
 class PlotUnavailable(ImportError):
     """matplotlib is not installed: plan pictures need the ``plot`` extra."""
+
+
+class PictureTooLarge(InputError):
+    """A picture over the caps even drawn coarse: exit 2, saying what to do."""
 
 
 def _mpl():
@@ -55,12 +94,30 @@ def _mpl():
     return Figure, FigureCanvasAgg
 
 
+MODULES = ("matplotlib.figure", "matplotlib.backends.backend_agg",
+           "matplotlib.patches", "matplotlib.collections", "matplotlib.lines",
+           "matplotlib.colors", "matplotlib.patheffects", "matplotlib.path",
+           "matplotlib.transforms", "matplotlib.ticker", "matplotlib.animation")
+
+
+def preload() -> None:
+    """Import what drawing needs, before the limits run out: an alarm landing
+    inside an import breaks the module it was loading."""
+    import importlib
+
+    _mpl()
+    for name in MODULES:
+        importlib.import_module(name)
+
+
 # --- positions ---------------------------------------------------------------
 
 
-def positions(wts: WTS) -> dict[Region, tuple[float, float]]:
+def positions(wts: WTS, limits: Limits = NO_LIMITS
+              ) -> dict[Region, tuple[float, float]]:
     """Where each region of ``wts`` is drawn: grid cells row-major from the top
-    left, graph coordinates when every region has one, else a spring layout."""
+    left, graph coordinates when every region has one, else a spring layout
+    (a circle above ``MAX_SPRING`` nodes)."""
     layout = wts.layout or {}
     if layout.get("kind") == "grid":
         cols, rows = layout["cols"], layout["rows"]
@@ -68,7 +125,8 @@ def positions(wts: WTS) -> dict[Region, tuple[float, float]]:
     coords = layout.get("coords") or {}
     if coords and all(q in coords for q in wts.regions):
         return {q: (float(coords[q][0]), float(coords[q][1])) for q in wts.regions}
-    return spring_layout(wts.regions, _edges(wts))
+    rounds = 200 if len(wts.regions) <= MAX_SPRING else 0
+    return spring_layout(wts.regions, _edges(wts), rounds, limits)
 
 
 def grid_xy(q: int, rows: int, cols: int) -> tuple[float, float]:
@@ -87,8 +145,10 @@ def _edges(wts: WTS) -> list[tuple[Region, Region]]:
 
 
 def spring_layout(nodes: Sequence[Region], edges: Sequence[tuple[Region, Region]],
-                  iterations: int = 200) -> dict[Region, tuple[float, float]]:
-    """Fruchterman-Reingold force layout (deterministic: starts on a circle)."""
+                  iterations: int = 200, limits: Limits = NO_LIMITS
+                  ) -> dict[Region, tuple[float, float]]:
+    """Fruchterman-Reingold force layout (deterministic: starts on a circle;
+    ``iterations=0``: the circle)."""
     import numpy as np
 
     n = len(nodes)
@@ -101,6 +161,7 @@ def spring_layout(nodes: Sequence[Region], edges: Sequence[tuple[Region, Region]
     k = math.sqrt(4.0 / n)
     temp = 0.2
     for _ in range(iterations):
+        limits.check()
         delta = pos[:, None, :] - pos[None, :, :]
         dist = np.maximum(np.linalg.norm(delta, axis=2), 1e-3)
         force = (delta / dist[..., None]) * (k * k / dist)[..., None]
@@ -215,23 +276,39 @@ def region_patch(wts: WTS, xy, unit: float, **style):
 
 
 def draw_workspace(ax, wts: WTS, meet: set[Region],
-                   pos: Mapping[Region, tuple[float, float]], unit: float) -> None:
+                   pos: Mapping[Region, tuple[float, float]], unit: float,
+                   limits: Limits = NO_LIMITS) -> None:
     """One panel's background: regions (meeting regions filled), obstacles,
-    region ids, labels, and the axes' limits."""
+    region ids, labels, and the axes' limits; coarse for large workspaces."""
     if _is_grid(wts):
-        _draw_grid(ax, wts, meet)
+        _draw_grid(ax, wts, meet, limits)
     elif _is_map(wts):  # an occupancy grid map: ltlsym.mapviz
         mapviz.draw_map(ax, wts, meet)
     else:
-        _draw_graph(ax, wts, meet, pos, unit)
+        _draw_graph(ax, wts, meet, pos, unit, limits)
 
 
-def _draw_grid(ax, wts: WTS, meet: set[Region]) -> None:
+def _draw_grid(ax, wts: WTS, meet: set[Region], limits: Limits = NO_LIMITS) -> None:
+    layout = wts.layout or {}
+    rows, cols = layout["rows"], layout["cols"]
+    if rows * cols > MAX_CELL_PATCHES:
+        _draw_grid_image(ax, wts, meet)
+    else:
+        _draw_grid_cells(ax, wts, meet, limits)
+    ax.set_xlim(-0.6, cols - 0.4)
+    ax.set_ylim(-0.6, rows - 0.4)
+
+
+def _draw_grid_cells(ax, wts: WTS, meet: set[Region], limits: Limits) -> None:
+    """A small grid: one patch per cell, ids, labels."""
     layout = wts.layout or {}
     rows, cols = layout["rows"], layout["cols"]
     obstacles = set(layout.get("obstacles") or ())
     free = set(wts.regions)
+    ids = len(wts.regions) <= MAX_TEXTS and _cell_inches(wts) >= MIN_TEXT_INCHES
+    tick = Ticker(limits, 256)
     for q in range(1, rows * cols + 1):
+        tick()
         xy = grid_xy(q, rows, cols)
         if q in obstacles or q not in free:
             ax.add_patch(region_patch(wts, xy, 1.0, facecolor=OBSTACLE_FILL,
@@ -240,28 +317,82 @@ def _draw_grid(ax, wts: WTS, meet: set[Region]) -> None:
         ax.add_patch(region_patch(
             wts, xy, 1.0, facecolor=MEET_FILL if q in meet else "white",
             edgecolor="#999999", linewidth=1.0, zorder=0, gid=f"region:{q}"))
-        ax.text(xy[0] - 0.44, xy[1] + 0.44, str(q), fontsize=7, color="#555555",
-                ha="left", va="top", zorder=1, gid=f"id:{q}")
+        if ids:
+            ax.text(xy[0] - 0.44, xy[1] + 0.44, str(q), fontsize=7,
+                    color="#555555", ha="left", va="top", zorder=1, gid=f"id:{q}")
     _draw_labels(ax, wts, positions(wts), 0.40)
-    ax.set_xlim(-0.6, cols - 0.4)
-    ax.set_ylim(-0.6, rows - 0.4)
+
+
+GRID_SHADES = (OBSTACLE_FILL, "white", MEET_FILL)
+"""The fills of :func:`grid_shades`' values 0, 1, 2."""
+
+
+def grid_shades(wts: WTS, meet: set[Region]):
+    """A grid workspace as one integer per cell, ``(rows, cols)`` with row 0 at
+    the top: 0 an obstacle (or not a region), 1 free, 2 a meeting region."""
+    import numpy as np
+
+    layout = wts.layout or {}
+    rows, cols = layout["rows"], layout["cols"]
+    shade = np.zeros(rows * cols, np.int8)
+    shade[np.array(wts.regions, dtype=np.int64) - 1] = 1
+    obstacles = list(layout.get("obstacles") or ())
+    if obstacles:
+        shade[np.array(obstacles, dtype=np.int64) - 1] = 0
+    regions = set(wts.regions)
+    shown = [int(q) for q in meet if q in regions]
+    if shown:
+        shade[np.array(shown, dtype=np.int64) - 1] = 2
+    return shade.reshape(rows, cols)
+
+
+def _draw_grid_image(ax, wts: WTS, meet: set[Region]) -> None:
+    """A large grid: the cells as one mesh (drawn in one go, whatever the
+    picture's size), cell edges while there are few enough to see, labels."""
+    import numpy as np
+    from matplotlib.colors import ListedColormap
+
+    layout = wts.layout or {}
+    rows, cols = layout["rows"], layout["cols"]
+    lines = max(rows, cols) <= mapviz.MAX_LINES
+    mesh = ax.pcolormesh(np.arange(cols + 1) - 0.5, np.arange(rows + 1) - 0.5,
+                         grid_shades(wts, meet)[::-1], cmap=ListedColormap(
+                             GRID_SHADES), vmin=0, vmax=2, zorder=0,
+                         edgecolors="#999999" if lines else "none",
+                         linewidth=0.3 if lines else 0)
+    mesh.set_gid("grid:cells")
+    _draw_labels(ax, wts, positions(wts), 0.40)
+
+
+def _cell_inches(wts: WTS) -> float:
+    """How wide a grid cell is drawn, in inches."""
+    layout = wts.layout or {}
+    return _panel_size(wts)[0] / max(layout.get("cols", 1), 1)
 
 
 def _draw_graph(ax, wts: WTS, meet: set[Region],
-                pos: Mapping[Region, tuple[float, float]], unit: float) -> None:
+                pos: Mapping[Region, tuple[float, float]], unit: float,
+                limits: Limits = NO_LIMITS) -> None:
     from matplotlib.collections import LineCollection
 
     segs = [(pos[a], pos[b]) for a, b in _edges(wts)]
     ax.add_collection(LineCollection(segs, colors="#bbbbbb", linewidths=1.5,
                                      zorder=0))
-    for q in wts.regions:
-        ax.add_patch(region_patch(
-            wts, pos[q], unit, facecolor=MEET_FILL if q in meet else "white",
-            edgecolor="#777777", linewidth=1.2, zorder=1, gid=f"region:{q}"))
-        ax.text(pos[q][0], pos[q][1], str(q), fontsize=7, color="#333333",
-                ha="center", va="center", zorder=8, gid=f"id:{q}",
-                bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none",
-                      "alpha": 0.75})
+    if len(wts.regions) > MAX_CELL_PATCHES:
+        _draw_nodes(ax, wts, meet, pos)
+    else:
+        tick = Ticker(limits, 256)
+        ids = len(wts.regions) <= MAX_TEXTS
+        for q in wts.regions:
+            tick()
+            ax.add_patch(region_patch(
+                wts, pos[q], unit, facecolor=MEET_FILL if q in meet else "white",
+                edgecolor="#777777", linewidth=1.2, zorder=1, gid=f"region:{q}"))
+            if ids:
+                ax.text(pos[q][0], pos[q][1], str(q), fontsize=7, color="#333333",
+                        ha="center", va="center", zorder=8, gid=f"id:{q}",
+                        bbox={"boxstyle": "round,pad=0.15", "fc": "white",
+                              "ec": "none", "alpha": 0.75})
     _draw_labels(ax, wts, pos, -0.36 * unit)
     xs = [p[0] for p in pos.values()]
     ys = [p[1] for p in pos.values()]
@@ -270,12 +401,41 @@ def _draw_graph(ax, wts: WTS, meet: set[Region],
     ax.set_ylim(min(ys) - pad, max(ys) + pad)
 
 
+def _draw_nodes(ax, wts: WTS, meet: set[Region], pos) -> None:
+    """A large graph's nodes as one scatter, meeting regions filled."""
+    xy = [pos[q] for q in wts.regions]
+    fill = [MEET_FILL if q in meet else "white" for q in wts.regions]
+    nodes = ax.scatter([p[0] for p in xy], [p[1] for p in xy], s=12, c=fill,
+                       edgecolors="#777777", linewidths=0.5, zorder=1)
+    nodes.set_gid("graph:nodes")
+
+
 def _draw_labels(ax, wts: WTS, pos, dy: float) -> None:
+    """Each labelled region's labels, or (more than ``MAX_TEXTS`` of them)
+    each label name once, at the labelled region nearest the name's centre."""
+    if len(wts.labels) > MAX_TEXTS:
+        _draw_label_names(ax, wts, pos)
+        return
     for q, names in wts.labels.items():
         x, y = pos[q]
         ax.text(x, y - abs(dy) if dy > 0 else y + dy, ", ".join(sorted(names)),
                 fontsize=7, style="italic", color="#222222", ha="center",
                 va="bottom" if dy > 0 else "top", zorder=2, gid=f"label:{q}")
+
+
+def _draw_label_names(ax, wts: WTS, pos) -> None:
+    where: dict[str, list[tuple[float, float]]] = {}
+    for q, names in wts.labels.items():
+        for name in names:
+            where.setdefault(name, []).append(pos[q])
+    for name, points in sorted(where.items())[:MAX_TEXTS]:
+        mx = sum(p[0] for p in points) / len(points)
+        my = sum(p[1] for p in points) / len(points)
+        x, y = min(points, key=lambda p: (p[0] - mx) ** 2 + (p[1] - my) ** 2)
+        ax.text(x, y, name, fontsize=7, style="italic", color="#222222",
+                ha="center", va="center", zorder=2, gid=f"place:{name}",
+                bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none",
+                      "alpha": 0.6})
 
 
 # --- robots: paths, stays, names ---------------------------------------------
@@ -359,18 +519,28 @@ def _corner(s1, s2) -> list[tuple[float, float]]:
     return [(a[0] + t * d1[0], a[1] + t * d1[1])]
 
 
-def _arrows(ax, segments, color: str, every: bool) -> None:
-    """Arrowheads half-way along the moves (the first one, or every one)."""
-    for (x0, y0), (x1, y1) in segments[: None if every else 1]:
+def spread(items: Sequence, most: int) -> list:
+    """At most ``most`` of ``items``, evenly spaced, first and order kept."""
+    n = len(items)
+    if n <= most:
+        return list(items)
+    return [items[k * n // most] for k in range(max(most, 1))]
+
+
+def _arrows(ax, segments, color: str, every: bool, most: int = MAX_MARKS) -> None:
+    """Arrowheads half-way along the moves (the first one, or every one; at
+    most ``most``, evenly spaced)."""
+    for (x0, y0), (x1, y1) in spread(segments[: None if every else 1], most):
         ax.annotate("", xy=((x0 + x1) / 2, (y0 + y1) / 2), xytext=(x0, y0),
                     zorder=4, arrowprops={"arrowstyle": "-|>", "color": color,
                                           "lw": 0, "mutation_scale": 13})
 
 
 def _draw_robot(ax, robot: str, prefix, suffix, pos, look: Pen,
-                marks: Mapping[Region, list]) -> None:
+                marks: Mapping[Region, list], most: int = MAX_MARKS) -> None:
     """Prefix solid (ending where the suffix starts), suffix a dashed loop in
-    right-hand lanes, stays as loops clear of each region's ``marks``."""
+    right-hand lanes, stays as loops clear of each region's ``marks``; at
+    most ``most`` arrowheads and as many stay loops."""
     path = list(prefix) + [suffix[0]]
     if prefix:
         pts = _points(path, pos, look.shift)
@@ -385,18 +555,20 @@ def _draw_robot(ax, robot: str, prefix, suffix, pos, look: Pen,
                            strict=True),
                       "--", color=look.color, linewidth=1.8, zorder=3)
     line.set_gid(f"suffix:{robot}")
-    _arrows(ax, segs, look.color, every=True)
-    _draw_stays(ax, robot, path, loop, pos, look, marks)
+    _arrows(ax, segs, look.color, every=True, most=most)
+    _draw_stays(ax, robot, path, loop, pos, look, marks, most)
 
 
-def _draw_stays(ax, robot: str, path, loop, pos, look: Pen, marks) -> None:
+def _draw_stays(ax, robot: str, path, loop, pos, look: Pen, marks,
+                most: int = MAX_MARKS) -> None:
     """A loop per region the robot stays in (solid in the prefix, dashed in the
     suffix), where its own moves leave room and away from the region's
-    ``marks`` (points: a star, a graph node's id), the count when above one."""
+    ``marks`` (points: a star, a graph node's id), the count when above one;
+    at most ``most`` loops in each phase, evenly spread over the regions."""
     counts = {"prefix": stays(path), "suffix": stays(loop)}
     around = _around([path, loop])
     for phase, sign in (("prefix", -1), ("suffix", 1)):
-        for q, count in counts[phase].items():
+        for q, count in spread(list(counts[phase].items()), most):
             xy = (pos[q][0] + look.shift, pos[q][1] + look.shift)
             away = [_direction(pos[q], pos[o]) for o in around.get(q, ())]
             away += [_direction(xy, m) for m in marks.get(q, ())
@@ -481,12 +653,13 @@ def _draw_name(ax, robot: str, xy, look: Pen) -> None:
                 path_effects=_halo(), gid=f"name:{robot}")
 
 
-def _clear_names(fig) -> None:
+def _clear_names(fig, limits: Limits = NO_LIMITS) -> None:
     """Put each robot's name at the first spot beside its dot where it overlaps
     no region id, label, id box, other name, stay loop or star. Measured in
     display coordinates, so it runs once the layout is final."""
     renderer = fig.canvas.get_renderer()
     for ax in fig.axes:
+        limits.check()
         ax.apply_aspect()
         names = [t for t in ax.texts if (t.get_gid() or "").startswith("name:")]
         taken = [_extent(t, renderer) for t in ax.texts
@@ -494,6 +667,7 @@ def _clear_names(fig) -> None:
         taken += [p.get_window_extent(renderer) for p in ax.patches
                   if (p.get_gid() or "").startswith(("stay:", "meeting:"))]
         for name in names:
+            limits.check()
             for dx, dy, ha, va in (*NAME_SPOTS, NAME_SPOTS[0]):
                 name.set_position((dx, dy))
                 name.set_horizontalalignment(ha)
@@ -559,49 +733,89 @@ def _fmt(x) -> str:
     return str(x)
 
 
-def plan_figure(problem: Problem, result=None, *, faint: bool = False):
+def figure_inches(sizes: Sequence[tuple[float, float]], dpi: float
+                  ) -> tuple[float, float, float]:
+    """``(width, height, scale)``: the figure's inches for panels of ``sizes``
+    (and room for the legend and title), shrunk by ``scale <= 1`` so that at
+    ``dpi`` it has at most ``MAX_SIDE`` pixels a side and ``MAX_PIXELS`` in all."""
+    width = sum(s[0] for s in sizes) + 1.8
+    height = max(s[1] for s in sizes) + 1.2
+    scale = min(1.0, MAX_SIDE / (dpi * max(width, height)),
+                math.sqrt(MAX_PIXELS / (dpi * dpi * width * height)))
+    return width * scale, height * scale, scale
+
+
+def plan_figure(problem: Problem, result=None, *, faint: bool = False,
+                dpi: float = 150, limits: Limits = NO_LIMITS):
     """A matplotlib ``Figure`` of ``result``'s plan on ``problem``'s workspace
     (just the workspace when there is no plan); ``faint`` fades the plan, as
-    the animation's backdrop."""
+    the animation's backdrop. Sized for saving at ``dpi`` within the caps
+    (see the module's doc); ``limits`` are checked as it is built."""
     Figure, FigureCanvasAgg = _mpl()
     plan = None if result is None else result.plan
     groups = panels(problem)
-    sizes = [_panel_size(w) for w, _ in groups]
-    width = sum(s[0] for s in sizes) + 1.8
-    height = max(s[1] for s in sizes) + 1.2
+    width, height, _ = figure_inches([_panel_size(w) for w, _ in groups], dpi)
     fig = Figure(figsize=(width, height), dpi=100)
     FigureCanvasAgg(fig)
     axes = fig.subplots(1, len(groups), squeeze=False)[0]
+    most = max(4, MAX_MARKS // max(len(problem.robots), 1))
     for ax, (wts, robots) in zip(axes, groups, strict=True):
-        _draw_panel(ax, problem, plan, wts, robots)
+        limits.check()
+        _draw_panel(ax, problem, plan, wts, robots, most, limits)
         if faint:
             _fade(ax)
         if len(groups) > 1:
-            ax.set_title("robots " + ", ".join(robots), fontsize=9)
+            ax.set_title(_robots_title(robots), fontsize=9)
+    check_artists(fig)
     _legend(fig, problem, plan)
     fig.suptitle(_title(problem, result), fontsize=10)
-    fig.subplots_adjust(left=0.02, right=1 - 1.7 / width, top=1 - 0.9 / height,
-                        bottom=0.03, wspace=0.08)
-    _clear_names(fig)
+    fig.subplots_adjust(left=0.02, right=1 - min(1.7 / width, 0.5),
+                        top=1 - min(0.9 / height, 0.5), bottom=0.03, wspace=0.08)
+    _clear_names(fig, limits)
     return fig
 
 
-def _draw_panel(ax, problem: Problem, plan, wts: WTS, robots: Sequence[str]) -> None:
+def _robots_title(robots: Sequence[str]) -> str:
+    shown = ", ".join(robots[:8])
+    return f"robots {shown}" + (f" and {len(robots) - 8} more" if len(robots) > 8
+                                else "")
+
+
+def artist_count(fig) -> int:
+    """The artists a figure draws (patches, lines, texts, collections, images)."""
+    return sum(len(ax.patches) + len(ax.lines) + len(ax.texts) + len(ax.collections)
+               + len(ax.images) for ax in fig.axes)
+
+
+def check_artists(fig) -> None:
+    """Refuse a figure of more than ``MAX_ARTISTS`` artists (drawing one takes
+    memory and time in proportion)."""
+    n = artist_count(fig)
+    if n > MAX_ARTISTS:
+        raise PictureTooLarge(
+            f"the picture would have {n:,} artists, more than the cap of "
+            f"{MAX_ARTISTS:,}: draw a smaller team or workspace, or leave out "
+            "--plot / --animate")
+
+
+def _draw_panel(ax, problem: Problem, plan, wts: WTS, robots: Sequence[str],
+                most: int = MAX_MARKS, limits: Limits = NO_LIMITS) -> None:
     """The workspace of one panel, then its robots' paths, starts and names,
     then the stars of the suffix's meetings."""
-    pos = positions(wts)
+    pos = positions(wts, limits)
     unit = _unit(pos, wts)
-    draw_workspace(ax, wts, meeting_regions(problem), pos, unit)
+    draw_workspace(ax, wts, meeting_regions(problem), pos, unit, limits)
     looks = pens(problem, wts, robots, unit)
-    starred = [q for q in meetings(problem, plan) if q in pos]
+    starred = spread([q for q in meetings(problem, plan) if q in pos], MAX_TEXTS)
     marks = _marks(wts, starred, pos, unit)
     starts: dict[str, Region] = {}
     for r in robots:
+        limits.check()
         if plan is None:
             starts[r] = problem.wts[r].initial
         else:
             pre, suf = plan.path_of(r)
-            _draw_robot(ax, r, pre, suf, pos, looks[r], marks)
+            _draw_robot(ax, r, pre, suf, pos, looks[r], marks, most)
             starts[r] = (pre or suf)[0]
         _draw_start(ax, r, pos[starts[r]], looks[r])
         _draw_name(ax, r, pos[starts[r]], looks[r])
@@ -662,16 +876,20 @@ def _panel_size(wts: WTS) -> tuple[float, float]:
     layout = wts.layout or {}
     if layout.get("kind") == "map":
         return mapviz.panel_size(wts)
-    if layout.get("kind") == "grid":
-        return (max(4.0, 1.0 * layout["cols"]), max(4.0, 1.0 * layout["rows"]))
+    if layout.get("kind") == "grid":  # an inch a cell, MAX_PANEL_INCHES at most
+        cols, rows = layout["cols"], layout["rows"]
+        inch = min(1.0, MAX_PANEL_INCHES / max(cols, rows))
+        return (max(4.0, inch * cols), max(4.0, inch * rows))
     side = max(4.0, min(10.0, 1.2 * math.sqrt(len(wts.regions)) + 2))
     return side, side
 
 
-def plot_plan(problem: Problem, result, path, *, dpi: int = 150):
+def plot_plan(problem: Problem, result, path, *, dpi: int = 150,
+              limits: Limits = NO_LIMITS):
     """Draw ``result``'s plan to ``path`` (format from its suffix: png, svg,
-    pdf) and return the figure."""
-    fig = plan_figure(problem, result)
+    pdf) and return the figure; ``limits`` are checked while it is drawn."""
+    fig = plan_figure(problem, result, dpi=dpi, limits=limits)
+    limits.check()
     fig.savefig(path, dpi=dpi)
     return fig
 
@@ -721,20 +939,33 @@ class Film(NamedTuple):
     captions: list[str]
 
 
-def film(problem: Problem, result, turns: int = 2) -> Film:
+def check_frames(plan, turns: int = 2) -> int:
+    """The number of frames of the animation; refused above ``MAX_FRAMES``."""
+    n = len(plan.prefix) + turns * len(plan.suffix) + 1
+    if n > MAX_FRAMES:
+        raise PictureTooLarge(
+            f"the animation would have {n:,} frames, more than the cap of "
+            f"{MAX_FRAMES:,}: draw the plan with --plot instead")
+    return n
+
+
+def film(problem: Problem, result, turns: int = 2, dpi: float = 80,
+         limits: Limits = NO_LIMITS) -> Film:
     """The faint plan with a named marker per robot stepping through
     :func:`frames`; a ring around each region where a group meets now."""
     if result is None or result.plan is None:
         raise ValueError("no plan to animate: the spec has no plan")
     plan = result.plan
-    fig = plan_figure(problem, result, faint=True)
+    check_frames(plan, turns)
+    fig = plan_figure(problem, result, faint=True, dpi=dpi, limits=limits)
     steps = frames(plan, turns)
     captions = frame_captions(problem, plan, turns)
     movers = _movers(fig, problem)
-    rings = _rings(fig, problem)
+    rings = _rings(fig, problem, plan, steps)
     caption = fig.text(0.02, 0.02, "", fontsize=9, gid="caption")
 
     def update(k: int) -> list:
+        limits.check()
         at = dict(zip(plan.robots, steps[k], strict=True))
         for robot, (dot, name, pos, shift) in movers.items():
             xy = (pos[at[robot]][0] + shift, pos[at[robot]][1] + shift)
@@ -754,12 +985,12 @@ def film(problem: Problem, result, turns: int = 2) -> Film:
 
 
 def animate_plan(problem: Problem, result, path, *, turns: int = 2, fps: float = 2,
-                 dpi: int = 80):
+                 dpi: int = 80, limits: Limits = NO_LIMITS):
     """A GIF stepping through one prefix and ``turns`` turns of the suffix."""
     _mpl()
     from matplotlib.animation import FuncAnimation, PillowWriter
 
-    shown = film(problem, result, turns)
+    shown = film(problem, result, turns, dpi, limits)
     anim = FuncAnimation(shown.figure, shown.update, frames=len(shown.captions),
                          blit=False)
     # PillowWriter takes any positive fps (frame time 1000 / fps ms); its stub
@@ -793,10 +1024,12 @@ def _movers(fig, problem: Problem) -> dict:
     return out
 
 
-def _rings(fig, problem: Problem) -> list[tuple[Region, Any]]:
-    """A hidden ring around every meeting region, in every panel that has it."""
+def _rings(fig, problem: Problem, plan=None, steps=()) -> list[tuple[Region, Any]]:
+    """A hidden ring around every meeting region where a group meets in
+    ``steps`` (every meeting region without a plan), in every panel that has it."""
     out = []
-    meet = meeting_regions(problem)
+    meet = meeting_regions(problem) if plan is None else {
+        q for joint in steps for _, q in meetings_at(problem, plan.robots, joint)}
     for ax, (wts, _) in zip(fig.axes, panels(problem), strict=False):
         pos = positions(wts)
         unit = _unit(pos, wts)
