@@ -31,7 +31,8 @@ where they fit (``MAX_TEXTS``); each robot draws at most ``MAX_MARKS`` arrows
 and stay loops (shared out over the team); a graph without coordinates of
 more than ``MAX_SPRING`` nodes is laid out on a circle. A figure that still has
 more than ``MAX_ARTISTS`` artists, or an animation of more than
-``MAX_FRAMES`` frames, is refused (:class:`PictureTooLarge`, exit 2). Every
+``MAX_FRAMES`` frames, is refused (an animation's frames share
+``MAX_FILM_PIXELS`` pixels) (:class:`PictureTooLarge`, exit 2). Every
 loop checks the active limits (``limits.check()``), so ``--timeout`` and
 ``--max-memory`` hold while drawing.
 """
@@ -72,7 +73,10 @@ MAX_MARKS = 2_000
 MAX_SPRING = 500
 """Graph nodes laid out by forces at most (the layout is quadratic)."""
 MAX_ARTISTS = 20_000
-MAX_FRAMES = 600
+MAX_FRAMES = 400
+MAX_FILM_PIXELS = 50_000_000
+"""Pixels of all the frames of an animation together at most (the GIF writer
+holds every frame until the end): frames shrink to fit."""
 
 
 class PlotUnavailable(ImportError):
@@ -733,28 +737,31 @@ def _fmt(x) -> str:
     return str(x)
 
 
-def figure_inches(sizes: Sequence[tuple[float, float]], dpi: float
-                  ) -> tuple[float, float, float]:
+def figure_inches(sizes: Sequence[tuple[float, float]], dpi: float,
+                  pixels: float = MAX_PIXELS) -> tuple[float, float, float]:
     """``(width, height, scale)``: the figure's inches for panels of ``sizes``
     (and room for the legend and title), shrunk by ``scale <= 1`` so that at
-    ``dpi`` it has at most ``MAX_SIDE`` pixels a side and ``MAX_PIXELS`` in all."""
+    ``dpi`` it has at most ``MAX_SIDE`` pixels a side and ``pixels`` in all."""
     width = sum(s[0] for s in sizes) + 1.8
     height = max(s[1] for s in sizes) + 1.2
     scale = min(1.0, MAX_SIDE / (dpi * max(width, height)),
-                math.sqrt(MAX_PIXELS / (dpi * dpi * width * height)))
+                math.sqrt(pixels / (dpi * dpi * width * height)))
     return width * scale, height * scale, scale
 
 
 def plan_figure(problem: Problem, result=None, *, faint: bool = False,
-                dpi: float = 150, limits: Limits = NO_LIMITS):
+                dpi: float = 150, limits: Limits = NO_LIMITS,
+                pixels: float = MAX_PIXELS):
     """A matplotlib ``Figure`` of ``result``'s plan on ``problem``'s workspace
     (just the workspace when there is no plan); ``faint`` fades the plan, as
     the animation's backdrop. Sized for saving at ``dpi`` within the caps
-    (see the module's doc); ``limits`` are checked as it is built."""
+    (``pixels`` at most; see the module's doc); ``limits`` are checked as it
+    is built."""
     Figure, FigureCanvasAgg = _mpl()
     plan = None if result is None else result.plan
     groups = panels(problem)
-    width, height, _ = figure_inches([_panel_size(w) for w, _ in groups], dpi)
+    width, height, _ = figure_inches([_panel_size(w) for w, _ in groups], dpi,
+                                     pixels)
     fig = Figure(figsize=(width, height), dpi=100)
     FigureCanvasAgg(fig)
     axes = fig.subplots(1, len(groups), squeeze=False)[0]
@@ -956,8 +963,9 @@ def film(problem: Problem, result, turns: int = 2, dpi: float = 80,
     if result is None or result.plan is None:
         raise ValueError("no plan to animate: the spec has no plan")
     plan = result.plan
-    check_frames(plan, turns)
-    fig = plan_figure(problem, result, faint=True, dpi=dpi, limits=limits)
+    n = check_frames(plan, turns)
+    fig = plan_figure(problem, result, faint=True, dpi=dpi, limits=limits,
+                      pixels=min(MAX_PIXELS, MAX_FILM_PIXELS / n))
     steps = frames(plan, turns)
     captions = frame_captions(problem, plan, turns)
     movers = _movers(fig, problem)
@@ -986,17 +994,60 @@ def film(problem: Problem, result, turns: int = 2, dpi: float = 80,
 
 def animate_plan(problem: Problem, result, path, *, turns: int = 2, fps: float = 2,
                  dpi: int = 80, limits: Limits = NO_LIMITS):
-    """A GIF stepping through one prefix and ``turns`` turns of the suffix."""
+    """A GIF stepping through one prefix and ``turns`` turns of the suffix.
+
+    What never changes (workspace, faint plan, legend, title) is rendered
+    once; each frame restores it and draws only what :func:`film`'s
+    ``update`` changed (blitting), so a frame costs a few artists, not the
+    whole workspace again. Returns the :class:`Film`."""
+    import numpy as np
+
     _mpl()
-    from matplotlib.animation import FuncAnimation, PillowWriter
+    from PIL import Image
 
     shown = film(problem, result, turns, dpi, limits)
-    anim = FuncAnimation(shown.figure, shown.update, frames=len(shown.captions),
-                         blit=False)
-    # PillowWriter takes any positive fps (frame time 1000 / fps ms); its stub
-    # says int.
-    anim.save(path, writer=PillowWriter(fps=fps), dpi=dpi)  # type: ignore[arg-type]
-    return anim
+    fig = shown.figure
+    fig.set_dpi(dpi)
+    for artist in shown.update(0):
+        artist.set_animated(True)  # left out of the backdrop
+    canvas = fig.canvas
+    canvas.draw()
+    backdrop = canvas.copy_from_bbox(fig.bbox)
+    renderer = canvas.get_renderer()
+    images: list[Any] = []
+    for k in range(len(shown.captions)):
+        limits.check()
+        canvas.restore_region(backdrop)
+        for artist in shown.update(k):
+            if artist.get_visible():
+                artist.draw(renderer)
+        rgb = np.ascontiguousarray(np.asarray(canvas.buffer_rgba())[..., :3])
+        if not images:
+            palette = gif_palette(rgb)
+        images.append(Image.fromarray(rgb).quantize(palette=palette,
+                                                    dither=Image.Dither.NONE))
+    images[0].save(path, format="GIF", save_all=True, append_images=images[1:],
+                   duration=round(1000 / fps), loop=0)
+    return shown
+
+
+def gif_palette(rgb):
+    """One palette for every frame (quantizing each frame on its own is most
+    of a GIF's time): the first frame's colours and every colour the frames
+    add (robots, the meeting ring, the caption)."""
+    import numpy as np
+    from matplotlib.colors import to_rgb
+    from PIL import Image
+
+    keys = [HIGHLIGHT, STAR_FILL, MEET_FILL, "black", "white", *COLORS]
+    strip = np.repeat(np.array([[round(255 * c) for c in to_rgb(k)] for k in keys],
+                               np.uint8), 64, axis=0)
+    width = rgb.shape[1]
+    rows = -(-len(strip) // width)
+    pad = np.full((rows * width, 3), 255, np.uint8)
+    pad[:len(strip)] = strip
+    sample = np.concatenate([rgb, pad.reshape(rows, width, 3)])
+    return Image.fromarray(sample).quantize(255, method=Image.Quantize.MEDIANCUT)
 
 
 def _movers(fig, problem: Problem) -> dict:
