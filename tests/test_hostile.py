@@ -397,3 +397,251 @@ def test_memory_room_is_what_is_left_under_the_tightest_cap():
     assert memory_room() is None
     assert memory_room(Limits(max_memory=10**15)) > 10**14
     assert memory_room(Limits(max_memory=1)) == 0
+
+
+# --- maps: checked from the image header, read within the limits -----------------
+
+
+def map_spec(tmp_path, width: int, height: int, *, cell: float, mode: str = "L",
+             inflate: float = 0.0, name: str = "m") -> Path:
+    """A map spec on a ``width x height`` image of ``mode`` (free, a wall every
+    500 pixels: it compresses to a few KB), 0.05 m a pixel."""
+    import numpy as np
+    from PIL import Image
+
+    pixels = np.full((height, width), 255, np.uint8)
+    pixels[::500, :] = 0
+    pixels[:, ::500] = 0
+    img = Image.fromarray(pixels, "L").convert(mode)
+    img.save(tmp_path / f"{name}.png", optimize=True)
+    (tmp_path / f"{name}.yaml").write_text(
+        f"image: {name}.png\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
+    return spec(tmp_path, f"workspace:\n  map: {name}.yaml\n  cell: {cell}\n"
+                f"  inflate: {inflate}\nrobots:\n  r: {{start: [1.0, 1.0]}}\n"
+                "task: G F r@1\n", f"{name}-spec.yaml")
+
+
+@pytest.mark.parametrize("width, height, cell, cells", [
+    (3000, 3000, 0.05, "3,000x3,000 = 9,000,000 cells"),   # 13 KB of PNG
+    (4000, 2500, 0.05, "2,500x4,000 = 10,000,000 cells"),
+    (6000, 6000, 0.15, "2,000x2,000 = 4,000,000 cells"),
+])
+@pytest.mark.parametrize("command", ["plan", "check"])
+def test_a_map_of_too_many_cells_is_refused_before_decoding(tmp_path, width, height,
+                                                            cell, cells, command):
+    path = map_spec(tmp_path, width, height, cell=cell)
+    run = run_cli([command, path, "--max-memory", "500M"], tmp_path)
+    assert run.code == 2, run.text
+    assert "cells; at most 2,000,000 (take larger cells)" in run.text
+    assert cells in run.text
+    assert run.seconds < 3 + 1 and run.peak_mb < 150, (run.seconds, run.peak_mb)
+
+
+@pytest.mark.parametrize("width, mode, cap", [(8000, "L", 200), (6000, "RGB", 150)])
+@pytest.mark.parametrize("command", ["plan", "check"])
+def test_a_map_image_over_the_memory_left_is_refused_from_its_header(
+        tmp_path, width, mode, cap, command):
+    path = map_spec(tmp_path, width, width, cell=2.0, mode=mode)
+    run = run_cli([command, path, "--max-memory", f"{cap}M"], tmp_path)
+    assert run.code == 3, run.text
+    assert f"resource limit reached: memory limit of {cap} MiB: the map image " \
+        in run.text and "to read" in run.text
+    assert run.seconds < 3 + 1 and run.peak_mb <= cap + 50, (run.seconds,
+                                                            run.peak_mb)
+
+
+@pytest.mark.parametrize("command", ["plan", "check"])
+def test_timeout_holds_while_a_map_is_read(tmp_path, command):
+    # 64 million pixels inflated: tens of seconds of pixel work
+    path = map_spec(tmp_path, 8000, 8000, cell=2.0, inflate=0.3)
+    run = run_cli([command, path, "--timeout", "3"], tmp_path)
+    assert run.code == 3, run.text
+    assert "resource limit reached: time limit of 3 s" in run.text
+    # check counts from the job's start, plan from the process's: 1 s of start-up
+    assert run.seconds < 3 + 1 + 1.5, run.seconds
+
+
+def test_a_map_within_the_memory_cap_reads_in_bands(tmp_path):
+    """An 8000x8000 map reads in less than a tenth of what it once took
+    (2.26 GB): the pixels go in bands, never whole-image float arrays."""
+    path = map_spec(tmp_path, 8000, 8000, cell=2.0)
+    run = run_cli(["check", path, "--max-memory", "600M"], tmp_path, wall=120)
+    assert "no region or label '1'" in run.text, run.text  # loaded, then refused
+    assert run.code == 2 and run.peak_mb < 600, run.peak_mb
+
+
+# --- special files: refused at once, exit 2, everywhere a path is read ------------
+
+
+def _special(tmp_path, kind: str) -> Path:
+    """A path that is not a regular file: a FIFO, a loop, a directory, a device."""
+    where = tmp_path / f"special-{kind}"
+    if kind == "fifo":
+        os.mkfifo(where)
+    elif kind == "loop":
+        where.symlink_to(where.name)
+    elif kind == "directory":
+        where.mkdir()
+    elif kind == "device":
+        where.symlink_to("/dev/zero")
+    elif kind == "dangling":
+        where.symlink_to("nowhere")
+    return where
+
+
+SPECIAL = {"fifo": "is a named pipe (FIFO), not a regular file",
+           "loop": "is a symbolic link loop",
+           "directory": "is a directory",
+           "device": "is a character device, not a regular file",
+           "dangling": "is a dangling symbolic link (to nowhere)"}
+
+
+@pytest.mark.parametrize("kind", list(SPECIAL))
+@pytest.mark.parametrize("command", ["plan", "check"])
+def test_a_special_spec_file_is_refused_at_once(tmp_path, kind, command):
+    where = _special(tmp_path, kind)
+    run = run_cli([command, where, "-q"] if command == "check" else [command, where],
+                  tmp_path, wall=20)
+    assert run.code == 2, run.text
+    if command == "check" and kind == "directory":  # check DIR: its specs
+        assert run.err == "ltlsym: no spec files found\n"
+    else:
+        assert SPECIAL[kind] in run.text and "internal error" not in run.text
+    assert "Traceback" not in run.err and run.seconds < 3
+
+
+@pytest.mark.parametrize("kind", list(SPECIAL))
+@pytest.mark.parametrize("what", ["map", "image"])
+def test_a_special_map_or_map_image_is_refused_at_once(tmp_path, kind, what):
+    path = map_spec(tmp_path, 40, 40, cell=0.5)
+    where = _special(tmp_path, kind)
+    if what == "map":
+        path.write_text(path.read_text().replace("map: m.yaml", f"map: {where.name}"))
+    else:
+        meta = tmp_path / "m.yaml"
+        meta.write_text(meta.read_text().replace("image: m.png",
+                                                 f"image: {where.name}"))
+    run = run_cli(["plan", path], tmp_path, wall=20)
+    assert run.code == 2, run.text
+    assert SPECIAL[kind] in run.text or (kind == "directory" and what == "image"
+                                         and "is a directory" in run.text)
+    key = "workspace.map" if what == "map" else "image"
+    assert f": {key}: " in run.err, run.err
+    assert "Traceback" not in run.err and run.seconds < 3
+
+
+def test_check_dir_names_what_it_skips(tmp_path):
+    folder = tmp_path / "specs"
+    folder.mkdir()
+    (folder / "ok.yaml").write_text((ROOT / "specs" / "paper.yaml").read_text())
+    os.mkfifo(folder / "pipe.yaml")
+    (folder / "loop.yaml").symlink_to("loop.yaml")
+    (folder / "gone.yml").symlink_to("nowhere.yaml")
+    (folder / "sub.yaml").mkdir()
+    (folder / "notes.txt").write_text("not a spec")
+    run = run_cli(["check", folder, "-q", "--engine", "explicit"], tmp_path)
+    assert run.code == 0, run.text
+    skipped = sorted(line for line in run.err.splitlines() if "skipped" in line)
+    assert skipped == [
+        f"ltlsym: warning: skipped {folder / 'gone.yml'}: is a dangling symbolic "
+        "link (to nowhere.yaml)",
+        f"ltlsym: warning: skipped {folder / 'loop.yaml'}: is a symbolic link loop "
+        "(too many levels of symbolic links)",
+        f"ltlsym: warning: skipped {folder / 'pipe.yaml'}: is a named pipe (FIFO), "
+        "not a regular file: a spec is read from a file",
+        f"ltlsym: warning: skipped {folder / 'sub.yaml'}: is a directory, not a "
+        "spec file"]
+    assert "1 specs: 1 ok" in run.out and "notes" not in run.err
+
+
+@pytest.mark.parametrize("kind", ["fifo", "device"])
+def test_an_output_file_that_is_special_is_refused_at_once(tmp_path, kind):
+    where = _special(tmp_path, kind)
+    run = run_cli(["check", ROOT / "specs" / "paper.yaml", "-q", "-o", where,
+                   "--resume"], tmp_path, wall=20)
+    assert run.code == 2, run.text
+    assert run.err.strip().startswith(f"ltlsym: --output {where}: cannot write: it "
+                                      "is a ")
+    assert run.seconds < 3
+
+
+# --- pictures: capped, drawn within the limits, stopped at once --------------------
+
+
+def png_size(path: Path) -> tuple[int, int]:
+    import struct
+
+    return struct.unpack(">II", path.read_bytes()[16:24])
+
+
+def test_a_large_grid_is_drawn_coarse_within_the_caps(tmp_path):
+    from ltlsym import viz
+
+    png = tmp_path / "x.png"
+    run = run_cli(["plan", grid_spec(tmp_path, 100, 100), "--plot", png,
+                   "--timeout", "60"], tmp_path, wall=90)
+    assert run.code == 0, run.text
+    width, height = png_size(png)
+    assert max(width, height) <= viz.MAX_SIDE and width * height <= viz.MAX_PIXELS
+    from PIL import Image
+
+    with Image.open(png) as img:  # Pillow opens it (it refused 15,270x15,180)
+        img.load()
+    assert run.peak_mb < 500, run.peak_mb  # 1.6 GB once
+
+
+def test_max_memory_holds_while_drawing(tmp_path):
+    png = tmp_path / "x.png"
+    run = run_cli(["plan", grid_spec(tmp_path, 100, 100), "--plot", png,
+                   "--max-memory", "150M"], tmp_path, wall=90)
+    assert run.code == 3, run.text
+    assert "resource limit reached: memory limit of 150 MiB" in run.err
+    assert run.peak_mb <= 150 + 50, run.peak_mb
+    assert not png.exists() and "Traceback" not in run.err
+
+
+def animated_spec(tmp_path) -> Path:
+    """A robot round a 20x20 grid: solved in a second, a GIF of 153 frames."""
+    return spec(tmp_path, "workspace:\n  grid: {rows: 20, cols: 20}\nrobots:\n"
+                "  r0: {start: 1}\ntask: G F r0@400 & G F r0@1\n")
+
+
+def test_timeout_holds_while_animating(tmp_path):
+    gif = tmp_path / "x.gif"
+    run = run_cli(["plan", animated_spec(tmp_path), "--animate", gif,
+                   "--timeout", "6"], tmp_path)
+    assert run.code == 3, run.text
+    assert run.err.strip().splitlines()[-1] == (
+        f"ltlsym: resource limit reached: time limit of 6 s while drawing "
+        f"--animate {gif} (the plan is above; no picture written)")
+    assert "cost" in run.out  # the plan was printed before drawing
+    assert run.seconds < 6 + 1 + 1, run.seconds
+    assert not gif.exists()
+
+
+def test_sigterm_ends_drawing_at_once(tmp_path):
+    out, err = tmp_path / "out", tmp_path / "err"
+    gif = tmp_path / "x.gif"
+    with open(out, "wb") as fo, open(err, "wb") as fe:
+        child = subprocess.Popen([sys.executable, "-m", "ltlsym", "plan",
+                                  str(animated_spec(tmp_path)), "--animate",
+                                  str(gif)], stdout=fo, stderr=fe, cwd=ROOT,
+                                 stdin=subprocess.DEVNULL, start_new_session=True)
+        try:
+            deadline = time.monotonic() + 60
+            while "cost" not in out.read_text() and time.monotonic() < deadline:
+                time.sleep(0.05)  # the plan is printed: drawing has begun
+            time.sleep(0.5)
+            sent = time.monotonic()
+            child.send_signal(signal.SIGTERM)
+            code = child.wait(timeout=30)
+            took = time.monotonic() - sent
+        finally:
+            if child.poll() is None:
+                os.killpg(child.pid, signal.SIGKILL)
+                child.wait()
+    assert code == 143, err.read_text()
+    assert err.read_text().strip().splitlines()[-1] == "ltlsym: terminated"
+    assert took < 1.5, took  # once: "terminated", then 40 s more
+    assert not gif.exists() and not list(tmp_path.glob(".x*.gif"))
