@@ -491,3 +491,128 @@ def test_missing_matplotlib_gives_a_clear_error(monkeypatch, paper):
     monkeypatch.setitem(sys.modules, "matplotlib.figure", None)
     with pytest.raises(viz.PlotUnavailable, match=r"ltlsym\[plot\]"):
         viz.plan_figure(problem, result)
+
+
+# --- large workspaces: coarser, never larger ----------------------------------------
+
+
+def grid_problem(rows: int, cols: int, labels: int = 0, meet: int = 0):
+    """One robot round the border of a ``rows x cols`` grid; ``labels``
+    regions labelled (two names), ``meet`` meeting regions for a pair."""
+    import yaml
+
+    names = {q: (["a"] if q % 2 else ["b"]) for q in range(2, 2 + labels)}
+    data = {"workspace": {"grid": {"rows": rows, "cols": cols}, "labels": names},
+            "robots": {"r0": {"start": 1}, "r1": {"start": 1}},
+            "task": f"G F r0@{rows * cols} & G F r0@1"}
+    if meet:
+        data["groups"] = [{"robots": ["r0", "r1"],
+                           "meet_at": list(range(1, 1 + meet))}]
+    return ltlsym.model.problem_from_dict(yaml.safe_load(yaml.safe_dump(data)),
+                                          "grid")
+
+
+def test_the_picture_size_fits_the_caps_whatever_the_workspace():
+    for sizes in ([(4.0, 4.0)], [(300.0, 4.0)], [(24.0, 24.0)] * 6,
+                  [(1e4, 1e4)]):
+        for dpi in (40, 80, 150, 600):
+            w, h, scale = viz.figure_inches(sizes, dpi)
+            assert 0 < scale <= 1
+            assert max(w, h) * dpi <= viz.MAX_SIDE + 1e-6
+            assert w * h * dpi * dpi <= viz.MAX_PIXELS * (1 + 1e-9)
+    assert viz.figure_inches([(4.0, 4.0)], 150)[2] == 1  # small: as it was
+
+
+@pytest.mark.parametrize("rows, cols", [(120, 120), (1, 3000), (60, 700)])
+def test_a_large_grid_is_one_mesh_without_ids(rows, cols, tmp_path):
+    problem = grid_problem(rows, cols, labels=viz.MAX_TEXTS + 10, meet=30)
+    result = ltlsym.solve(problem, engine=ENGINE)
+    png = tmp_path / "big.png"
+    fig = viz.plot_plan(problem, result, png)
+    (ax,) = fig.axes
+    mesh = by_gid(ax, "grid:cells")
+    assert len(mesh) == 1 and not by_gid(ax, "region:") and not by_gid(ax, "id:")
+    shades = viz.grid_shades(problem.wts["r0"], viz.meeting_regions(problem))
+    assert shades.shape == (rows, cols) and (shades == 2).sum() == 30
+    assert set(by_gid(ax, "place:")) == {"place:a", "place:b"}  # each name once
+    assert not by_gid(ax, "label:")
+    assert viz.artist_count(fig) <= viz.MAX_ARTISTS
+    width, height = png_size(png.read_bytes())
+    assert max(width, height) <= viz.MAX_SIDE
+    assert width * height <= viz.MAX_PIXELS
+
+
+def test_a_large_graph_is_one_scatter_and_a_large_unplaced_graph_a_circle():
+    from ltlsym.model import WTS
+
+    n = viz.MAX_CELL_PATCHES + 100
+    moves = tuple((q, q % n + 1, 1) for q in range(1, n + 1))
+    placed = WTS(tuple(range(1, n + 1)), 1, moves, {},
+                 {"coords": {q: (q % 71, q // 71) for q in range(1, n + 1)}})
+    ax = viz._mpl()[0]().subplots()
+    pos = viz.positions(placed)
+    viz.draw_workspace(ax, placed, set(), pos, 1.0)
+    assert list(by_gid(ax, "graph:nodes")) == ["graph:nodes"]
+    assert not by_gid(ax, "region:") and not by_gid(ax, "id:")
+    unplaced = WTS(tuple(range(1, n + 1)), 1, moves, {}, {})
+    ring = viz.positions(unplaced)  # no force layout: a circle, at once
+    radii = {round(math.hypot(*xy), 6) for xy in ring.values()}
+    assert len(radii) == 1
+
+
+def test_arrows_and_stays_are_spread_over_a_long_plan():
+    assert viz.spread(list(range(10)), 20) == list(range(10))
+    picked = viz.spread(list(range(1000)), 7)
+    assert len(picked) == 7 and picked[0] == 0 and picked == sorted(picked)
+    gaps = {b - a for a, b in itertools.pairwise(picked)}
+    assert max(gaps) - min(gaps) <= 1
+
+
+def test_a_figure_over_the_artist_cap_is_refused(monkeypatch, tmp_path, capsys):
+    from ltlsym.cli import main
+
+    monkeypatch.setattr(viz, "MAX_ARTISTS", 10)
+    png = tmp_path / "p.png"
+    code = main(["plan", str(SPECS / "paper.yaml"), "--engine", ENGINE,
+                 "--plot", str(png)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and not png.exists()
+    assert err[-1].startswith("ltlsym: the picture would have ")
+    assert err[-1].endswith("artists, more than the cap of 10: draw a smaller team "
+                            "or workspace, or leave out --plot / --animate")
+
+
+def test_an_animation_over_the_frame_cap_is_refused(monkeypatch, tmp_path, capsys):
+    from ltlsym.cli import main
+
+    monkeypatch.setattr(viz, "MAX_FRAMES", 5)
+    gif = tmp_path / "p.gif"
+    code = main(["plan", str(SPECS / "paper.yaml"), "--engine", ENGINE,
+                 "--animate", str(gif)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and not gif.exists()
+    assert err[-1].startswith("ltlsym: the animation would have ")
+    assert err[-1].endswith("frames, more than the cap of 5: draw the plan with "
+                            "--plot instead")
+
+
+def test_the_frames_of_an_animation_share_a_pixel_budget(paper, monkeypatch):
+    problem, result = paper
+    n = len(viz.frames(result.plan))
+    monkeypatch.setattr(viz, "MAX_FILM_PIXELS", 200_000 * n)
+    fig = viz.film(problem, result, dpi=80).figure
+    w, h = fig.get_size_inches()
+    assert w * h * 80 * 80 <= 200_000 * (1 + 1e-9)
+
+
+def test_drawing_checks_the_limits(paper, tmp_path):
+    from ltlsym.errors import ResourceLimit
+    from ltlsym.limits import Limits
+
+    problem, result = paper
+    spent = Limits(timeout=0.0)
+    for draw in (viz.plot_plan, viz.animate_plan):
+        out = tmp_path / ("x.png" if draw is viz.plot_plan else "x.gif")
+        with pytest.raises(ResourceLimit, match="time limit of 0 s"):
+            draw(problem, result, out, limits=spent)
+        assert not out.exists()
