@@ -557,3 +557,55 @@ def test_quick_results_go_to_a_folder_of_their_own(bench_run, tmp_path):
     assert (quick / "engines.json").read_text() == "{}"
     assert {p.name: p.read_bytes() for p in bench_run.RESULTS.iterdir()} == before
     assert bench_run.QUICK_RESULTS != bench_run.RESULTS
+
+
+def test_expand_paths_names_the_entries_it_skips(tmp_path, caplog):
+    import logging
+
+    (tmp_path / "a.yaml").write_text((SPECS / "paper.yaml").read_text())
+    os.mkfifo(tmp_path / "b.yaml")
+    (tmp_path / "c.yml").symlink_to("c.yml")
+    (tmp_path / "d.yaml").symlink_to("missing.yaml")
+    (tmp_path / "e.yaml").mkdir()
+    (tmp_path / "f.txt").write_text("")
+    with caplog.at_level(logging.WARNING, logger="ltlsym"):
+        found = batch.expand_paths([tmp_path])
+    assert found == [str(tmp_path / "a.yaml")]
+    skipped = [r.getMessage().split(":")[0] for r in caplog.records]
+    assert skipped == [f"skipped {tmp_path / n}" for n in ("b.yaml", "c.yml",
+                                                           "d.yaml", "e.yaml")]
+
+
+def test_a_symbolic_link_loop_is_a_bad_input_row(tmp_path):
+    loop = tmp_path / "loop.yaml"
+    loop.symlink_to("loop.yaml")
+    assert batch.resolved(loop) == str(loop)  # no RuntimeError
+    (row,) = batch.run_batch([loop])
+    assert row["exit_code"] == 2 and row["status"] == "error"
+    assert row["error"] == f"{loop}: is a symbolic link loop (too many levels of " \
+        "symbolic links)"
+
+
+def test_resume_refuses_an_output_that_is_not_a_regular_file(tmp_path):
+    fifo = tmp_path / "rows.jsonl"
+    os.mkfifo(fifo)
+    with pytest.raises(InputError, match="is a named pipe"):
+        batch.resume_rows(fifo, {})
+
+
+def test_loading_counts_against_a_jobs_time_limit(tmp_path, monkeypatch):
+    import ltlsym.model.spec as spec_module
+
+    seen = {}
+    real = spec_module.load_spec
+
+    def load(path, *, limits=None, **kw):
+        seen["limits"] = limits
+        return real(path, limits=limits, **kw)
+
+    monkeypatch.setattr(spec_module, "load_spec", load)
+    row = batch.check_spec(str(SPECS / "paper.yaml"), engine="explicit",
+                           timeout=30, solve_options={"max_memory": 2**33})
+    assert row["exit_code"] == 0, row
+    limits = seen["limits"]
+    assert (limits.timeout, limits.max_memory) == (30, 2**33)

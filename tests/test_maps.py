@@ -753,3 +753,115 @@ def test_the_map_image_shades_the_inflation():
     shaded = rgb[2, 1].tolist()
     assert shaded == rgb[1, 2].tolist() and shaded not in (white, dark)
     assert rgb[1, 1].tolist() == white   # sqrt(2) m away: not inflated
+
+
+# ---------------------------------------------------------------- bands and headers
+
+
+def full_blocked(omap, inflate: float, unknown: str = "obstacle"):
+    """The inflation on the whole image at once (the reference for the bands)."""
+    from scipy.ndimage import distance_transform_edt
+
+    blocked = omap.classes == OCCUPIED
+    if unknown == "obstacle":
+        blocked |= omap.classes == UNKNOWN
+    radius = inflate / omap.meta.resolution
+    if radius < 1 or not blocked.any() or blocked.all():
+        return blocked
+    return distance_transform_edt(~blocked) <= radius + maps.EPS
+
+
+def brute_free(blocked, k: float):
+    """A cell is free when no pixel it overlaps is blocked: cell by cell."""
+    height, width = blocked.shape
+    rows, cols = int(math.floor(height / k + maps.EPS)), \
+        int(math.floor(width / k + maps.EPS))
+    up = blocked[::-1]
+    out = np.zeros((rows, cols), bool)
+    for r in range(rows):
+        for c in range(cols):
+            r0, r1 = math.floor(r * k + maps.EPS), min(math.ceil((r + 1) * k
+                                                                 - maps.EPS), height)
+            c0, c1 = math.floor(c * k + maps.EPS), min(math.ceil((c + 1) * k
+                                                                 - maps.EPS), width)
+            out[r, c] = not up[r0:r1, c0:c1].any()
+    return out[::-1]
+
+
+@given(st.data())
+def test_bands_give_what_the_whole_image_gives(data):
+    import ltlsym.model.maps as m
+
+    height = data.draw(st.integers(1, 24))
+    width = data.draw(st.integers(1, 24))
+    cells = data.draw(st.lists(st.sampled_from([F, F, F, X, U]),
+                               min_size=height * width, max_size=height * width))
+    classes = np.array(cells, np.uint8).reshape(height, width)
+    omap = maps.OccupancyMap(meta(), classes)
+    inflate = data.draw(st.sampled_from([0.0, 1.0, 1.5, 2.0, 3.3]))
+    k = data.draw(st.sampled_from([1.0, 1.5, 2.0, 2.5, 3.0]))
+    band = data.draw(st.integers(1, 3 * width))
+    saved = m.BAND_PIXELS
+    m.BAND_PIXELS = band  # bands of one row up to a few: every seam is tried
+    try:
+        blocked = maps.blocked_pixels(omap, inflate)
+        free = maps.free_cells(blocked, k)
+    finally:
+        m.BAND_PIXELS = saved
+    assert (blocked == full_blocked(omap, inflate)).all()
+    assert free.shape == brute_free(blocked, k).shape
+    assert (free == brute_free(blocked, k)).all()
+
+
+@pytest.mark.parametrize("kind", ["L", "LA", "RGB", "RGBA", "I;16", "P"])
+def test_read_map_in_bands_classifies_as_the_whole_image(tmp_path, kind,
+                                                         monkeypatch):
+    rng = np.random.default_rng(7)
+    pixels = rng.integers(0, 256, (23, 17), dtype=np.uint8)
+    if kind == "I;16":
+        img = Image.fromarray(pixels.astype(np.uint16) * 257)
+    else:
+        img = Image.fromarray(pixels, "L").convert(kind)
+    img.save(tmp_path / "m.png")
+    data = {"image": "m.png", "resolution": 1.0, "origin": [0.0, 0.0, 0.0],
+            "negate": 0, "occupied_thresh": 0.65, "free_thresh": 0.196}
+    (tmp_path / "m.yaml").write_text(yaml.safe_dump(data))
+    whole = maps.classify(*maps.read_image(tmp_path / "m.png"),
+                          maps.read_meta(tmp_path / "m.yaml"))
+    monkeypatch.setattr(maps, "BAND_PIXELS", 40)  # two or three rows a band
+    banded = maps.read_map(tmp_path / "m.yaml").classes
+    assert (banded == whole).all()
+
+
+def test_the_cell_count_is_checked_before_any_pixel_is_decoded(tmp_path,
+                                                               monkeypatch):
+    data = rooms_spec(tmp_path)
+    monkeypatch.setattr(maps, "MAX_CELLS", 50)
+
+    def no_decoding(*args, **kwargs):
+        raise AssertionError("decoded")
+
+    monkeypatch.setattr(maps, "_raw_channels", no_decoding)
+    text = "\n".join(spec_errors(tmp_path, data))
+    assert "workspace.cell: cell 1.0 m cuts the " in text
+    assert "cells; at most 50 (take larger cells)" in text
+
+
+def test_the_pixel_count_is_checked_from_the_header(tmp_path, monkeypatch):
+    path = write_map(tmp_path, np.full((30, 40), 255))
+    monkeypatch.setattr(maps, "MAX_PIXELS", 1000)
+    monkeypatch.setattr(maps, "_raw_channels", lambda img: pytest.fail("decoded"))
+    with pytest.raises(SpecErrors, match=r"has 40x30 pixels; at most 1,000 are read"):
+        maps.read_map(path)
+
+
+def test_a_map_image_larger_than_the_memory_left_is_a_resource_limit(tmp_path):
+    from ltlsym.errors import ResourceLimit
+    from ltlsym.limits import Limits, rss_bytes
+
+    path = write_map(tmp_path, np.full((300, 400), 255))
+    tight = Limits(max_memory=rss_bytes() + 100_000)  # 120,000 pixels need more
+    with pytest.raises(ResourceLimit, match=r"the map image .*m\.png \(400x300 "
+                       r"pixels\) needs about .* to read"):
+        maps.read_map(path, tight)
+    assert maps.read_map(path).classes.shape == (300, 400)  # no cap: read
