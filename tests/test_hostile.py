@@ -453,13 +453,13 @@ def test_a_map_image_over_the_memory_left_is_refused_from_its_header(
 
 @pytest.mark.parametrize("command", ["plan", "check"])
 def test_timeout_holds_while_a_map_is_read(tmp_path, command):
-    # 64 million pixels inflated: tens of seconds of pixel work
+    # 64 million pixels decoded, classified and inflated: seconds of pixel work
     path = map_spec(tmp_path, 8000, 8000, cell=2.0, inflate=0.3)
-    run = run_cli([command, path, "--timeout", "3"], tmp_path)
+    run = run_cli([command, path, "--timeout", "1"], tmp_path)
     assert run.code == 3, run.text
-    assert "resource limit reached: time limit of 3 s" in run.text
+    assert "resource limit reached: time limit of 1 s" in run.text
     # check counts from the job's start, plan from the process's: 1 s of start-up
-    assert run.seconds < 3 + 1 + 1.5, run.seconds
+    assert run.seconds < 1 + 1 + 1.5, run.seconds
 
 
 def test_a_map_within_the_memory_cap_reads_in_bands(tmp_path):

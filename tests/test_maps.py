@@ -798,16 +798,17 @@ def test_bands_give_what_the_whole_image_gives(data):
                                min_size=height * width, max_size=height * width))
     classes = np.array(cells, np.uint8).reshape(height, width)
     omap = maps.OccupancyMap(meta(), classes)
-    inflate = data.draw(st.sampled_from([0.0, 1.0, 1.5, 2.0, 3.3]))
+    inflate = data.draw(st.sampled_from([0.0, 1.0, 1.5, 2.0, 2.9, 3.3, 5.0]))
     k = data.draw(st.sampled_from([1.0, 1.5, 2.0, 2.5, 3.0]))
     band = data.draw(st.integers(1, 3 * width))
-    saved = m.BAND_PIXELS
-    m.BAND_PIXELS = band  # bands of one row up to a few: every seam is tried
+    disk = data.draw(st.sampled_from([0, m.MAX_DISK]))  # 0: distance transforms
+    saved = m.BAND_PIXELS, m.MAX_DISK
+    m.BAND_PIXELS, m.MAX_DISK = band, disk  # bands of one row up to a few
     try:
         blocked = maps.blocked_pixels(omap, inflate)
         free = maps.free_cells(blocked, k)
     finally:
-        m.BAND_PIXELS = saved
+        m.BAND_PIXELS, m.MAX_DISK = saved
     assert (blocked == full_blocked(omap, inflate)).all()
     assert free.shape == brute_free(blocked, k).shape
     assert (free == brute_free(blocked, k)).all()

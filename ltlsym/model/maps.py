@@ -55,6 +55,9 @@ MAX_CELLS = 2_000_000
 header before decoding: each costs work and memory whether free or not."""
 MAP_FILE_BYTES = 2**20
 BAND_PIXELS = 1 << 20
+MAX_DISK = 16
+"""Inflation radii (pixels) up to this are dilations by a disk, larger ones
+distance transforms."""
 """Pixels per band of rows when classifying, inflating and cutting into
 cells: temporaries stay a few bands' worth, not whole-image float arrays."""
 EPS = 1e-9  # slack on cell boundaries computed in floating point
@@ -448,11 +451,40 @@ def blocked_pixels(omap: OccupancyMap, inflate: float = 0.0,
     for a, b in bands(height, blocked.shape[1]):
         lo, hi = max(0, a - reach - 1), min(height, b + reach + 1)
         near = blocked[lo:hi]
-        if near.any():
-            out[a:b] = (distance_transform_edt(~near) <= radius + EPS)[a - lo:b - lo]
-        else:
+        if not near.any():
             out[a:b] = False
+        elif reach <= MAX_DISK:
+            out[a:b] = dilate_disk(near, radius)[a - lo:b - lo]
+        else:
+            out[a:b] = (distance_transform_edt(~near) <= radius + EPS)[a - lo:b - lo]
         limits.check()
+    return out
+
+
+def dilate_disk(blocked: np.ndarray, radius: float) -> np.ndarray:
+    """Pixels whose centre lies within ``radius`` pixels of a blocked pixel's
+    centre: the disk as rows of half-width ``w(dy) = isqrt(r^2 - dy^2)``, each
+    a running maximum along the rows, shifted by ``dy`` (the same pixels as
+    the distance transform, in integers; some ten times faster for small
+    radii)."""
+    from scipy.ndimage import maximum_filter1d
+
+    reach = math.floor(radius + EPS)
+    r2 = (radius + EPS) ** 2
+    height = blocked.shape[0]
+    pixels = blocked.view(np.uint8)
+    out = np.zeros_like(blocked)
+    rows: dict[int, np.ndarray] = {}
+    for dy in range(-reach, reach + 1):
+        w = math.isqrt(math.floor(r2 - dy * dy))
+        if w not in rows:
+            rows[w] = maximum_filter1d(pixels, 2 * w + 1, axis=1, mode="constant",
+                                       cval=0).view(bool)
+        row = rows[w]
+        if dy >= 0:
+            out[dy:] |= row[:height - dy]
+        else:
+            out[:dy] |= row[-dy:]
     return out
 
 
