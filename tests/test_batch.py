@@ -213,7 +213,9 @@ def test_code_that_ignores_the_deadline_is_stopped_by_the_alarm(monkeypatch):
 
     monkeypatch.setattr(batch, "_fill_row", spin)
     row = batch.check_spec(str(SPECS / "paper.yaml"), timeout=0.1)
-    assert row["exit_code"] == 3 and "hard time limit" in row["error"]
+    assert row["exit_code"] == 3, row
+    assert row["error"] == "resource limit reached: time limit of 0.1 s"
+    assert row["seconds"] < 0.1 + 0.3 + 1.0  # the job's own alarm, not 2 T + 1
     assert signal.getsignal(signal.SIGALRM) == signal.SIG_DFL  # restored
 
 
@@ -741,3 +743,54 @@ def test_an_internal_error_is_echoed_short(monkeypatch):
     row = batch.check_spec(WALLED, "explicit", False, None, False, {})
     assert row["exit_code"] == 1 and row["error"].startswith("internal error: ")
     assert len(row["error"]) < 500 and batch.row_problem(row) is None
+
+def test_expand_paths_names_the_entries_it_skips(tmp_path, caplog):
+    import logging
+
+    (tmp_path / "a.yaml").write_text((SPECS / "paper.yaml").read_text())
+    os.mkfifo(tmp_path / "b.yaml")
+    (tmp_path / "c.yml").symlink_to("c.yml")
+    (tmp_path / "d.yaml").symlink_to("missing.yaml")
+    (tmp_path / "e.yaml").mkdir()
+    (tmp_path / "f.txt").write_text("")
+    with caplog.at_level(logging.WARNING, logger="ltlsym"):
+        found = batch.expand_paths([tmp_path])
+    assert found == [str(tmp_path / "a.yaml")]
+    skipped = [r.getMessage().split(":")[0] for r in caplog.records]
+    assert skipped == [f"skipped {tmp_path / n}" for n in ("b.yaml", "c.yml",
+                                                           "d.yaml", "e.yaml")]
+
+
+def test_a_symbolic_link_loop_is_a_bad_input_row(tmp_path):
+    loop = tmp_path / "loop.yaml"
+    loop.symlink_to("loop.yaml")
+    assert batch.resolved(loop) == str(loop)  # no RuntimeError
+    (row,) = batch.run_batch([loop])
+    assert row["exit_code"] == 2 and row["status"] == "error"
+    assert row["error"] == f"{loop}: is a symbolic link loop (too many levels of " \
+        "symbolic links)"
+
+
+def test_resume_refuses_an_output_that_is_not_a_regular_file(tmp_path):
+    fifo = tmp_path / "rows.jsonl"
+    os.mkfifo(fifo)
+    with pytest.raises(InputError, match="is a named pipe"):
+        batch.resume_rows(fifo, {})
+
+
+def test_loading_counts_against_a_jobs_time_limit(tmp_path, monkeypatch):
+    import ltlsym.model.spec as spec_module
+
+    seen = {}
+    real = spec_module.load_spec
+
+    def load(path, *, limits=None, **kw):
+        seen["limits"] = limits
+        return real(path, limits=limits, **kw)
+
+    monkeypatch.setattr(spec_module, "load_spec", load)
+    row = batch.check_spec(str(SPECS / "paper.yaml"), engine="explicit",
+                           timeout=30, solve_options={"max_memory": 2**33})
+    assert row["exit_code"] == 0, row
+    limits = seen["limits"]
+    assert (limits.timeout, limits.max_memory) == (30, 2**33)
