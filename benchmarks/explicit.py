@@ -93,14 +93,19 @@ def run(problem: Problem, alpha, timeout: float, hoa: str | None = None) -> dict
 
 
 def cases(quick: bool):
+    """The paper's case (both alphas, both automata) and the family; with
+    ``quick`` one paper case and two small family members, seconds each."""
     paper = ltlsym.load_spec(ROOT / "specs" / "paper.yaml")
     yield paper, 1, None
+    if quick:
+        yield grid_problem(2, 4), 1, None
+        yield grid_problem(3, 3), 1, None
+        return
     yield paper, 10, None
     yield paper, 1, PAPER_NBA
     yield paper, 10, PAPER_NBA
-    family = [(2, 4), (2, 6), (2, 8), (3, 3), (3, 4), (3, 5)]
-    if not quick:
-        family += [(2, 10), (2, 12), (4, 3), (3, 6)]
+    family = [(2, 4), (2, 6), (2, 8), (3, 3), (3, 4), (3, 5), (2, 10), (2, 12),
+              (4, 3), (3, 6)]
     for robots, n in family:
         yield grid_problem(robots, n), 1, None
 
@@ -108,8 +113,12 @@ def cases(quick: bool):
 def main(argv=None) -> None:
     ap_ = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap_.add_argument("--quick", action="store_true")
-    ap_.add_argument("--timeout", type=float, default=120)
+    ap_.add_argument("--timeout", type=float, default=None,
+                     help="seconds per case (default 120, quick 30)")
+    ap_.add_argument("--out", type=Path, default=OUT)
     args = ap_.parse_args(argv)
+    if args.timeout is None:
+        args.timeout = 30.0 if args.quick else 120.0
     rows = []
     head = (f"{'case':<23} {'alpha':>5} {'nba':>4} {'reachable':>10} {'edges':>11} "
             f"{'cost':>7} {'product':>8} {'scc':>6} {'search':>7} {'total':>7}")
@@ -130,9 +139,10 @@ def main(argv=None) -> None:
               f"{row['reachable_states']:>10} {row['reachable_edges']:>11} {cost:>7} "
               f"{row['seconds_product']:>8.3f} {row['seconds_scc']:>6.3f} "
               f"{row['seconds_search']:>7.3f} {row['seconds_solve']:>7.3f}", flush=True)
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    OUT.write_text(json.dumps({"benchmark": "explicit", "rows": rows}, indent=1) + "\n")
-    print(f"wrote {OUT.relative_to(ROOT)}")
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps({"benchmark": "explicit", "rows": rows}, indent=1)
+                        + "\n")
+    print(f"wrote {args.out}")
 
 
 if __name__ == "__main__":

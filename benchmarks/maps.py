@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import json
 import platform
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -115,7 +116,12 @@ def main(argv=None) -> int:
                                "target_seconds": TARGET_SECONDS, "rows": rows},
                               indent=2) + "\n")
     print(f"wrote {OUT.relative_to(ROOT)}")
-    return 0 if all(r["within_target"] for r in rows) else 1
+    slow = [r for r in rows if not r["within_target"]]
+    for r in slow:
+        print(f"maps.py: {r['pixels']} pixels, cell {r['cell_m']:g} m, inflate "
+              f"{r['inflate_m']:g} m: abstraction took {r['abstract_s']:.2f} s, over "
+              f"the {TARGET_SECONDS:g} s target", file=sys.stderr)
+    return 1 if slow else 0
 
 
 if __name__ == "__main__":

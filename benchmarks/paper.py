@@ -54,13 +54,14 @@ def run(problem, engine: str, options: dict, budget: float, nba=None) -> dict:
     """One solve through the public API; the row of the tables."""
     import ltlsym
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     try:
         res = ltlsym.solve(problem, engine=engine, timeout=budget, nba=nba,
                            max_memory=MAX_MEMORY, **options)
     except MemoryError:
         return {"engine": engine, "pruned": options.get("prune", True),
                 "status": "out of memory", "seconds": time.perf_counter() - t0,
+                "cpu_seconds": time.process_time() - c0,
                 **dict.fromkeys(("satisfiable", "cost", "prefix_cost", "suffix_cost",
                                  "reduced_regions", "prune_iterations",
                                  "product_states", "reduced_product_states",
@@ -83,6 +84,7 @@ def run(problem, engine: str, options: dict, budget: float, nba=None) -> dict:
         "reachable_states": st.get("reachable_states"),
         "seconds_prune": st.get("seconds_prune"),
         "seconds": time.perf_counter() - t0,
+        "cpu_seconds": time.process_time() - c0,
     }
 
 

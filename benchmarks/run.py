@@ -170,11 +170,26 @@ def run_script(name: str, budget: float | None, wall: float,
     code = os.waitstatus_to_exitcode(status)
     proc.returncode = code
     record["status"] = "ok" if code == 0 else f"failed (exit {code})"
-    lines = stderr.strip().splitlines()
-    record["note"] = lines[-1] if code and lines else ""
+    record["note"] = failure_reason(code, stderr, stdout, wall) if code else ""
     if code and usage and memory and usage.ru_maxrss * 1024 > 0.9 * memory:
         record["note"] = f"memory cap of {memory >> 20} MB reached; " + record["note"]
     return record
+
+
+def failure_reason(code: int, stderr: str, stdout: str, cpu: float) -> str:
+    """Why a script failed, in one line: the signal that ended it, else the
+    last line it wrote on stderr (a traceback's last line is the error), else
+    on stdout."""
+    if code == -signal.SIGXCPU:
+        return f"CPU limit of {max(1, int(cpu))} s reached (SIGXCPU)"
+    if code < 0:
+        name = signal.Signals(-code).name if -code in signal.valid_signals() else ""
+        return f"killed by signal {-code} {name}".rstrip()
+    for text in (stderr, stdout):
+        lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
+        if lines:
+            return lines[-1][:300]
+    return f"exit {code} without a word on stdout or stderr"
 
 
 def _wait(proc: subprocess.Popen, wall: float):
@@ -517,7 +532,11 @@ def main(argv: list[str] | None = None) -> int:
                    fresh=not args.summary_only)
     (results / "summary.md").write_text(text)
     print(f"wrote {results / 'summary.md'}" + (" and scaling.png" if plotted else ""))
-    return 0 if all(r["status"] in ("ok", "absent") for r in runs) else 1
+    failed = [r for r in runs if r["status"] not in ("ok", "absent")]
+    for r in failed:
+        print(f"run.py: {r['name']}: {r['status']}: {r.get('note') or 'no reason given'}",
+              file=sys.stderr)
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

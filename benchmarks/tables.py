@@ -166,6 +166,12 @@ def _sizes(regions: dict, robots: Sequence[str]) -> str:
     return ", ".join(str(regions[r]) for r in robots)
 
 
+def cpu(r: dict) -> float:
+    """A solve's CPU seconds (wall seconds in files written before they were
+    measured)."""
+    return r["cpu_seconds"] if r.get("cpu_seconds") is not None else r["seconds"]
+
+
 def paper_table(data: dict) -> str:
     """The README's table: the paper's figures beside ours (default pruning)."""
     ref = data["paper_reference"]
@@ -190,10 +196,10 @@ def paper_table(data: dict) -> str:
          f"{count(p['reachable_states'])} reachable"),
         ("optimum", "(not reported)", f"{p['cost']:g} = {p['prefix_cost']:g} + "
          f"{p['suffix_cost']:g}, {alike} (optimal for the robots)"),
-        ("time, full model", "", f"explicit {secs(full['explicit']['seconds'])} s, "
-         f"symbolic {secs(full['symbolic']['seconds'])} s"),
-        ("time, pruned", "", f"explicit {secs(pruned['explicit']['seconds'])} s, "
-         f"symbolic {secs(pruned['symbolic']['seconds'])} s"),
+        ("CPU time, full model", "", f"explicit {secs(cpu(full['explicit']))} s, "
+         f"symbolic {secs(cpu(full['symbolic']))} s"),
+        ("CPU time, pruned", "", f"explicit {secs(cpu(pruned['explicit']))} s, "
+         f"symbolic {secs(cpu(pruned['symbolic']))} s"),
     ]
     return table(("", "paper", "ltlsym"), rows)
 
@@ -237,10 +243,10 @@ def pruning_paper_table(data: dict) -> str:
 
 def _solve_cell(r: dict) -> str:
     if r["status"] == "ok":
-        return secs(r["seconds"])
+        return secs(cpu(r))
     if r["status"] == "skipped":
         return "skipped"
-    return f"> {secs(r['seconds'])} ({r['status']})"
+    return f"> {secs(cpu(r))} ({r['status']})"
 
 
 def _maybe(x: object) -> str:
@@ -259,8 +265,9 @@ def pruning_scaling_table(data: dict) -> str:
              _maybe(r["pruned"]["reduced_product_states"]), _solve_cell(r["full"]),
              _solve_cell(r["pruned"]), _maybe(r["full"]["cost"]),
              _maybe(r["pruned"]["cost"])) for r in data["scaling"]]
-    return (table(head, rows) + f"\n\n(At most {data['budget_seconds']:g} s per "
-            f"solve; Python {data['machine']['python']}.)")
+    return (table(head, rows) + "\n\n(CPU seconds of `ltlsym.solve`, at most "
+            f"{data['budget_seconds']:g} s per solve; Python "
+            f"{data['machine']['python']}.)")
 
 
 # --- benchmarks/maps.py: map abstraction ----------------------------------------------

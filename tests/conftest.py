@@ -1,12 +1,15 @@
-"""Test-suite setup: hypothesis profiles, and the command in a child process.
+"""Test-suite setup: hypothesis profiles, CPU seconds per test, and the
+command in a child process.
 
-``ci`` (the default) runs every property test with the example count written
-at the test (``examples(n)`` from profiles.py; 100 where none is written);
-``dev`` runs a fifth of them, for quick local runs:
-``HYPOTHESIS_PROFILE=dev python -m pytest`` (or ``--hypothesis-profile dev``).
-Neither times single examples (solving is uneven by nature) and both print
-the ``@reproduce_failure`` blob of a failing example, so a CI failure can be
-replayed locally.
+``dev`` (the default, what ``python -m pytest`` runs) runs a fifth of the
+examples of every property test, the same ones on every run; ``ci`` (what
+``.ci/run`` runs: ``HYPOTHESIS_PROFILE=ci python -m pytest``) runs the count
+written at the test (``examples(n)`` from profiles.py; 100 where none is
+written), new ones on every run: the long property runs. Both run the same
+tests with the same checks. Neither times single examples (solving is uneven
+by nature) and both print the ``@reproduce_failure`` blob of a failing
+example, so a CI failure can be replayed locally. ``--cpu-durations N``
+lists the N tests that took the most CPU seconds.
 """
 
 from __future__ import annotations
@@ -29,14 +32,63 @@ _SLOW_OK = [HealthCheck.too_slow, HealthCheck.data_too_large,
 PROFILES = {"ci": 100, "dev": 20}
 
 for _name, _count in PROFILES.items():
+    # dev draws the same examples on every run (a quick run takes the same time
+    # each time, no rare slow example); ci draws new ones (it explores)
     settings.register_profile(_name, max_examples=_count, deadline=None,
-                              suppress_health_check=_SLOW_OK, print_blob=True)
+                              suppress_health_check=_SLOW_OK, print_blob=True,
+                              derandomize=_name == "dev")
 
-_chosen = os.environ.get("HYPOTHESIS_PROFILE", "ci")
+_chosen = os.environ.get("HYPOTHESIS_PROFILE", "dev")
 if _chosen not in PROFILES:
     raise SystemExit(f"HYPOTHESIS_PROFILE={_chosen!r}: choose one of "
                      f"{', '.join(PROFILES)}")
 settings.load_profile(_chosen)
+
+
+# --- CPU seconds per test: ``--cpu-durations N`` ---------------------------------
+
+
+def pytest_addoption(parser) -> None:
+    parser.addoption("--cpu-durations", type=int, default=None, metavar="N",
+                     help="list the N tests that took the most CPU seconds (this "
+                     "process and the children it waited for; setup and "
+                     "teardown included): wall times mislead on a shared machine")
+
+
+def _cpu_now() -> float:
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item, nextitem):
+    item._cpu_start = _cpu_now()
+    yield
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    report = outcome.get_result()
+    if call.when == "teardown" and hasattr(item, "_cpu_start"):
+        report.user_properties.append(("cpu_s", _cpu_now() - item._cpu_start))
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config) -> None:
+    n = config.getoption("--cpu-durations")
+    if n is None:
+        return
+    cpu = {}
+    for reports in terminalreporter.stats.values():
+        for r in reports:
+            for key, value in getattr(r, "user_properties", ()):
+                if key == "cpu_s":
+                    cpu[r.nodeid] = value
+    total = sum(cpu.values())
+    terminalreporter.write_sep("=", f"CPU seconds per test (total {total:.1f})")
+    for nodeid, value in sorted(cpu.items(), key=lambda kv: -kv[1])[: n or None]:
+        terminalreporter.write_line(f"{value:8.2f}  {nodeid}")
 
 
 # --- the ltlsym command in a child process, under limits ------------------------

@@ -1,5 +1,6 @@
 """Example counts of property tests, scaled by the active hypothesis profile
-(see conftest.py): ``examples(300)`` is 300 under ``ci`` and 60 under ``dev``."""
+(see conftest.py): ``examples(300)`` is 300 under ``ci`` (``.ci/run``) and 60
+under ``dev`` (the default)."""
 
 from __future__ import annotations
 
