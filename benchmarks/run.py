@@ -55,6 +55,13 @@ QUICK_RESULTS = HERE / "results-quick"
 SCRIPTS = ("translate", "explicit", "engines", "paper", "maps")
 QUICK_ARGS = {"engines": ["--sizes", "1x5", "2x5", "3x5"]}
 """``--quick`` flags for the scripts that have no ``--quick`` of their own."""
+QUICK_WALL = 90.0
+"""``--quick``: wall (and CPU) seconds per script at most ..."""
+QUICK_TOTAL = 285.0
+"""... and all scripts together within this (under 5 minutes): each script gets
+at most an equal share of what the scripts before it left."""
+QUICK_BUDGET = 20.0
+"""``--quick``: seconds per solve, passed on as the scripts' budget."""
 SIZE_KEYS = ("product_states", "nominal_product", "nominal_states", "product",
              "reachable_states", "states")
 TIME_KEYS = ("seconds", "wall_s", "seconds_total", "total_seconds", "time", "wall")
@@ -190,6 +197,23 @@ def failure_reason(code: int, stderr: str, stdout: str, cpu: float) -> str:
         if lines:
             return lines[-1][:300]
     return f"exit {code} without a word on stdout or stderr"
+
+
+def run_all(names: Sequence[str], budget: float | None, wall: float,
+            extra: dict, quick: bool, memory: int | None, tree: Path,
+            total: float | None = None) -> list[dict]:
+    """Every script one after the other; with ``total``, each script's wall
+    limit is at most an equal share of the seconds left for the rest."""
+    started = time.monotonic()
+    runs = []
+    for k, name in enumerate(names):
+        limit = wall
+        if total is not None:
+            left = total - (time.monotonic() - started)
+            limit = max(1.0, min(wall, left / (len(names) - k)))
+        runs.append(run_script(name, budget, limit, extra.get(name, ()), quick,
+                               memory, tree))
+    return runs
 
 
 def _wait(proc: subprocess.Popen, wall: float):
@@ -473,13 +497,14 @@ def _raise_interrupt(signum, frame):
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--budget", type=float, default=None,
-                    help="per-solve budget in seconds, passed as --budget or --timeout")
+                    help="per-solve budget in seconds, passed as --budget or "
+                    f"--timeout (default: the scripts' own; quick {QUICK_BUDGET:g})")
     ap.add_argument("--quick", action="store_true",
                     help="small sizes (the scripts' --quick); results go to "
                     "benchmarks/results-quick/")
     ap.add_argument("--wall", type=float, default=None,
                     help="wall limit per script in seconds (default 1800, "
-                    "quick 600); CPU seconds are capped at it too")
+                    f"quick {QUICK_WALL:g}); CPU seconds are capped at it too")
     ap.add_argument("--max-memory", type=parse_size, default=None, metavar="SIZE",
                     help="address-space cap per script process, e.g. 8G "
                     "(default: half the machine's memory)")
@@ -495,7 +520,9 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     results = args.results or (QUICK_RESULTS if args.quick else RESULTS)
     results.mkdir(parents=True, exist_ok=True)
-    wall = args.wall or (600.0 if args.quick else 1800.0)
+    wall = args.wall or (QUICK_WALL if args.quick else 1800.0)
+    if args.quick and args.budget is None:
+        args.budget = QUICK_BUDGET
     memory = args.max_memory or memory_default()
     extra = {n: shlex.split(a) for n, a in
              (x.split("=", 1) for x in args.script_args if "=" in x)}
@@ -510,9 +537,9 @@ def main(argv: list[str] | None = None) -> int:
         tree = ROOT if same else scratch_tree(results)
         started = utc_now()
         try:
-            runs = [run_script(n, args.budget, wall, extra.get(n, ()), args.quick,
-                               memory, tree)
-                    for n in (args.only or SCRIPTS)]
+            runs = run_all(args.only or SCRIPTS, args.budget, wall, extra,
+                           args.quick, memory, tree,
+                           QUICK_TOTAL if args.quick else None)
         except KeyboardInterrupt:
             print("run.py: stopped; the script running was killed", file=sys.stderr)
             return 130
@@ -534,8 +561,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"wrote {results / 'summary.md'}" + (" and scaling.png" if plotted else ""))
     failed = [r for r in runs if r["status"] not in ("ok", "absent")]
     for r in failed:
-        print(f"run.py: {r['name']}: {r['status']}: {r.get('note') or 'no reason given'}",
-              file=sys.stderr)
+        reason = r.get("note") or "no reason given"
+        print(f"run.py: {r['name']}: {r['status']}: {reason}", file=sys.stderr)
     return 1 if failed else 0
 
 

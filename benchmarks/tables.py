@@ -8,9 +8,10 @@ on a line of its own:
     <!-- /table: paper -->
 
 and is exactly what the entry ``paper`` of ``TABLES`` renders from its JSON
-file, so a figure in the docs is never typed by hand. A new table is one entry
-in ``TABLES`` (the JSON file's stem and a function of its data) and one pair
-of markers where it goes.
+file, so a figure in the docs is never typed by hand. An example's output is a
+block too (``<!-- output: NAME -->``): what the command prints now. A new
+table is one entry in ``TABLES`` (the JSON file's stem and a function of its
+data) and one pair of markers where it goes.
 
     python benchmarks/tables.py            # rewrite every block from the JSON files
     python benchmarks/tables.py --check    # change nothing; exit 1 if one is stale
@@ -25,15 +26,17 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import os
 import re
+import subprocess
 import sys
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
-BEGIN = re.compile(r"^<!-- table: ([a-z0-9-]+) -->$")
-END = re.compile(r"^<!-- /table: ([a-z0-9-]+) -->$")
+BEGIN = re.compile(r"^<!-- (?:table|output): ([a-z0-9-]+) -->$")
+END = re.compile(r"^<!-- /(?:table|output): ([a-z0-9-]+) -->$")
 
 
 class TableError(Exception):
@@ -241,6 +244,24 @@ def pruning_paper_table(data: dict) -> str:
                   "ltlsym (paper's Pi, given order)"), rows)
 
 
+def pruning_sizes_text(data: dict) -> str:
+    """docs/pruning.md: the reduced product sizes as products of their factors."""
+    nba = _variant(data, "pruned", "symbolic")["nba_states"]
+
+    def product(variant: str) -> str:
+        r = _variant(data, variant, "symbolic")
+        factors = [*r["reduced_regions"].values(), nba]
+        size = count(r["reduced_product_states"])
+        return " * ".join(map(str, factors)) + f" = {size}"
+
+    return ("With the paper's own construction (every meeting region) and the\n"
+            f"minimising order our reduced product has {product(MIN_ORDER)} states, "
+            f"with the\ndefault (one meeting region) {product('pruned')}.")
+
+
+MIN_ORDER = "pruned, paper's Pi, min order"
+
+
 def _solve_cell(r: dict) -> str:
     if r["status"] == "ok":
         return secs(cpu(r))
@@ -288,12 +309,29 @@ def maps_table(data: dict) -> str:
 # --- the registry ---------------------------------------------------------------------
 
 
+def command_output(args: Sequence[str], lines: int, more: str = "  ...") -> str:
+    """A fenced block of the first ``lines`` lines that ``ltlsym ARGS`` prints,
+    run from the checkout on this tree's ltlsym (then ``more`` if it printed
+    more)."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [str(ROOT), *filter(None, [os.environ.get("PYTHONPATH")])])}
+    out = subprocess.run([sys.executable, "-m", "ltlsym", *args], cwd=ROOT, env=env,
+                         capture_output=True, text=True, timeout=300)
+    printed = out.stdout.rstrip("\n").split("\n")
+    if out.returncode not in (0, 1) or not out.stdout:
+        raise TableError(f"ltlsym {' '.join(args)}: exit {out.returncode}: "
+                         f"{out.stderr.strip()[-300:]}")
+    shown = printed[:lines] + ([more] if len(printed) > lines else [])
+    return "\n".join(["```", *shown, "```"])
+
+
 @dataclasses.dataclass(frozen=True)
 class Table:
     """A generated block: the stem of its JSON file in the results folder and
-    the function that renders the file's data as markdown."""
+    the function that renders the file's data as markdown (``source`` None:
+    the block is a command's output, ``render`` gets no data)."""
 
-    source: str
+    source: str | None
     render: Callable[[dict], str]
 
 
@@ -302,8 +340,11 @@ TABLES: dict[str, Table] = {
     "engines-random": Table("engines-random", engines_random_text),
     "paper": Table("paper", paper_table),
     "pruning-paper": Table("paper", pruning_paper_table),
+    "pruning-sizes": Table("paper", pruning_sizes_text),
     "pruning-scaling": Table("paper", pruning_scaling_table),
     "maps": Table("maps", maps_table),
+    "plan-paper": Table(None, lambda _: command_output(["plan", "specs/paper.yaml"],
+                                                       8)),
 }
 
 
@@ -365,6 +406,8 @@ def load(source: str, results: Path) -> dict:
 def render(name: str, results: Path = RESULTS) -> str:
     """What the block ``name`` holds, rendered from its JSON file."""
     entry = TABLES[name]
+    if entry.source is None:
+        return entry.render({})
     data = load(entry.source, results)
     try:
         return entry.render(data).rstrip("\n")
