@@ -9,8 +9,9 @@ of 93,750; their NBA had 6 states and their 93,750 = 25^3 * 6 counts the three
 obstacle cells, ours counts the 22 free regions only).
 
 Part 2, the scaling family of ``benchmarks/engines.py`` (N robots on an ``n x n``
-grid, ``G F own target & (G F meet_1 | G F meet_2)``, its hand-built NBA): per
-engine the full and the pruned solve, pruning's speed-up and its optimality gap.
+grid, ``G F own target & (G F meet_1 | G F meet_2)``, solved for the objective
+``ltlsym.solve`` builds, as engines.py does by default): per engine the full
+and the pruned solve, pruning's speed-up and its optimality gap.
 
 Prints tables; writes ``benchmarks/results/paper.json``.
 
@@ -137,19 +138,22 @@ def comparison(rows: list[dict]) -> str:
 
 
 def scaling_rows(sizes, budget: float) -> list[dict]:
-    from engines import family_nba, family_problem
+    from engines import family_problem
+
+    from ltlsym.api import objective
 
     rows, failed = [], set()
     for size in sizes:
         robots, n = (int(x) for x in size.split("x"))
-        problem, nba = family_problem(robots, n), family_nba(robots, n)
+        problem = family_problem(robots, n)
+        nominal = problem.nominal_regions * objective(problem).nba.num_states
         for eng in ENGINES:
             if (eng, "full") in failed:
-                full = {**SKIPPED, "product_states": problem.nominal_regions * len(nba)}
+                full = {**SKIPPED, "product_states": nominal}
             else:
-                full = run(problem, eng, {"prune": False}, budget, nba)
+                full = run(problem, eng, {"prune": False}, budget)
             pruned = (SKIPPED if (eng, "pruned") in failed
-                      else run(problem, eng, {"prune": True}, budget, nba))
+                      else run(problem, eng, {"prune": True}, budget))
             for kind, r in (("full", full), ("pruned", pruned)):
                 if r["status"] != "ok":
                     failed.add((eng, kind))  # larger sizes would fail too

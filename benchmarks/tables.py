@@ -267,7 +267,7 @@ def _solve_cell(r: dict) -> str:
         return secs(cpu(r))
     if r["status"] == "skipped":
         return "skipped"
-    return f"> {secs(cpu(r))} ({r['status']})"
+    return f"{r['status']} after {secs(r['seconds'])} s wall"
 
 
 def _maybe(x: object) -> str:
