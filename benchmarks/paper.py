@@ -48,7 +48,7 @@ SKIPPED = {"status": "skipped", "seconds": None, "cost": None,
            "reduced_regions": None, "prune_iterations": None,
            "product_states": None, "reduced_product_states": None}
 DEFAULT_SIZES = ("1x5", "2x5", "3x5", "2x10", "3x10", "4x10")
-QUICK_SIZES = ("2x5", "3x5", "2x10")
+QUICK_SIZES = ("1x5", "2x5", "2x10")  # seconds each (3x5: explicit full ~9 s)
 
 
 def run(problem, engine: str, options: dict, budget: float, nba=None) -> dict:

@@ -53,7 +53,7 @@ ROOT = HERE.parent
 RESULTS = HERE / "results"
 QUICK_RESULTS = HERE / "results-quick"
 SCRIPTS = ("translate", "explicit", "engines", "paper", "maps")
-QUICK_ARGS = {"engines": ["--sizes", "1x5", "2x5", "3x5"]}
+QUICK_ARGS = {"engines": ["--sizes", "1x5", "2x5", "2x10"]}
 """``--quick`` flags for the scripts that have no ``--quick`` of their own."""
 QUICK_WALL = 90.0
 """``--quick``: wall (and CPU) seconds per script at most ..."""
