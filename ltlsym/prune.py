@@ -28,8 +28,13 @@ import itertools
 import math
 import random
 import time
+from collections import OrderedDict
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
 
 from .limits import Limits, Ticker, out_of_memory
 from .ltl import syntax as S
@@ -229,15 +234,201 @@ def _in_order(wts: WTS, regions: Iterable[Region]) -> list[Region]:
 # --- shortest paths and the initial reduced wTS ------------------------------
 
 
+class Graph:
+    """A wTS's moves as a CSR matrix for ``scipy.sparse.csgraph``, built once.
+
+    Self-loops are dropped (a stay never shortens a path). ``pre[v]`` lists the
+    moves into ``v`` as ``(u, cost)`` (indices), for walking shortest paths
+    back. ``positive``: every move between two regions costs more than 0, which
+    the tie rule of :func:`shortest_path` relies on (see :func:`_corridor`).
+    Distances from single sources are cached per set of avoided regions.
+    """
+
+    ROW_BUDGET = 1 << 23  # cached distances (floats) per graph: 64 MiB
+
+    def __init__(self, wts: WTS):
+        index = wts.index
+        moves = [(index[s], index[d], c) for s, d, c in wts.moves if s != d]
+        self.n = len(wts.regions)
+        self.src = np.fromiter((m[0] for m in moves), np.int64, len(moves))
+        self.dst = np.fromiter((m[1] for m in moves), np.int64, len(moves))
+        self.cost = np.fromiter((m[2] for m in moves), np.float64, len(moves))
+        self.positive = bool((self.cost > 0).all())
+        pre: list[list[tuple[int, float]]] = [[] for _ in range(self.n)]
+        for s, d, c in moves:
+            pre[d].append((s, float(c)))
+        self.pre = pre
+        self._masked: dict[frozenset, object] = {}
+        self._rows: OrderedDict[tuple, np.ndarray] = OrderedDict()
+        self._cached = 0
+
+    def matrix(self, avoid: frozenset[int]):
+        """The CSR matrix without the moves into ``avoid`` (region indices)."""
+        m = self._masked.get(avoid)
+        if m is None:
+            ok = ~np.isin(self.dst, np.fromiter(avoid, np.int64, len(avoid)))
+            m = csr_matrix((self.cost[ok], (self.src[ok], self.dst[ok])),
+                           shape=(self.n, self.n))
+            if len(self._masked) >= 16:
+                self._masked.pop(next(iter(self._masked)))
+            self._masked[avoid] = m
+        return m
+
+    def rows(self, sources: Sequence[int], avoid: frozenset[int]) -> list[np.ndarray]:
+        """Distances from each of ``sources`` (cost 0 there), one scipy run for
+        those not cached."""
+        todo = list(dict.fromkeys(s for s in sources if (avoid, s) not in self._rows))
+        if todo:
+            found = dijkstra(self.matrix(avoid), indices=todo)
+            for s, row in zip(todo, np.atleast_2d(found), strict=True):
+                self._keep((avoid, s), row)
+        out = []
+        for s in sources:
+            self._rows.move_to_end((avoid, s))
+            out.append(self._rows[(avoid, s)])
+        return out
+
+    def _keep(self, key: tuple, row: np.ndarray) -> None:
+        self._rows[key] = row
+        self._cached += len(row)
+        while self._cached > self.ROW_BUDGET and len(self._rows) > 1:
+            _, old = self._rows.popitem(last=False)
+            self._cached -= len(old)
+
+    def distances(self, sources: Mapping[int, float], avoid: frozenset[int]
+                  ) -> np.ndarray:
+        """Cheapest cost to every region from ``sources`` (index -> initial cost)."""
+        if len(sources) == 1 and next(iter(sources.values())) == 0:
+            return self.rows(list(sources), avoid)[0]
+        if all(c == 0 for c in sources.values()):
+            return dijkstra(self.matrix(avoid), indices=list(sources), min_only=True)
+        # initial costs: one more region, ahead of the sources, that moves to
+        # each at its cost (the sums are those of a search seeded with them)
+        m = self.matrix(avoid).tocoo()
+        extra = list(sources)
+        rows = np.concatenate([m.row, np.full(len(extra), self.n)])
+        cols = np.concatenate([m.col, np.array(extra, dtype=np.int64)])
+        data = np.concatenate([m.data, np.array([float(sources[q]) for q in extra])])
+        big = csr_matrix((data, (rows, cols)), shape=(self.n + 1, self.n + 1))
+        return dijkstra(big, indices=[self.n])[0, :self.n]
+
+
+_GRAPHS: OrderedDict[tuple[int, int], tuple[WTS, Graph]] = OrderedDict()
+MAX_GRAPHS = 32
+
+
+def graph_of(wts: WTS) -> Graph:
+    """The :class:`Graph` of ``wts``, shared by the wTSs that share its moves
+    (robots on one workspace, :func:`~ltlsym.model.builders.with_initial`)."""
+    key = (id(wts.regions), id(wts.moves))
+    hit = _GRAPHS.get(key)
+    if hit is not None and hit[0].regions is wts.regions and hit[0].moves is wts.moves:
+        _GRAPHS.move_to_end(key)
+        return hit[1]
+    g = Graph(wts)
+    _GRAPHS[key] = (wts, g)
+    while len(_GRAPHS) > MAX_GRAPHS:
+        _GRAPHS.popitem(last=False)
+    return g
+
+
 def shortest_path(wts: WTS, sources: Mapping[Region, float], targets: frozenset,
                   avoid: frozenset = frozenset(), kept: frozenset = frozenset(),
                   limits: Limits | None = None) -> tuple[list[Region], float] | None:
-    """Dijkstra from ``sources`` (region -> initial cost) to the nearest target.
+    """Cheapest path from ``sources`` (region -> initial cost) to the nearest target.
 
     Never enters ``avoid``. Among paths of equal cost the one entering fewest
     regions outside ``kept`` wins (then the lower region index), so consecutive
     paths share regions and ``|Q~_i|`` stays small. Returns ``(path, cost)``.
+
+    The costs come from one ``scipy.sparse.csgraph`` Dijkstra (cached per
+    source); the tie rule is then resolved on the moves of cheapest paths
+    only (:func:`_corridor`), with the very choices of a lexicographic Dijkstra
+    on ``(cost, new regions)``. Zero-cost moves between regions make that rule
+    depend on the order of the search: there the lexicographic Dijkstra runs
+    as it is (:func:`lexicographic_path`).
     """
+    g = graph_of(wts)
+    if not g.positive:
+        return lexicographic_path(wts, sources, targets, avoid, kept, limits)
+    index = wts.index
+    avoid_i = frozenset(index[q] for q in avoid if q in index)
+    seeds = {index[q]: c for q, c in sources.items()}
+    if not seeds:
+        return None
+    dist = g.distances(seeds, avoid_i)
+    ends = [index[t] for t in targets if t in index]
+    best = float(min((dist[t] for t in ends), default=math.inf))
+    if best == math.inf:
+        return None
+    tied = [t for t in ends if dist[t] == best]
+    kept_i = {index[q] for q in kept if q in index}
+    path = _corridor(g, dist, seeds, tied, kept_i, Ticker(limits, 1024))
+    if path is None:  # a cost too small to change a sum: order-dependent ties
+        return lexicographic_path(wts, sources, targets, avoid, kept, limits)
+    regions = wts.regions
+    return [regions[k] for k in path], best
+
+
+def _corridor(g: Graph, dist: np.ndarray, seeds: Mapping[int, float],
+              tied: list[int], kept: set[int], tick: Ticker) -> list[int] | None:
+    """The path a lexicographic Dijkstra on ``(cost, new regions)`` returns,
+    found on the moves of cheapest paths into the targets ``tied`` alone.
+
+    With positive moves such a search settles regions in the order of
+    ``(cost, new, index)``; a region's parent is the first settled one that
+    reaches it at its best ``(cost, new)``, a seed being its own (pushed
+    first) when its initial cost is already the best. So: walk the tight moves
+    (``dist[u] + c == dist[v]``, the same float sum) back from the targets,
+    count new regions forward in cost order, and take per region the tight
+    parent of fewest new regions, then least ``(cost, index)``; the target is
+    the one of fewest new regions, then least index. ``None`` when a tight
+    move adds nothing to the sum (a cost below the rounding of the other):
+    then that order is not the cost order.
+    """
+    pre = g.pre
+    dist = dist.tolist() if len(dist) <= 4096 else dist
+    own: set[int] = set()       # seeds whose initial cost is their best
+    parents: dict[int, list[int]] = {}
+    stack = list(dict.fromkeys(tied))
+    seen = set(stack)
+    while stack:
+        v = stack.pop()
+        tick()
+        dv = dist[v]
+        if seeds.get(v, math.inf) == dv:
+            own.add(v)
+            continue
+        ps = [u for u, c in pre[v] if dist[u] + c == dv]
+        if any(dist[u] == dv for u in ps):
+            return None
+        parents[v] = ps
+        for u in ps:
+            if u not in seen:
+                seen.add(u)
+                stack.append(u)
+    new: dict[int, int] = {}
+    parent: dict[int, int | None] = {}
+    for v in sorted(seen, key=lambda v: dist[v]):
+        fresh = 0 if v in kept else 1
+        if v in own:
+            new[v], parent[v] = fresh, None
+            continue
+        u = min(parents[v], key=lambda u: (new[u], dist[u], u))
+        new[v], parent[v] = new[u] + fresh, u
+    end = min(tied, key=lambda t: (new[t], t))
+    path = [end]
+    while parent[path[-1]] is not None:
+        path.append(parent[path[-1]])  # type: ignore[arg-type]
+    return path[::-1]
+
+
+def lexicographic_path(wts: WTS, sources: Mapping[Region, float],
+                       targets: frozenset, avoid: frozenset = frozenset(),
+                       kept: frozenset = frozenset(), limits: Limits | None = None
+                       ) -> tuple[list[Region], float] | None:
+    """:func:`shortest_path` by a Dijkstra on ``(cost, new regions, index)`` in
+    Python: the reference, and the search for zero-cost moves."""
     check = Ticker(limits, 1024)
     index = wts.index
     heap: list = []

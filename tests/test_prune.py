@@ -127,6 +127,97 @@ def test_shortest_path_prefers_kept_regions_among_equal_costs():
                            avoid=frozenset({2, 4, 5})) is None
 
 
+def reference_path(wts, sources, targets, avoid=frozenset(), kept=frozenset()):
+    """The pure-Python Dijkstra on ``(cost, new regions, region index)`` that
+    pruning used per pair of targets, kept as it was: the reference."""
+    import heapq
+    import itertools
+
+    index = wts.index
+    heap, tick, parent = [], itertools.count(), {}
+    for q, c in sources.items():
+        key = (c, 0 if q in kept else 1, index[q])
+        heapq.heappush(heap, (key, next(tick), q, None))
+    while heap:
+        key, _, q, prev = heapq.heappop(heap)
+        if q in parent:
+            continue
+        parent[q] = prev
+        if q in targets:
+            path = [q]
+            while parent[path[-1]] is not None:
+                path.append(parent[path[-1]])
+            return path[::-1], key[0]
+        for q2, c in wts.post(q):
+            if q2 in parent or q2 in avoid:
+                continue
+            nkey = (key[0] + c, key[1] + (0 if q2 in kept else 1), index[q2])
+            heapq.heappush(heap, (nkey, next(tick), q2, q))
+    return None
+
+
+COSTS = {"unit": st.just(1), "small integers": st.integers(1, 3),
+         "tenths": st.sampled_from([0.1, 0.2, 0.3, 0.7, 1.0]),  # 0.1 + 0.2 != 0.3
+         "reals": st.floats(0.01, 100, allow_nan=False),
+         "with zeros": st.sampled_from([0, 0, 1, 2, 0.5]),
+         "absorbed": st.sampled_from([1e17, 1.0, 3.0])}  # 1e17 + 1 == 1e17
+
+
+@st.composite
+def path_queries(draw):
+    """A random weighted graph (directed or not), sources with initial costs,
+    targets, avoided and kept regions."""
+    n = draw(st.integers(1, 14))
+    directed = draw(st.booleans())
+    cost = COSTS[draw(st.sampled_from(sorted(COSTS)))]
+    pairs = draw(st.sets(st.tuples(st.integers(1, n), st.integers(1, n)),
+                         max_size=4 * n))
+    seen, edges = set(), []
+    for a, b in sorted(pairs):
+        key = (a, b) if directed else tuple(sorted((a, b)))
+        if key not in seen:
+            seen.add(key)
+            edges.append([a, b, draw(cost)])
+    w = graph_wts(list(range(1, n + 1)), edges, 1, directed=directed,
+                  stay=draw(st.booleans()))
+    regions = st.integers(1, n)
+    if draw(st.booleans()):
+        sources = {draw(regions): 0}
+    else:
+        sources = draw(st.dictionaries(regions, st.sampled_from([0, 1, 0.3, 2.5]),
+                                       min_size=1, max_size=3))
+    targets = frozenset(draw(st.sets(regions, min_size=1, max_size=3)))
+    avoid = frozenset(draw(st.sets(regions, max_size=3)))
+    kept = frozenset(draw(st.sets(regions, max_size=n)))
+    return w, sources, targets, avoid, kept
+
+
+@settings(max_examples=examples(300))
+@given(path_queries())
+def test_shortest_paths_equal_the_reference_dijkstra(query):
+    """scipy's costs with the tie rule resolved afterwards give the reference's
+    path and cost exactly: ties, float sums, zero costs, several sources."""
+    w, sources, targets, avoid, kept = query
+    got = P.shortest_path(w, sources, targets, avoid, kept)
+    want = reference_path(w, sources, targets, avoid, kept)
+    assert (got is None) == (want is None)
+    if got is not None:
+        assert got[0] == want[0]
+        assert got[1] == want[1]
+
+
+def test_shortest_paths_share_one_graph_per_workspace():
+    from ltlsym.model.builders import with_initial
+
+    w = grid_wts(6, 6, 1)
+    robots = [with_initial(w, q) for q in (1, 6, 31)]
+    assert len({id(P.graph_of(r)) for r in robots}) == 1
+    for r in robots:
+        for t in (1, 18, 36):
+            query = ({r.initial: 0}, frozenset({t}), frozenset(), frozenset({8}))
+            assert P.shortest_path(r, *query) == reference_path(r, *query)
+
+
 def test_paper_example_sets_of_section_4b():
     # formula (2) of the paper on a line, robot 1 starting at 1
     task = parse("G F r@12 & G F r@3 & G !r@10 & (!r@3 U r@5) & G F g@9")
