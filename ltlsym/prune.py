@@ -23,6 +23,9 @@ See docs/pruning.md.
 
 from __future__ import annotations
 
+import bisect
+import dataclasses
+import functools
 import heapq
 import itertools
 import math
@@ -163,7 +166,14 @@ def requirement_options(f: Formula, cap: int = 64) -> list[frozenset[str]]:
 def _minimal(sets: list[frozenset]) -> list[frozenset]:
     """The inclusion-minimal sets of ``sets``, first occurrence order, no repeats."""
     uniq = list(dict.fromkeys(sets))
-    return [s for s in uniq if not any(t < s for t in uniq)]
+    by_size = sorted(uniq, key=len)
+    sizes = [len(t) for t in by_size]
+
+    def minimal(s: frozenset) -> bool:
+        smaller = by_size[:bisect.bisect_left(sizes, len(s))]
+        return not any(t < s for t in smaller)
+
+    return [s for s in uniq if minimal(s)]
 
 
 @dataclass(frozen=True)
@@ -235,40 +245,68 @@ def _in_order(wts: WTS, regions: Iterable[Region]) -> list[Region]:
 
 
 class Graph:
-    """A wTS's moves as a CSR matrix for ``scipy.sparse.csgraph``, built once.
+    """What pruning derives from a workspace, built once per workspace (on
+    first use) and shared by the robots on it: its moves as a CSR matrix for
+    ``scipy.sparse.csgraph``, distances from single sources (cached per set of
+    avoided regions), the moves into each region and each region's neighbours.
 
     Self-loops are dropped (a stay never shortens a path). ``pre[v]`` lists the
     moves into ``v`` as ``(u, cost)`` (indices), for walking shortest paths
     back. ``positive``: every move between two regions costs more than 0, which
     the tie rule of :func:`shortest_path` relies on (see :func:`_corridor`).
-    Distances from single sources are cached per set of avoided regions.
     """
 
     ROW_BUDGET = 1 << 23  # cached distances (floats) per graph: 64 MiB
 
     def __init__(self, wts: WTS):
-        index = wts.index
-        moves = [(index[s], index[d], c) for s, d, c in wts.moves if s != d]
+        self.wts = wts
         self.n = len(wts.regions)
-        self.src = np.fromiter((m[0] for m in moves), np.int64, len(moves))
-        self.dst = np.fromiter((m[1] for m in moves), np.int64, len(moves))
-        self.cost = np.fromiter((m[2] for m in moves), np.float64, len(moves))
-        self.positive = bool((self.cost > 0).all())
-        pre: list[list[tuple[int, float]]] = [[] for _ in range(self.n)]
-        for s, d, c in moves:
-            pre[d].append((s, float(c)))
-        self.pre = pre
         self._masked: dict[frozenset, object] = {}
         self._rows: OrderedDict[tuple, np.ndarray] = OrderedDict()
         self._cached = 0
+        self._adjacent: dict[Region, tuple[Region, ...]] = {}
+
+    @functools.cached_property
+    def _moves(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        index = self.wts.index
+        moves = [(index[s], index[d], c) for s, d, c in self.wts.moves if s != d]
+        return (np.fromiter((m[0] for m in moves), np.int64, len(moves)),
+                np.fromiter((m[1] for m in moves), np.int64, len(moves)),
+                np.fromiter((m[2] for m in moves), np.float64, len(moves)))
+
+    @functools.cached_property
+    def positive(self) -> bool:
+        return bool((self._moves[2] > 0).all())
+
+    @functools.cached_property
+    def pre(self) -> list[list[tuple[int, float]]]:
+        out: list[list[tuple[int, float]]] = [[] for _ in range(self.n)]
+        for s, d, c in zip(*(a.tolist() for a in self._moves), strict=True):
+            out[d].append((s, c))
+        return out
+
+    @functools.cached_property
+    def by_source(self) -> bool:
+        """Are the moves listed source by source, in region order (as the
+        builders list them)? Then a restriction can walk the kept regions."""
+        index = self.wts.index
+        src = [index[m[0]] for m in self.wts.moves]
+        return all(a <= b for a, b in zip(src, src[1:], strict=False))
+
+    def adjacent(self, q: Region) -> tuple[Region, ...]:
+        """:func:`neighbours`, remembered."""
+        out = self._adjacent.get(q)
+        if out is None:
+            out = self._adjacent[q] = tuple(neighbours(self.wts, q))
+        return out
 
     def matrix(self, avoid: frozenset[int]):
         """The CSR matrix without the moves into ``avoid`` (region indices)."""
         m = self._masked.get(avoid)
         if m is None:
-            ok = ~np.isin(self.dst, np.fromiter(avoid, np.int64, len(avoid)))
-            m = csr_matrix((self.cost[ok], (self.src[ok], self.dst[ok])),
-                           shape=(self.n, self.n))
+            src, dst, cost = self._moves
+            ok = ~np.isin(dst, np.fromiter(avoid, np.int64, len(avoid)))
+            m = csr_matrix((cost[ok], (src[ok], dst[ok])), shape=(self.n, self.n))
             if len(self._masked) >= 16:
                 self._masked.pop(next(iter(self._masked)))
             self._masked[avoid] = m
@@ -330,6 +368,29 @@ def graph_of(wts: WTS) -> Graph:
     while len(_GRAPHS) > MAX_GRAPHS:
         _GRAPHS.popitem(last=False)
     return g
+
+
+def restrict(problem: Problem, domains: Mapping[str, Iterable[Region]]) -> Problem:
+    """``problem.restrict(domains)``, each wTS by :func:`restrict_wts`."""
+    wts = {r: restrict_wts(w, domains[r]) if r in domains else w
+           for r, w in problem.wts.items()}
+    return dataclasses.replace(problem, wts=wts)
+
+
+def restrict_wts(wts: WTS, keep: Iterable[Region]) -> WTS:
+    """``wts.restrict(keep)``, walking only the kept regions' moves when the
+    moves are listed source by source (a workspace of a thousand regions and
+    a hundred robots: each growth step restricts every robot's wTS)."""
+    keep = set(keep)
+    if not graph_of(wts).by_source:
+        return wts.restrict(keep)
+    if wts.initial not in keep:
+        raise ValueError("a restriction must keep the initial region")
+    index = wts.index
+    regions = tuple(sorted((q for q in keep if q in index), key=index.__getitem__))
+    moves = tuple((q, d, c) for q in regions for d, c in wts.post(q) if d in keep)
+    return WTS(regions, wts.initial, moves,
+               {q: ls for q, ls in wts.labels.items() if q in keep}, wts.layout)
 
 
 def shortest_path(wts: WTS, sources: Mapping[Region, float], targets: frozenset,
@@ -536,6 +597,7 @@ def initial_domain(wts: WTS, props: RobotProps, order: str = "min",
     if order not in ORDERS:
         raise ValueError(f"order must be one of {ORDERS}, not {order!r}")
     targets, avoid = props.targets, props.avoid
+    prefetch(wts, targets, avoid, limits)
     if order == "given" or len(targets) <= 2:
         return chain_domain(wts, targets, avoid, limits).regions
     rest = targets[1:]
@@ -545,6 +607,25 @@ def initial_domain(wts: WTS, props: RobotProps, order: str = "min",
                       for p in itertools.permutations(rest))
         return min(candidates, key=lambda c: (len(c.regions), c.cost)).regions
     return _greedy_order(wts, targets, avoid, limits).regions
+
+
+def prefetch(wts: WTS, targets: Sequence[frozenset], avoid: frozenset,
+             limits: Limits | None = None) -> None:
+    """Distances from the start and from every one-region target, in one
+    multi-source run (a few, if many): every path between targets starts at
+    one of them."""
+    g = graph_of(wts)
+    if not g.positive:
+        return
+    index = wts.index
+    sources = [index[wts.initial]] + [index[q] for t in targets if len(t) == 1
+                                      for q in t if q in index]
+    avoid_i = frozenset(index[q] for q in avoid if q in index)
+    step = max(1, min(len(sources), g.ROW_BUDGET // (4 * max(1, g.n))))
+    for k in range(0, len(sources), step):
+        if limits is not None:
+            limits.check()
+        g.rows(sources[k:k + step], avoid_i)
 
 
 def _greedy_order(wts: WTS, targets: Sequence[frozenset], avoid: frozenset,
@@ -626,7 +707,7 @@ def seed_set(domain: Sequence[Region], negative: frozenset) -> list[Region]:
 
 
 def _degree(wts: WTS, q: Region) -> int:
-    return len(neighbours(wts, q))
+    return len(graph_of(wts).adjacent(q))
 
 
 def _added_weight(wts: WTS, q: Region, domain: set) -> float:
@@ -669,7 +750,7 @@ class Growth:
 
     def __post_init__(self):
         self._set = set(self.domain)
-        self._adjacent: dict[Region, tuple[Region, ...]] = {}
+        self._graph = graph_of(self.wts)
         self._balls: dict[Region, Ball] = {}
         self._spent: set[Region] = set()  # seeds whose whole component is kept
         self._frontier: set[Region] = set()
@@ -679,11 +760,8 @@ class Growth:
             self._frontier.update(p for p in self.adjacent(q) if p not in self._set)
 
     def adjacent(self, q: Region) -> tuple[Region, ...]:
-        """:func:`neighbours`, remembered."""
-        out = self._adjacent.get(q)
-        if out is None:
-            out = self._adjacent[q] = tuple(neighbours(self.wts, q))
-        return out
+        """:func:`neighbours`, remembered (for every robot on the workspace)."""
+        return self._graph.adjacent(q)
 
     @property
     def exhausted(self) -> bool:
@@ -836,7 +914,7 @@ def reduce(problem: Problem, objective, oracle: Oracle, *,
     sizes = {r: len(d) for r, d in candidates[0].items()}
     for domains in candidates[:-1]:
         stage += 1
-        nonempty, reachable = oracle(problem.restrict(domains))
+        nonempty, reachable = oracle(restrict(problem, domains))
         if nonempty:
             return Reduction(domains, sizes, 0, True, reachable, stage)
     stage += 1
@@ -850,7 +928,7 @@ def reduce(problem: Problem, objective, oracle: Oracle, *,
     while True:
         if limits is not None:
             limits.check()
-        reduced = problem.restrict({r: g.domain for r, g in growth.items()})
+        reduced = restrict(problem, {r: g.domain for r, g in growth.items()})
         nonempty, reachable = oracle(reduced)
         if nonempty:
             break
@@ -911,7 +989,7 @@ def solve_pruned(problem: Problem, objective, engine, *, alpha, limits,
         raise out_of_memory(limits) from None
     prune_s = time.perf_counter() - started
     t0 = time.perf_counter()
-    outcome = engine.solve(problem.restrict(red.domains), objective, alpha=alpha,
+    outcome = engine.solve(restrict(problem, red.domains), objective, alpha=alpha,
                            limits=limits, **options)
     if (outcome.plan is not None) != red.nonempty:
         raise EngineDisagreement(

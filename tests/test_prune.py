@@ -218,6 +218,21 @@ def test_shortest_paths_share_one_graph_per_workspace():
             assert P.shortest_path(r, *query) == reference_path(r, *query)
 
 
+@settings(max_examples=examples(60))
+@given(problems(max_product=400), st.randoms(use_true_random=False))
+def test_restrictions_equal_the_models(problem, rnd):
+    """Pruning's restriction is ``Problem.restrict``: the same regions, moves
+    (in order), labels and start."""
+    domains = {r: [w.initial] + [q for q in w.regions if rnd.random() < 0.5]
+               for r, w in problem.wts.items()}
+    fast, slow = P.restrict(problem, domains), problem.restrict(domains)
+    for r in problem.robots:
+        a, b = fast.wts[r], slow.wts[r]
+        assert (a.regions, a.initial, a.moves, dict(a.labels)) == \
+            (b.regions, b.initial, b.moves, dict(b.labels))
+    assert fast.formula == slow.formula and fast.robots == slow.robots
+
+
 def test_paper_example_sets_of_section_4b():
     # formula (2) of the paper on a line, robot 1 starting at 1
     task = parse("G F r@12 & G F r@3 & G !r@10 & (!r@3 U r@5) & G F g@9")
