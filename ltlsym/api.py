@@ -7,6 +7,7 @@ result. Every CLI feature is one of these calls.
 from __future__ import annotations
 
 import importlib
+import logging
 import time
 
 from .engine import check_alpha
@@ -14,6 +15,8 @@ from .errors import ResourceLimit
 from .limits import Limits, out_of_memory
 from .ltl.syntax import Formula
 from .plan import Outcome, Result
+
+log = logging.getLogger(__name__)
 
 ENGINES = {"explicit": "ltlsym.explicit.engine", "symbolic": "ltlsym.symbolic.engine"}
 DEFAULT_ENGINE = "symbolic"
@@ -60,9 +63,16 @@ def objective(problem, nba=None, limits: Limits | None = None):
     invariants and recurrence marks split off, the rest translated (within
     ``limits``); or, with ``nba`` (an automaton for the whole of ``phi``), that
     automaton alone."""
+    from .ltl.syntax import atoms
     from .objective import objective as _objective
+    from .progress import phase
 
-    return _objective(problem.formula, lambda f: translate(f, limits=limits), nba=nba)
+    def translated(f):
+        with phase(log, "translate", f"{len(atoms(f))} propositions"):
+            return translate(f, limits=limits)
+
+    with phase(log, "objective", "invariants and recurrence marks split off"):
+        return _objective(problem.formula, translated, nba=nba)
 
 
 def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
@@ -152,11 +162,17 @@ def _check_options(eng, name: str, prune: bool, options: dict) -> None:
 
 
 def _run(problem, obj, eng, alpha, limits, prune, options) -> Outcome:
+    from .progress import count_text, phase
+
+    name = getattr(eng, "NAME", "engine")
     if prune:
         from .prune import solve_pruned
 
         return solve_pruned(problem, obj, eng, alpha=alpha, limits=limits, **options)
-    return eng.solve(problem, obj, alpha=alpha, limits=limits, **options)
+    nominal = count_text(problem.nominal_regions * obj.nba.num_states)
+    with phase(log, "solve", f"{name} engine, full model, {nominal} nominal "
+                             "product states"):
+        return eng.solve(problem, obj, alpha=alpha, limits=limits, **options)
 
 
 def _compare_full(problem, obj, eng, alpha, limits, options, outcome) -> None:

@@ -28,6 +28,7 @@ import dataclasses
 import functools
 import heapq
 import itertools
+import logging
 import math
 import random
 import time
@@ -37,7 +38,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
+from scipy.sparse.csgraph import breadth_first_order, dijkstra
 
 from .limits import Limits, Ticker, out_of_memory
 from .ltl import syntax as S
@@ -45,6 +46,9 @@ from .ltl.nnf import nnf
 from .ltl.syntax import Formula
 from .model.wts import WTS, Problem, Region, split_ap
 from .plan import Outcome
+from .progress import Progress, count_text, phase
+
+log = logging.getLogger(__name__)
 
 CHOICES = ("lowest_degree", "highest_degree", "least_weight", "random")
 ORDERS = ("given", "min")
@@ -280,10 +284,11 @@ class Graph:
 
     @functools.cached_property
     def pre(self) -> list[list[tuple[int, float]]]:
-        out: list[list[tuple[int, float]]] = [[] for _ in range(self.n)]
-        for s, d, c in zip(*(a.tolist() for a in self._moves), strict=True):
-            out[d].append((s, c))
-        return out
+        src, dst, cost = self._moves
+        order = np.argsort(dst, kind="stable")
+        ends = np.searchsorted(dst[order], np.arange(self.n + 1)).tolist()
+        moves = list(zip(src[order].tolist(), cost[order].tolist(), strict=True))
+        return [moves[a:b] for a, b in zip(ends, ends[1:], strict=False)]
 
     @functools.cached_property
     def by_source(self) -> bool:
@@ -447,8 +452,10 @@ def _corridor(g: Graph, dist: np.ndarray, seeds: Mapping[int, float],
     move adds nothing to the sum (a cost below the rounding of the other):
     then that order is not the cost order.
     """
+    if g.n > SMALL_GRAPH:
+        return _corridor_arrays(g, dist, seeds, tied, kept)
     pre = g.pre
-    dist = dist.tolist() if len(dist) <= 4096 else dist
+    dist = dist.tolist()  # Python floats: the same sums, faster to read one by one
     own: set[int] = set()       # seeds whose initial cost is their best
     parents: dict[int, list[int]] = {}
     stack = list(dict.fromkeys(tied))
@@ -481,6 +488,55 @@ def _corridor(g: Graph, dist: np.ndarray, seeds: Mapping[int, float],
     path = [end]
     while parent[path[-1]] is not None:
         path.append(parent[path[-1]])  # type: ignore[arg-type]
+    return path[::-1]
+
+
+SMALL_GRAPH = 8192
+"""Regions up to which :func:`_corridor` walks in Python; beyond, in arrays
+(the cheapest paths of a uniform grid cover a whole rectangle)."""
+
+
+def _corridor_arrays(g: Graph, dist: np.ndarray, seeds: Mapping[int, float],
+                     tied: list[int], kept: set[int]) -> list[int] | None:
+    """:func:`_corridor` on whole arrays: the tight moves, the regions that
+    reach the targets along them (a breadth-first search), the fewest new
+    regions (a Dijkstra of 0/1 steps over those moves) and each region's
+    parent, all in numpy and scipy."""
+    n = g.n
+    src, dst, cost = g._moves
+    own = np.zeros(n, dtype=bool)
+    for v, c in seeds.items():
+        own[v] = c == dist[v]
+    finite = np.isfinite(dist)
+    tight = finite[src] & finite[dst] & (dist[src] + cost == dist[dst]) & ~own[dst]
+    if (tight & (dist[src] == dist[dst])).any():
+        return None
+    ts, td = src[tight], dst[tight]
+    hub = np.array([n] * len(tied), dtype=np.int64)
+    back = csr_matrix((np.ones(len(ts) + len(tied)),
+                       (np.concatenate([td, hub]), np.concatenate([ts, tied]))),
+                      shape=(n + 1, n + 1))
+    inside = np.zeros(n + 1, dtype=bool)
+    inside[breadth_first_order(back, n, return_predecessors=False)] = True
+    keep = inside[td]
+    ts, td = ts[keep], td[keep]
+    fresh = np.ones(n, dtype=np.float64)
+    fresh[list(kept)] = 0
+    starts = np.flatnonzero(own & inside[:n])
+    step = csr_matrix((np.concatenate([fresh[td], fresh[starts]]),
+                       (np.concatenate([ts, np.full(len(starts), n)]),
+                        np.concatenate([td, starts]))), shape=(n + 1, n + 1))
+    new = dijkstra(step, indices=[n])[0, :n]
+    ok = new[ts] + fresh[td] == new[td]
+    ts, td = ts[ok], td[ok]
+    order = np.lexsort((ts, dist[ts], td))  # by region, then (cost, index) of parent
+    first = np.unique(td[order], return_index=True)[1]
+    parent = np.full(n, -1, dtype=np.int64)
+    parent[td[order][first]] = ts[order][first]
+    end = min(tied, key=lambda t: (new[t], t))
+    path = [end]
+    while parent[path[-1]] >= 0:
+        path.append(int(parent[path[-1]]))
     return path[::-1]
 
 
@@ -846,8 +902,12 @@ def initial_domains(problem: Problem, *, order: str = "min", labels: str = "all"
 
     def domains(positive, how=order):
         props = robot_props(problem, f, labels, positive)
-        return {r: initial_domain(problem.wts[r], props[r], how, limits)
-                for r in problem.robots}
+        progress = Progress(log, "prune: shortest paths", len(problem.robots), limits)
+        out = {}
+        for k, r in enumerate(problem.robots):
+            progress(k, f"robot {r}")
+            out[r] = initial_domain(problem.wts[r], props[r], how, limits)
+        return out
 
     paper = domains(None)
     if disjuncts == "all":
@@ -908,31 +968,40 @@ def reduce(problem: Problem, objective, oracle: Oracle, *,
     """
     if choice not in CHOICES:
         raise ValueError(f"choice must be one of {CHOICES}, not {choice!r}")
-    candidates = initial_domains(problem, order=order, labels=labels,
-                                 disjuncts=disjuncts, limits=limits)
+    with phase(log, "prune: initial reduced wTSs", f"{len(problem.robots)} robots"):
+        candidates = initial_domains(problem, order=order, labels=labels,
+                                     disjuncts=disjuncts, limits=limits)
     stage = 0
     sizes = {r: len(d) for r, d in candidates[0].items()}
     for domains in candidates[:-1]:
         stage += 1
+        log.info("prune: candidate %d: %s", stage, _describe(domains))
         nonempty, reachable = oracle(restrict(problem, domains))
         if nonempty:
             return Reduction(domains, sizes, 0, True, reachable, stage)
     stage += 1
     negative = robot_props(problem, labels=labels)
-    growth = {r: Growth(problem.wts[r], list(d), seed_set(d, negative[r].negative),
-                        limits=limits)
-              for r, d in candidates[-1].items()}
+    growth = {}
+    for r, d in candidates[-1].items():
+        if limits is not None:
+            limits.check()
+        growth[r] = Growth(problem.wts[r], list(d), seed_set(d, negative[r].negative),
+                           limits=limits)
     iterations = 0
     rng = random.Random(seed)
     full_check = None
     while True:
         if limits is not None:
             limits.check()
-        reduced = restrict(problem, {r: g.domain for r, g in growth.items()})
+        domains = {r: g.domain for r, g in growth.items()}
+        log.info("prune: %s: %s", f"iteration {iterations}" if iterations
+                 else f"candidate {stage}", _describe(domains))
+        reduced = restrict(problem, domains)
         nonempty, reachable = oracle(reduced)
         if nonempty:
             break
         if iterations == 1 and full_oracle is not None and full_check is None:
+            log.info("prune: emptiness of the full model")
             answer = full_oracle()
             full_check = {True: "non-empty", False: "empty", None: "unknown"}[answer]
             if answer is False:
@@ -942,12 +1011,20 @@ def reduce(problem: Problem, objective, oracle: Oracle, *,
                 break
         before = sum(len(g.domain) for g in growth.values())
         for g in growth.values():
+            if limits is not None:
+                limits.check()
             g.grow(choice, rng)
         if sum(len(g.domain) for g in growth.values()) == before:
             break  # every wTS is full: the full product is empty too
         iterations += 1
     return Reduction({r: list(g.domain) for r, g in growth.items()}, sizes,
                      iterations, nonempty, reachable, stage, full_check)
+
+
+def _describe(domains: Mapping[str, Sequence]) -> str:
+    """``"594 regions kept in all, nominal 2.1e71 joint states"``."""
+    return (f"{sum(map(len, domains.values()))} regions kept in all, nominal "
+            f"{count_text(_nominal(domains))} joint states")
 
 
 PRUNE_OPTIONS = {"choice": "lowest_degree", "order": "min", "seed": 0,
@@ -982,15 +1059,19 @@ def solve_pruned(problem: Problem, objective, engine, *, alpha, limits,
         return oracle(problem)[0]
 
     try:
-        red = reduce(problem, objective, oracle, choice=choice, order=order, seed=seed,
-                     labels=labels, disjuncts=disjuncts, limits=limits,
-                     full_oracle=full_oracle if full_check else None)
+        with phase(log, "prune", f"{len(problem.robots)} robots, "
+                                 f"{sum(map(len, problem.wts.values()))} regions"):
+            red = reduce(problem, objective, oracle, choice=choice, order=order,
+                         seed=seed, labels=labels, disjuncts=disjuncts, limits=limits,
+                         full_oracle=full_oracle if full_check else None)
     except MemoryError:  # the engines' own are theirs to report
         raise out_of_memory(limits) from None
     prune_s = time.perf_counter() - started
     t0 = time.perf_counter()
-    outcome = engine.solve(restrict(problem, red.domains), objective, alpha=alpha,
-                           limits=limits, **options)
+    name = getattr(engine, "NAME", getattr(engine, "__name__", "engine"))
+    with phase(log, "solve", f"{name} engine, reduced model, {_describe(red.domains)}"):
+        outcome = engine.solve(restrict(problem, red.domains), objective, alpha=alpha,
+                               limits=limits, **options)
     if (outcome.plan is not None) != red.nonempty:
         raise EngineDisagreement(
             f"{getattr(engine, '__name__', engine)}: nonempty() says "

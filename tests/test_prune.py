@@ -198,12 +198,17 @@ def test_shortest_paths_equal_the_reference_dijkstra(query):
     """scipy's costs with the tie rule resolved afterwards give the reference's
     path and cost exactly: ties, float sums, zero costs, several sources."""
     w, sources, targets, avoid, kept = query
-    got = P.shortest_path(w, sources, targets, avoid, kept)
     want = reference_path(w, sources, targets, avoid, kept)
-    assert (got is None) == (want is None)
-    if got is not None:
-        assert got[0] == want[0]
-        assert got[1] == want[1]
+    small = P.SMALL_GRAPH
+    try:
+        for P.SMALL_GRAPH in (small, 0):  # walked in Python, then in arrays
+            got = P.shortest_path(w, sources, targets, avoid, kept)
+            assert (got is None) == (want is None)
+            if got is not None:
+                assert got[0] == want[0]
+                assert got[1] == want[1]
+    finally:
+        P.SMALL_GRAPH = small
 
 
 def test_shortest_paths_share_one_graph_per_workspace():

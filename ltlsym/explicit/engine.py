@@ -11,6 +11,7 @@ Dijkstra and the fair cores of :func:`~ltlsym.explicit.search.fair_cores`) and
 from __future__ import annotations
 
 import dataclasses
+import logging
 import time
 
 import numpy as np
@@ -27,6 +28,8 @@ from .meet import applies as meet_applies
 from .product import Product, ap_bits, build_product, compile_state
 from .search import CycleSearch, Fair, fair_cores, graph, mark_bits, shortest_from
 from .search import team_graph as _team_graph
+
+log = logging.getLogger(__name__)
 
 NAME = "explicit"
 OPTIONS: dict = {}
@@ -46,6 +49,7 @@ def solve(problem: Problem, objective: Objective, *, alpha=1,
                  accepting_states=int(prod.accepting.sum()), product_layers=prod.layers,
                  seconds_product=time.perf_counter() - t0)
     limits.check()
+    log.info("fair cores: start, %d product states", prod.num_states)
     t0 = time.perf_counter()
     g = graph(prod)
     d, d_pred = shortest_from(g, prod.initial)
@@ -59,6 +63,7 @@ def solve(problem: Problem, objective: Objective, *, alpha=1,
     if not fair.fair[prod.initial].any():
         stats["seconds_search"] = time.perf_counter() - t0
         return Outcome(None, stats)
+    log.info("cycle search: start")
     profiles = None if objective.universal else Profiles(objective.nba)
     if profiles is not None:
         marks, objective = accepting_mark(prod, fair, marks, objective)
@@ -86,6 +91,7 @@ def nonempty(problem: Problem, objective: Objective, *,
     objective = as_objective(objective)
     prod, bit, words = product(problem, objective, limits)
     limits.check()
+    log.info("fair cores: start, %d product states", prod.num_states)
     marks = mark_bits(objective, prod.masks(words), bit, words)
     fair = fair_cores(prod, graph(prod), marks, objective)
     return bool(fair.fair[prod.initial].any()), prod.num_states

@@ -12,6 +12,8 @@ The result is a CSR successor list; no per-edge Python object is made.
 
 from __future__ import annotations
 
+import logging
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -19,6 +21,9 @@ import numpy as np
 
 from ..limits import NO_LIMITS, Limits
 from ..model.wts import Joint, Problem, split_ap, swap_pairs
+from ..progress import Progress
+
+log = logging.getLogger(__name__)
 
 DENSE_INDEX_LIMIT = 1 << 25
 """Nominal products up to this size index their states with a dense array."""
@@ -287,8 +292,15 @@ def build_product(problem: Problem, nba, limits: Limits = NO_LIMITS, aps=None,
     the steps that break a swap rule of ``problem.collisions`` are not part of
     it (:func:`swap_filter`).
     """
+    log.info("product build: start, %d robots, %d automaton states",
+             len(problem.robots), nba.num_states)
+    started = time.perf_counter()
     bit, words = ap_bits(nba.aps if aps is None else aps)
-    moves = tuple(robot_moves(problem, r, bit, words) for r in problem.robots)
+    built = []
+    for r in problem.robots:
+        limits.check()
+        built.append(robot_moves(problem, r, bit, words))
+    moves = tuple(built)
     step_ok = swap_filter(problem, moves)
     cnba = compile_nba(nba, bit, words)
     nq = cnba.num_states
@@ -326,13 +338,14 @@ def build_product(problem: Problem, nba, limits: Limits = NO_LIMITS, aps=None,
     code_parts, q_parts = [keys // nq], [keys % nq]
     srcs, dsts, costs = [], [], []
     lo, hi, layers = 0, index.count, 0
+    progress = Progress(log, "product build", None, limits)
     while lo < hi:
         layers += 1
         code_all, q_all = np.concatenate(code_parts), np.concatenate(q_parts)
         code_parts, q_parts = [code_all], [q_all]
         fcode, fq = code_all[lo:hi], q_all[lo:hi]
         for a, b in _chunks(fcode, moves, sizes, strides):
-            limits.check()
+            progress(index.count, f"layer {layers}, {index.count} states")
             ids = np.arange(lo + a, lo + b, dtype=np.int64)
             e_src, e_key, e_cost = _expand(fcode[a:b], fq[a:b], ids, moves, cnba,
                                            sizes, strides, encode, letters, nq, keep,
@@ -356,6 +369,8 @@ def build_product(problem: Problem, nba, limits: Limits = NO_LIMITS, aps=None,
     order = np.argsort(src, kind="stable")
     indptr = np.zeros(n + 1, dtype=np.int64)
     np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
+    log.info("product build: done in %.3f s, %d states, %d edges",
+             time.perf_counter() - started, n, len(dst))
     return Product(problem.robots, moves, nq, code, q, regs, indptr,
                    dst[order], cst[order], np.sort(init_ids),
                    cnba.accepting[q], layers, {"nominal": nominal}, step_ok)

@@ -12,6 +12,7 @@ witness lasso, made canonical.
 from __future__ import annotations
 
 import functools
+import logging
 import time
 
 from ..engine import check_alpha
@@ -27,6 +28,8 @@ from .fixpoints import FixpointStats, fair_states, reachable
 from .lasso import dijkstra, walk_back
 from .meet import MeetSearch
 from .relations import DEFAULT_CLUSTER_CLASSES, DEFAULT_CLUSTER_NODES, Transitions
+
+log = logging.getLogger(__name__)
 
 NAME = "symbolic"
 COST_BOUND = True
@@ -66,6 +69,8 @@ class _Model:
     def __init__(self, problem, objective: Objective, options: dict, limits):
         objective = as_objective(objective)
         opts = {**OPTIONS, **options}
+        log.info("encode: start, %d robots, %d automaton states",
+                 len(problem.robots), objective.nba.num_states)
         self.be = make_backend(opts["backend"], opts["reorder"], memory_room(limits))
         self.universal = objective.universal
         owners = [mark_robots(t, problem) for t in objective.marks]
@@ -75,8 +80,14 @@ class _Model:
                                   opts["robot_order"], not self.universal, owners)
         keep = self.enc.formula(And(objective.invariant, vertex_invariant(problem)),
                                 CUR)
+        if limits is not None:
+            limits.check()
+        log.info("relation build: start, %d robots", len(problem.robots))
         self.trans = Transitions.build(self.enc, self.be.and_exists, keep,
-                                       opts["cluster_nodes"], opts["cluster_classes"])
+                                       opts["cluster_nodes"], opts["cluster_classes"],
+                                       limits)
+        log.info("relation build: %d clusters, %d nodes", len(self.trans.clusters),
+                 self.trans.nodes())
         self.init = initial_states(self.enc, keep)
         self.objective = objective
         self.split = bool(opts["split"])
@@ -133,6 +144,7 @@ def solve(problem, objective: Objective, *, alpha, limits=NO_LIMITS,
     stats = {"bdd_relation_nodes": trans.nodes(), "clusters": len(trans.clusters)}
     clock.lap(stats, "encode")
 
+    log.info("prefix search: start")
     prefix = dijkstra(bdd, [(0, m.init)], lambda f, _c: trans.post_by_cost(f), limits)
     reach = prefix.visited
     nbits = enc.num_state_bits
@@ -141,6 +153,7 @@ def solve(problem, objective: Objective, *, alpha, limits=NO_LIMITS,
     clock.lap(stats, "prefix")
 
     fp = FixpointStats()
+    log.info("fair states: start")
     if cost_bound is not None and _bound_replaces_fair(m, objective, alpha):
         # the cycle search tests the marks itself and the bound prunes the
         # split search's layers; fair states would only prune too
@@ -153,6 +166,7 @@ def solve(problem, objective: Objective, *, alpha, limits=NO_LIMITS,
 
     plan = None
     if (m.init & fair) != bdd.false:
+        log.info("cycle search: start")
         found = cheapest_cycle(m, prefix, fair, cores, alpha, limits, stats, clock,
                                cost_bound)
         if found is not None:
@@ -179,7 +193,9 @@ def nonempty(problem, objective: Objective, *, limits=NO_LIMITS,
     """
     _check(options)
     m = _Model(problem, objective, options, limits)
+    log.info("reachability: start")
     reach = reachable(m.trans, m.init, limits)
+    log.info("fair states: start")
     fair, _ = fair_states(m.trans, m.terms(), reach, limits)
     count = count_states(m.be.bdd, reach, m.enc.num_state_bits)
     return (m.init & fair) != m.be.bdd.false, count
@@ -203,9 +219,11 @@ def cheapest_cycle(m: _Model, prefix, fair, cores, alpha, limits, stats: dict,
         stats["cycle_profiles"] = len(cycle.codes.profiles.table)
     if m.split and MeetSearch.applies(cycle):
         split = MeetSearch(cycle, cost_bound)
+        log.info("cycle search: split at the frozen state")
         met = split.run()
         witness = None if met is None else (lambda: split.witness(met))
     else:
+        log.info("cycle search: one way")
         search = cycle.run()
         witness = None if search is None else (lambda: cycle.witness(search))
     stats.update({f"cycle_{k}": v for k, v in cycle.stats.items()})
@@ -286,4 +304,5 @@ class _Clock:
     def lap(self, stats: dict, phase: str) -> None:
         now = time.perf_counter()
         stats[f"seconds_{phase}"] = now - self.t
+        log.info("%s: done in %.3f s", phase, now - self.t)
         self.t = now

@@ -11,10 +11,15 @@ products with early quantification on a schedule fixed at construction: one
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, field
 
+from ..limits import NO_LIMITS, Limits, Ticker
 from ..model.wts import swap_pairs
+from ..progress import Progress
 from .encoding import CUR, NXT, Encoding
+
+log = logging.getLogger(__name__)
 
 DEFAULT_CLUSTER_NODES = 2500
 DEFAULT_CLUSTER_CLASSES = 4
@@ -38,12 +43,15 @@ class Cluster:
         return sum(len(r) for _, r in self.classes)
 
 
-def robot_classes(enc: Encoding, robot: str) -> dict[float, tuple[float, object]]:
+def robot_classes(enc: Encoding, robot: str, limits: Limits | None = None
+                  ) -> dict[float, tuple[float, object]]:
     """``{key: (cost, R)}``: robot ``robot``'s moves partitioned by cost."""
     wts = enc.problem.wts[robot]
     var = enc.robot_vars[robot]
     by_cost: dict[float, list] = {}
+    tick = Ticker(limits, 64)
     for src in wts.regions:
+        tick()
         targets: dict[float, list] = {}
         for dst, c in wts.post(src):
             targets.setdefault(cost_key(c), [c, []])[1].append(dst)
@@ -55,11 +63,14 @@ def robot_classes(enc: Encoding, robot: str) -> dict[float, tuple[float, object]
     return {k: (c, r) for k, (c, r) in by_cost.items()}
 
 
-def combine(a: dict, b: dict, bdd) -> dict:
-    """Classes of two independent relations moved together: costs add up."""
+def combine(a: dict, b: dict, bdd, limits: Limits | None = None) -> dict:
+    """Classes of two independent relations moved together: costs add up
+    (``len(a) * len(b)`` conjunctions, the limits checked as they go)."""
     out: dict[float, list] = {}
+    tick = Ticker(limits, 64)
     for ca, ra in a.values():
         for cb, rb in b.values():
+            tick()
             c = ca + cb
             entry = out.setdefault(cost_key(c), [c, bdd.false])
             entry[1] |= ra & rb
@@ -67,14 +78,26 @@ def combine(a: dict, b: dict, bdd) -> dict:
 
 
 def cluster_robots(enc: Encoding, max_nodes: int = DEFAULT_CLUSTER_NODES,
-                   max_classes: int = DEFAULT_CLUSTER_CLASSES) -> list[Cluster]:
-    """Threshold clustering of the robots' relations in variable order."""
+                   max_classes: int = DEFAULT_CLUSTER_CLASSES,
+                   limits: Limits | None = None) -> list[Cluster]:
+    """Threshold clustering of the robots' relations in variable order.
+
+    Two robots are not merged when their classes would give more than
+    ``max_classes`` sums in any case (``max(len(a), len(b))`` is a lower bound
+    on the sums' number), so that robots with many distinct move costs never
+    pay for a product of their classes that the threshold would refuse.
+    """
     groups: list[tuple[list[str], dict]] = []
-    for r in enc.order:
-        cls = robot_classes(enc, r)
+    progress = Progress(log, "relation build", len(enc.order), limits)
+    for k, r in enumerate(enc.order):
+        progress(k, f"robot {r}")
+        cls = robot_classes(enc, r, limits)
         if groups:
             robots, prev = groups[-1]
-            merged = combine(prev, cls, enc.bdd)
+            if max(len(prev), len(cls)) > max_classes:
+                groups.append(([r], cls))
+                continue
+            merged = combine(prev, cls, enc.bdd, limits)
             size = sum(len(u) for _, u in merged.values())
             if size <= max_nodes and len(merged) <= max_classes:
                 groups[-1] = (robots + [r], merged)
@@ -132,6 +155,7 @@ class Transitions:
     keep: object = None
     pairs: list = field(default_factory=list)  # (i, j, !swap_ij) per swap rule pair
     images: int = 0
+    limits: Limits = field(default_factory=lambda: NO_LIMITS)
     _to_cur: dict = field(default_factory=dict)
     _to_nxt: dict = field(default_factory=dict)
     _robots_to_nxt: dict = field(default_factory=dict)
@@ -142,11 +166,20 @@ class Transitions:
     @classmethod
     def build(cls, enc: Encoding, and_exists, keep=None,
               cluster_nodes: int = DEFAULT_CLUSTER_NODES,
-              cluster_classes: int = DEFAULT_CLUSTER_CLASSES) -> Transitions:
-        clusters = cluster_robots(enc, cluster_nodes, cluster_classes)
+              cluster_classes: int = DEFAULT_CLUSTER_CLASSES,
+              limits: Limits | None = None) -> Transitions:
+        """The relation of ``enc``'s product; ``limits`` are checked while it
+        is built and in every image after."""
+        limits = NO_LIMITS if limits is None else limits
+        clusters = cluster_robots(enc, cluster_nodes, cluster_classes, limits)
         keep = enc.bdd.true if keep is None else keep
-        pairs = [(i, j, no_swap(enc, i, j, ex)) for i, j, ex in swap_pairs(enc.problem)]
-        t = cls(enc, clusters, nba_relation(enc), and_exists, keep, pairs)
+        pairs = []
+        for i, j, ex in swap_pairs(enc.problem):
+            limits.check()
+            pairs.append((i, j, no_swap(enc, i, j, ex)))
+        limits.check()
+        t = cls(enc, clusters, nba_relation(enc), and_exists, keep, pairs,
+                limits=limits)
         t._to_cur = enc.rename(NXT, CUR)
         t._to_nxt = enc.rename(CUR, NXT)
         t._robots_to_nxt = enc.rename(CUR, NXT, enc.robot_list())
@@ -226,11 +259,13 @@ class Transitions:
         false = self.enc.bdd.false
         parts: dict[float, list] = {0.0: [0, s]}
         plan = self._schedule(clusters, copy)
+        tick = Ticker(self.limits, 16)
         for c, (now, after) in zip(clusters, plan, strict=True):
             new: dict[float, list] = {}
             for acc, x in parts.values():
                 self.images += 1
                 for w, r in c.classes:
+                    tick()
                     y = self._pairs(self.and_exists(x, r, now), after)
                     if y == false:
                         continue
