@@ -292,7 +292,7 @@ def cmd_plan(args) -> int:
     if args.waypoints:
         check_writable(args.waypoints, "--waypoints", replace=True)
     with enforced(Limits.for_process(args.timeout, args.max_memory)):
-        log.info("load: %s", args.spec)
+        log.info("load: start, %s", args.spec)
         problem = api.load_spec(args.spec)
         _check_waypoints(problem, args.waypoints)
         t0 = time.perf_counter()
