@@ -40,16 +40,18 @@ class Progress:
     """``progress(done, detail)`` at each step of a long phase: checks
     ``limits``, and logs ``name: done/total (P %), detail, S s`` once
     ``every`` seconds have passed since the phase began or since the last
-    line. ``total`` may be unknown (``None``)."""
+    line. ``total`` may be unknown (``None``); ``unit`` names what is counted."""
 
     __slots__ = ("logger", "name", "total", "limits", "every", "started", "last",
-                 "lines")
+                 "lines", "unit")
 
     def __init__(self, logger: logging.Logger, name: str, total: int | None = None,
-                 limits: Limits | None = None, every: float = REPORT_EVERY):
+                 limits: Limits | None = None, every: float = REPORT_EVERY,
+                 unit: str = ""):
         self.logger = logger
         self.name = name
         self.total = total
+        self.unit = unit
         self.limits = NO_LIMITS if limits is None else limits
         self.every = every
         self.started = self.last = time.monotonic()
@@ -64,15 +66,17 @@ class Progress:
         self.lines += 1
         if self.logger.isEnabledFor(logging.INFO):
             self.logger.info("%s: %s%s, %.1f s", self.name,
-                             progress_text(done, self.total),
+                             progress_text(done, self.total, self.unit),
                              f", {detail}" if detail else "", now - self.started)
 
 
-def progress_text(done: int, total: int | None) -> str:
-    """``"37/100 (37 %)"``, or ``"37"`` when the total is unknown."""
+def progress_text(done: int, total: int | None, unit: str = "") -> str:
+    """``"37/100 (37 %)"``, or ``"37"`` when the total is unknown; ``unit``
+    follows the count (``"37 layers"``)."""
+    count = f"{done} {unit}" if unit else f"{done}"
     if not total:
-        return f"{done}"
-    return f"{done}/{total} ({100 * done // total} %)"
+        return count
+    return f"{done}/{total}{' ' + unit if unit else ''} ({100 * done // total} %)"
 
 
 def count_text(n: int) -> str:

@@ -902,7 +902,8 @@ def initial_domains(problem: Problem, *, order: str = "min", labels: str = "all"
 
     def domains(positive, how=order):
         props = robot_props(problem, f, labels, positive)
-        progress = Progress(log, "prune: shortest paths", len(problem.robots), limits)
+        progress = Progress(log, "prune: shortest paths", len(problem.robots), limits,
+                            unit="robots")
         out = {}
         for k, r in enumerate(problem.robots):
             progress(k, f"robot {r}")

@@ -154,6 +154,8 @@ def test_phase_logs_its_start_and_its_end(caplog):
 def test_counts_and_fractions_read_well():
     assert progress_text(3, 4) == "3/4 (75 %)"
     assert progress_text(3, None) == "3"
+    assert progress_text(3, 4, "robots") == "3/4 robots (75 %)"
+    assert progress_text(3, None, "layers") == "3 layers"
     assert count_text(999_999) == "999999"
     assert count_text(7 * 10**301) == "7.0e301"  # beyond the floats
 

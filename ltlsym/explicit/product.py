@@ -338,14 +338,14 @@ def build_product(problem: Problem, nba, limits: Limits = NO_LIMITS, aps=None,
     code_parts, q_parts = [keys // nq], [keys % nq]
     srcs, dsts, costs = [], [], []
     lo, hi, layers = 0, index.count, 0
-    progress = Progress(log, "product build", None, limits)
+    progress = Progress(log, "product build", None, limits, unit="states")
     while lo < hi:
         layers += 1
         code_all, q_all = np.concatenate(code_parts), np.concatenate(q_parts)
         code_parts, q_parts = [code_all], [q_all]
         fcode, fq = code_all[lo:hi], q_all[lo:hi]
         for a, b in _chunks(fcode, moves, sizes, strides):
-            progress(index.count, f"layer {layers}, {index.count} states")
+            progress(index.count, f"breadth-first layer {layers}")
             ids = np.arange(lo + a, lo + b, dtype=np.int64)
             e_src, e_key, e_cost = _expand(fcode[a:b], fq[a:b], ids, moves, cnba,
                                            sizes, strides, encode, letters, nq, keep,

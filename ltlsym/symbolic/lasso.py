@@ -10,11 +10,15 @@ its costs are the layers' costs.
 from __future__ import annotations
 
 import heapq
+import logging
 import math
 from dataclasses import dataclass, field
 
+from ..progress import Progress
 from .encoding import CUR, Encoding
 from .relations import cost_key
+
+log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -79,12 +83,15 @@ def layers(bdd, seeds, step, limits, dominated=None):
         if s != false:
             push(cost, s)
     covered = false  # the visited states and those they dominate
+    progress = Progress(log, "search", None, limits, unit="layers")
+    done = 0
     while heap:
         k = heapq.heappop(heap)
         cost, frontier = buckets.pop(k)
         frontier = _fresh(frontier, covered)
         while frontier != false:
-            limits.check()
+            progress(done, f"cost {cost:.6g}, {len(heap)} costs pending")
+            done += 1
             covered = covered | (frontier if dominated is None else dominated(frontier))
             yield Layer(cost, frontier)
             same = false

@@ -88,7 +88,7 @@ def cluster_robots(enc: Encoding, max_nodes: int = DEFAULT_CLUSTER_NODES,
     pay for a product of their classes that the threshold would refuse.
     """
     groups: list[tuple[list[str], dict]] = []
-    progress = Progress(log, "relation build", len(enc.order), limits)
+    progress = Progress(log, "relation build", len(enc.order), limits, unit="robots")
     for k, r in enumerate(enc.order):
         progress(k, f"robot {r}")
         cls = robot_classes(enc, r, limits)
