@@ -260,7 +260,7 @@ class Graph:
     the tie rule of :func:`shortest_path` relies on (see :func:`_corridor`).
     """
 
-    ROW_BUDGET = 1 << 23  # cached distances (floats) per graph: 64 MiB
+    ROW_BUDGET = 1 << 22  # cached distances (floats) per graph: 32 MiB
 
     def __init__(self, wts: WTS):
         self.wts = wts
@@ -357,7 +357,7 @@ class Graph:
 
 
 _GRAPHS: OrderedDict[tuple[int, int], tuple[WTS, Graph]] = OrderedDict()
-MAX_GRAPHS = 32
+MAX_GRAPHS = 8
 
 
 def graph_of(wts: WTS) -> Graph:
@@ -373,6 +373,11 @@ def graph_of(wts: WTS) -> Graph:
     while len(_GRAPHS) > MAX_GRAPHS:
         _GRAPHS.popitem(last=False)
     return g
+
+
+def release_graphs() -> None:
+    """Let go of every cached :class:`Graph` (a solve's pruning is over)."""
+    _GRAPHS.clear()
 
 
 def restrict(problem: Problem, domains: Mapping[str, Iterable[Region]]) -> Problem:
@@ -1065,14 +1070,17 @@ def solve_pruned(problem: Problem, objective, engine, *, alpha, limits,
             red = reduce(problem, objective, oracle, choice=choice, order=order,
                          seed=seed, labels=labels, disjuncts=disjuncts, limits=limits,
                          full_oracle=full_oracle if full_check else None)
+            reduced = restrict(problem, red.domains)
     except MemoryError:  # the engines' own are theirs to report
         raise out_of_memory(limits) from None
+    finally:
+        release_graphs()  # the engine's memory, from here on
     prune_s = time.perf_counter() - started
     t0 = time.perf_counter()
     name = getattr(engine, "NAME", getattr(engine, "__name__", "engine"))
     with phase(log, "solve", f"{name} engine, reduced model, {_describe(red.domains)}"):
-        outcome = engine.solve(restrict(problem, red.domains), objective, alpha=alpha,
-                               limits=limits, **options)
+        outcome = engine.solve(reduced, objective, alpha=alpha, limits=limits,
+                               **options)
     if (outcome.plan is not None) != red.nonempty:
         raise EngineDisagreement(
             f"{getattr(engine, '__name__', engine)}: nonempty() says "
