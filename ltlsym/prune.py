@@ -23,13 +23,22 @@ See docs/pruning.md.
 
 from __future__ import annotations
 
+import bisect
+import dataclasses
+import functools
 import heapq
 import itertools
+import logging
 import math
 import random
 import time
+from collections import OrderedDict
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import breadth_first_order, dijkstra
 
 from .limits import Limits, Ticker, out_of_memory
 from .ltl import syntax as S
@@ -37,6 +46,9 @@ from .ltl.nnf import nnf
 from .ltl.syntax import Formula
 from .model.wts import WTS, Problem, Region, split_ap
 from .plan import Outcome
+from .progress import Progress, count_text, phase
+
+log = logging.getLogger(__name__)
 
 CHOICES = ("lowest_degree", "highest_degree", "least_weight", "random")
 ORDERS = ("given", "min")
@@ -158,7 +170,14 @@ def requirement_options(f: Formula, cap: int = 64) -> list[frozenset[str]]:
 def _minimal(sets: list[frozenset]) -> list[frozenset]:
     """The inclusion-minimal sets of ``sets``, first occurrence order, no repeats."""
     uniq = list(dict.fromkeys(sets))
-    return [s for s in uniq if not any(t < s for t in uniq)]
+    by_size = sorted(uniq, key=len)
+    sizes = [len(t) for t in by_size]
+
+    def minimal(s: frozenset) -> bool:
+        smaller = by_size[:bisect.bisect_left(sizes, len(s))]
+        return not any(t < s for t in smaller)
+
+    return [s for s in uniq if minimal(s)]
 
 
 @dataclass(frozen=True)
@@ -229,15 +248,309 @@ def _in_order(wts: WTS, regions: Iterable[Region]) -> list[Region]:
 # --- shortest paths and the initial reduced wTS ------------------------------
 
 
+class Graph:
+    """What pruning derives from a workspace, built once per workspace (on
+    first use) and shared by the robots on it: its moves as a CSR matrix for
+    ``scipy.sparse.csgraph``, distances from single sources (cached per set of
+    avoided regions), the moves into each region and each region's neighbours.
+
+    Self-loops are dropped (a stay never shortens a path). ``pre[v]`` lists the
+    moves into ``v`` as ``(u, cost)`` (indices), for walking shortest paths
+    back. ``positive``: every move between two regions costs more than 0, which
+    the tie rule of :func:`shortest_path` relies on (see :func:`_corridor`).
+    """
+
+    ROW_BUDGET = 1 << 22  # cached distances (floats) per graph: 32 MiB
+
+    def __init__(self, wts: WTS):
+        self.wts = wts
+        self.n = len(wts.regions)
+        self._masked: dict[frozenset, object] = {}
+        self._rows: OrderedDict[tuple, np.ndarray] = OrderedDict()
+        self._cached = 0
+        self._adjacent: dict[Region, tuple[Region, ...]] = {}
+
+    @functools.cached_property
+    def _moves(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        index = self.wts.index
+        moves = [(index[s], index[d], c) for s, d, c in self.wts.moves if s != d]
+        return (np.fromiter((m[0] for m in moves), np.int64, len(moves)),
+                np.fromiter((m[1] for m in moves), np.int64, len(moves)),
+                np.fromiter((m[2] for m in moves), np.float64, len(moves)))
+
+    @functools.cached_property
+    def positive(self) -> bool:
+        return bool((self._moves[2] > 0).all())
+
+    @functools.cached_property
+    def pre(self) -> list[list[tuple[int, float]]]:
+        src, dst, cost = self._moves
+        order = np.argsort(dst, kind="stable")
+        ends = np.searchsorted(dst[order], np.arange(self.n + 1)).tolist()
+        moves = list(zip(src[order].tolist(), cost[order].tolist(), strict=True))
+        return [moves[a:b] for a, b in zip(ends, ends[1:], strict=False)]
+
+    @functools.cached_property
+    def by_source(self) -> bool:
+        """Are the moves listed source by source, in region order (as the
+        builders list them)? Then a restriction can walk the kept regions."""
+        index = self.wts.index
+        src = [index[m[0]] for m in self.wts.moves]
+        return all(a <= b for a, b in zip(src, src[1:], strict=False))
+
+    def adjacent(self, q: Region) -> tuple[Region, ...]:
+        """:func:`neighbours`, remembered."""
+        out = self._adjacent.get(q)
+        if out is None:
+            out = self._adjacent[q] = tuple(neighbours(self.wts, q))
+        return out
+
+    def matrix(self, avoid: frozenset[int]):
+        """The CSR matrix without the moves into ``avoid`` (region indices)."""
+        m = self._masked.get(avoid)
+        if m is None:
+            src, dst, cost = self._moves
+            ok = ~np.isin(dst, np.fromiter(avoid, np.int64, len(avoid)))
+            m = csr_matrix((cost[ok], (src[ok], dst[ok])), shape=(self.n, self.n))
+            if len(self._masked) >= 16:
+                self._masked.pop(next(iter(self._masked)))
+            self._masked[avoid] = m
+        return m
+
+    def rows(self, sources: Sequence[int], avoid: frozenset[int]) -> list[np.ndarray]:
+        """Distances from each of ``sources`` (cost 0 there), one scipy run for
+        those not cached."""
+        todo = list(dict.fromkeys(s for s in sources if (avoid, s) not in self._rows))
+        if todo:
+            found = dijkstra(self.matrix(avoid), indices=todo)
+            for s, row in zip(todo, np.atleast_2d(found), strict=True):
+                self._keep((avoid, s), row)
+        out = []
+        for s in sources:
+            self._rows.move_to_end((avoid, s))
+            out.append(self._rows[(avoid, s)])
+        return out
+
+    def _keep(self, key: tuple, row: np.ndarray) -> None:
+        self._rows[key] = row
+        self._cached += len(row)
+        while self._cached > self.ROW_BUDGET and len(self._rows) > 1:
+            _, old = self._rows.popitem(last=False)
+            self._cached -= len(old)
+
+    def distances(self, sources: Mapping[int, float], avoid: frozenset[int]
+                  ) -> np.ndarray:
+        """Cheapest cost to every region from ``sources`` (index -> initial cost)."""
+        if len(sources) == 1 and next(iter(sources.values())) == 0:
+            return self.rows(list(sources), avoid)[0]
+        if all(c == 0 for c in sources.values()):
+            return dijkstra(self.matrix(avoid), indices=list(sources), min_only=True)
+        # initial costs: one more region, ahead of the sources, that moves to
+        # each at its cost (the sums are those of a search seeded with them)
+        m = self.matrix(avoid).tocoo()
+        extra = list(sources)
+        rows = np.concatenate([m.row, np.full(len(extra), self.n)])
+        cols = np.concatenate([m.col, np.array(extra, dtype=np.int64)])
+        data = np.concatenate([m.data, np.array([float(sources[q]) for q in extra])])
+        big = csr_matrix((data, (rows, cols)), shape=(self.n + 1, self.n + 1))
+        return dijkstra(big, indices=[self.n])[0, :self.n]
+
+
+_GRAPHS: OrderedDict[tuple[int, int], tuple[WTS, Graph]] = OrderedDict()
+MAX_GRAPHS = 8
+
+
+def graph_of(wts: WTS) -> Graph:
+    """The :class:`Graph` of ``wts``, shared by the wTSs that share its moves
+    (robots on one workspace, :func:`~ltlsym.model.builders.with_initial`)."""
+    key = (id(wts.regions), id(wts.moves))
+    hit = _GRAPHS.get(key)
+    if hit is not None and hit[0].regions is wts.regions and hit[0].moves is wts.moves:
+        _GRAPHS.move_to_end(key)
+        return hit[1]
+    g = Graph(wts)
+    _GRAPHS[key] = (wts, g)
+    while len(_GRAPHS) > MAX_GRAPHS:
+        _GRAPHS.popitem(last=False)
+    return g
+
+
+def release_graphs() -> None:
+    """Let go of every cached :class:`Graph` (a solve's pruning is over)."""
+    _GRAPHS.clear()
+
+
+def restrict(problem: Problem, domains: Mapping[str, Iterable[Region]]) -> Problem:
+    """``problem.restrict(domains)``, each wTS by :func:`restrict_wts`."""
+    wts = {r: restrict_wts(w, domains[r]) if r in domains else w
+           for r, w in problem.wts.items()}
+    return dataclasses.replace(problem, wts=wts)
+
+
+def restrict_wts(wts: WTS, keep: Iterable[Region]) -> WTS:
+    """``wts.restrict(keep)``, walking only the kept regions' moves when the
+    moves are listed source by source (a workspace of a thousand regions and
+    a hundred robots: each growth step restricts every robot's wTS)."""
+    keep = set(keep)
+    if not graph_of(wts).by_source:
+        return wts.restrict(keep)
+    if wts.initial not in keep:
+        raise ValueError("a restriction must keep the initial region")
+    index = wts.index
+    regions = tuple(sorted((q for q in keep if q in index), key=index.__getitem__))
+    moves = tuple((q, d, c) for q in regions for d, c in wts.post(q) if d in keep)
+    return WTS(regions, wts.initial, moves,
+               {q: ls for q, ls in wts.labels.items() if q in keep}, wts.layout)
+
+
 def shortest_path(wts: WTS, sources: Mapping[Region, float], targets: frozenset,
                   avoid: frozenset = frozenset(), kept: frozenset = frozenset(),
                   limits: Limits | None = None) -> tuple[list[Region], float] | None:
-    """Dijkstra from ``sources`` (region -> initial cost) to the nearest target.
+    """Cheapest path from ``sources`` (region -> initial cost) to the nearest target.
 
     Never enters ``avoid``. Among paths of equal cost the one entering fewest
     regions outside ``kept`` wins (then the lower region index), so consecutive
     paths share regions and ``|Q~_i|`` stays small. Returns ``(path, cost)``.
+
+    The costs come from one ``scipy.sparse.csgraph`` Dijkstra (cached per
+    source); the tie rule is then resolved on the moves of cheapest paths
+    only (:func:`_corridor`), with the very choices of a lexicographic Dijkstra
+    on ``(cost, new regions)``. Zero-cost moves between regions make that rule
+    depend on the order of the search: there the lexicographic Dijkstra runs
+    as it is (:func:`lexicographic_path`).
     """
+    g = graph_of(wts)
+    if not g.positive:
+        return lexicographic_path(wts, sources, targets, avoid, kept, limits)
+    index = wts.index
+    avoid_i = frozenset(index[q] for q in avoid if q in index)
+    seeds = {index[q]: c for q, c in sources.items()}
+    if not seeds:
+        return None
+    dist = g.distances(seeds, avoid_i)
+    ends = [index[t] for t in targets if t in index]
+    best = float(min((dist[t] for t in ends), default=math.inf))
+    if best == math.inf:
+        return None
+    tied = [t for t in ends if dist[t] == best]
+    kept_i = {index[q] for q in kept if q in index}
+    path = _corridor(g, dist, seeds, tied, kept_i, Ticker(limits, 1024))
+    if path is None:  # a cost too small to change a sum: order-dependent ties
+        return lexicographic_path(wts, sources, targets, avoid, kept, limits)
+    regions = wts.regions
+    return [regions[k] for k in path], best
+
+
+def _corridor(g: Graph, dist: np.ndarray, seeds: Mapping[int, float],
+              tied: list[int], kept: set[int], tick: Ticker) -> list[int] | None:
+    """The path a lexicographic Dijkstra on ``(cost, new regions)`` returns,
+    found on the moves of cheapest paths into the targets ``tied`` alone.
+
+    With positive moves such a search settles regions in the order of
+    ``(cost, new, index)``; a region's parent is the first settled one that
+    reaches it at its best ``(cost, new)``, a seed being its own (pushed
+    first) when its initial cost is already the best. So: walk the tight moves
+    (``dist[u] + c == dist[v]``, the same float sum) back from the targets,
+    count new regions forward in cost order, and take per region the tight
+    parent of fewest new regions, then least ``(cost, index)``; the target is
+    the one of fewest new regions, then least index. ``None`` when a tight
+    move adds nothing to the sum (a cost below the rounding of the other):
+    then that order is not the cost order.
+    """
+    if g.n > SMALL_GRAPH:
+        return _corridor_arrays(g, dist, seeds, tied, kept)
+    pre = g.pre
+    dist = dist.tolist()  # Python floats: the same sums, faster to read one by one
+    own: set[int] = set()       # seeds whose initial cost is their best
+    parents: dict[int, list[int]] = {}
+    stack = list(dict.fromkeys(tied))
+    seen = set(stack)
+    while stack:
+        v = stack.pop()
+        tick()
+        dv = dist[v]
+        if seeds.get(v, math.inf) == dv:
+            own.add(v)
+            continue
+        ps = [u for u, c in pre[v] if dist[u] + c == dv]
+        if any(dist[u] == dv for u in ps):
+            return None
+        parents[v] = ps
+        for u in ps:
+            if u not in seen:
+                seen.add(u)
+                stack.append(u)
+    new: dict[int, int] = {}
+    parent: dict[int, int | None] = {}
+    for v in sorted(seen, key=lambda v: dist[v]):
+        fresh = 0 if v in kept else 1
+        if v in own:
+            new[v], parent[v] = fresh, None
+            continue
+        u = min(parents[v], key=lambda u: (new[u], dist[u], u))
+        new[v], parent[v] = new[u] + fresh, u
+    end = min(tied, key=lambda t: (new[t], t))
+    path = [end]
+    while parent[path[-1]] is not None:
+        path.append(parent[path[-1]])  # type: ignore[arg-type]
+    return path[::-1]
+
+
+SMALL_GRAPH = 8192
+"""Regions up to which :func:`_corridor` walks in Python; beyond, in arrays
+(the cheapest paths of a uniform grid cover a whole rectangle)."""
+
+
+def _corridor_arrays(g: Graph, dist: np.ndarray, seeds: Mapping[int, float],
+                     tied: list[int], kept: set[int]) -> list[int] | None:
+    """:func:`_corridor` on whole arrays: the tight moves, the regions that
+    reach the targets along them (a breadth-first search), the fewest new
+    regions (a Dijkstra of 0/1 steps over those moves) and each region's
+    parent, all in numpy and scipy."""
+    n = g.n
+    src, dst, cost = g._moves
+    own = np.zeros(n, dtype=bool)
+    for v, c in seeds.items():
+        own[v] = c == dist[v]
+    finite = np.isfinite(dist)
+    tight = finite[src] & finite[dst] & (dist[src] + cost == dist[dst]) & ~own[dst]
+    if (tight & (dist[src] == dist[dst])).any():
+        return None
+    ts, td = src[tight], dst[tight]
+    hub = np.array([n] * len(tied), dtype=np.int64)
+    back = csr_matrix((np.ones(len(ts) + len(tied)),
+                       (np.concatenate([td, hub]), np.concatenate([ts, tied]))),
+                      shape=(n + 1, n + 1))
+    inside = np.zeros(n + 1, dtype=bool)
+    inside[breadth_first_order(back, n, return_predecessors=False)] = True
+    keep = inside[td]
+    ts, td = ts[keep], td[keep]
+    fresh = np.ones(n, dtype=np.float64)
+    fresh[list(kept)] = 0
+    starts = np.flatnonzero(own & inside[:n])
+    step = csr_matrix((np.concatenate([fresh[td], fresh[starts]]),
+                       (np.concatenate([ts, np.full(len(starts), n)]),
+                        np.concatenate([td, starts]))), shape=(n + 1, n + 1))
+    new = dijkstra(step, indices=[n])[0, :n]
+    ok = new[ts] + fresh[td] == new[td]
+    ts, td = ts[ok], td[ok]
+    order = np.lexsort((ts, dist[ts], td))  # by region, then (cost, index) of parent
+    first = np.unique(td[order], return_index=True)[1]
+    parent = np.full(n, -1, dtype=np.int64)
+    parent[td[order][first]] = ts[order][first]
+    end = min(tied, key=lambda t: (new[t], t))
+    path = [end]
+    while parent[path[-1]] >= 0:
+        path.append(int(parent[path[-1]]))
+    return path[::-1]
+
+
+def lexicographic_path(wts: WTS, sources: Mapping[Region, float],
+                       targets: frozenset, avoid: frozenset = frozenset(),
+                       kept: frozenset = frozenset(), limits: Limits | None = None
+                       ) -> tuple[list[Region], float] | None:
+    """:func:`shortest_path` by a Dijkstra on ``(cost, new regions, index)`` in
+    Python: the reference, and the search for zero-cost moves."""
     check = Ticker(limits, 1024)
     index = wts.index
     heap: list = []
@@ -345,6 +658,7 @@ def initial_domain(wts: WTS, props: RobotProps, order: str = "min",
     if order not in ORDERS:
         raise ValueError(f"order must be one of {ORDERS}, not {order!r}")
     targets, avoid = props.targets, props.avoid
+    prefetch(wts, targets, avoid, limits)
     if order == "given" or len(targets) <= 2:
         return chain_domain(wts, targets, avoid, limits).regions
     rest = targets[1:]
@@ -354,6 +668,25 @@ def initial_domain(wts: WTS, props: RobotProps, order: str = "min",
                       for p in itertools.permutations(rest))
         return min(candidates, key=lambda c: (len(c.regions), c.cost)).regions
     return _greedy_order(wts, targets, avoid, limits).regions
+
+
+def prefetch(wts: WTS, targets: Sequence[frozenset], avoid: frozenset,
+             limits: Limits | None = None) -> None:
+    """Distances from the start and from every one-region target, in one
+    multi-source run (a few, if many): every path between targets starts at
+    one of them."""
+    g = graph_of(wts)
+    if not g.positive:
+        return
+    index = wts.index
+    sources = [index[wts.initial]] + [index[q] for t in targets if len(t) == 1
+                                      for q in t if q in index]
+    avoid_i = frozenset(index[q] for q in avoid if q in index)
+    step = max(1, min(len(sources), g.ROW_BUDGET // (4 * max(1, g.n))))
+    for k in range(0, len(sources), step):
+        if limits is not None:
+            limits.check()
+        g.rows(sources[k:k + step], avoid_i)
 
 
 def _greedy_order(wts: WTS, targets: Sequence[frozenset], avoid: frozenset,
@@ -435,7 +768,7 @@ def seed_set(domain: Sequence[Region], negative: frozenset) -> list[Region]:
 
 
 def _degree(wts: WTS, q: Region) -> int:
-    return len(neighbours(wts, q))
+    return len(graph_of(wts).adjacent(q))
 
 
 def _added_weight(wts: WTS, q: Region, domain: set) -> float:
@@ -478,7 +811,7 @@ class Growth:
 
     def __post_init__(self):
         self._set = set(self.domain)
-        self._adjacent: dict[Region, tuple[Region, ...]] = {}
+        self._graph = graph_of(self.wts)
         self._balls: dict[Region, Ball] = {}
         self._spent: set[Region] = set()  # seeds whose whole component is kept
         self._frontier: set[Region] = set()
@@ -488,11 +821,8 @@ class Growth:
             self._frontier.update(p for p in self.adjacent(q) if p not in self._set)
 
     def adjacent(self, q: Region) -> tuple[Region, ...]:
-        """:func:`neighbours`, remembered."""
-        out = self._adjacent.get(q)
-        if out is None:
-            out = self._adjacent[q] = tuple(neighbours(self.wts, q))
-        return out
+        """:func:`neighbours`, remembered (for every robot on the workspace)."""
+        return self._graph.adjacent(q)
 
     @property
     def exhausted(self) -> bool:
@@ -577,8 +907,13 @@ def initial_domains(problem: Problem, *, order: str = "min", labels: str = "all"
 
     def domains(positive, how=order):
         props = robot_props(problem, f, labels, positive)
-        return {r: initial_domain(problem.wts[r], props[r], how, limits)
-                for r in problem.robots}
+        progress = Progress(log, "prune: shortest paths", len(problem.robots), limits,
+                            unit="robots")
+        out = {}
+        for k, r in enumerate(problem.robots):
+            progress(k, f"robot {r}")
+            out[r] = initial_domain(problem.wts[r], props[r], how, limits)
+        return out
 
     paper = domains(None)
     if disjuncts == "all":
@@ -639,31 +974,40 @@ def reduce(problem: Problem, objective, oracle: Oracle, *,
     """
     if choice not in CHOICES:
         raise ValueError(f"choice must be one of {CHOICES}, not {choice!r}")
-    candidates = initial_domains(problem, order=order, labels=labels,
-                                 disjuncts=disjuncts, limits=limits)
+    with phase(log, "prune: initial reduced wTSs", f"{len(problem.robots)} robots"):
+        candidates = initial_domains(problem, order=order, labels=labels,
+                                     disjuncts=disjuncts, limits=limits)
     stage = 0
     sizes = {r: len(d) for r, d in candidates[0].items()}
     for domains in candidates[:-1]:
         stage += 1
-        nonempty, reachable = oracle(problem.restrict(domains))
+        log.info("prune: candidate %d: %s", stage, _describe(domains))
+        nonempty, reachable = oracle(restrict(problem, domains))
         if nonempty:
             return Reduction(domains, sizes, 0, True, reachable, stage)
     stage += 1
     negative = robot_props(problem, labels=labels)
-    growth = {r: Growth(problem.wts[r], list(d), seed_set(d, negative[r].negative),
-                        limits=limits)
-              for r, d in candidates[-1].items()}
+    growth = {}
+    for r, d in candidates[-1].items():
+        if limits is not None:
+            limits.check()
+        growth[r] = Growth(problem.wts[r], list(d), seed_set(d, negative[r].negative),
+                           limits=limits)
     iterations = 0
     rng = random.Random(seed)
     full_check = None
     while True:
         if limits is not None:
             limits.check()
-        reduced = problem.restrict({r: g.domain for r, g in growth.items()})
+        domains = {r: g.domain for r, g in growth.items()}
+        log.info("prune: %s: %s", f"iteration {iterations}" if iterations
+                 else f"candidate {stage}", _describe(domains))
+        reduced = restrict(problem, domains)
         nonempty, reachable = oracle(reduced)
         if nonempty:
             break
         if iterations == 1 and full_oracle is not None and full_check is None:
+            log.info("prune: emptiness of the full model")
             answer = full_oracle()
             full_check = {True: "non-empty", False: "empty", None: "unknown"}[answer]
             if answer is False:
@@ -673,12 +1017,20 @@ def reduce(problem: Problem, objective, oracle: Oracle, *,
                 break
         before = sum(len(g.domain) for g in growth.values())
         for g in growth.values():
+            if limits is not None:
+                limits.check()
             g.grow(choice, rng)
         if sum(len(g.domain) for g in growth.values()) == before:
             break  # every wTS is full: the full product is empty too
         iterations += 1
     return Reduction({r: list(g.domain) for r, g in growth.items()}, sizes,
                      iterations, nonempty, reachable, stage, full_check)
+
+
+def _describe(domains: Mapping[str, Sequence]) -> str:
+    """``"594 regions kept in all, nominal 2.1e71 joint states"``."""
+    return (f"{sum(map(len, domains.values()))} regions kept in all, nominal "
+            f"{count_text(_nominal(domains))} joint states")
 
 
 PRUNE_OPTIONS = {"choice": "lowest_degree", "order": "min", "seed": 0,
@@ -713,15 +1065,22 @@ def solve_pruned(problem: Problem, objective, engine, *, alpha, limits,
         return oracle(problem)[0]
 
     try:
-        red = reduce(problem, objective, oracle, choice=choice, order=order, seed=seed,
-                     labels=labels, disjuncts=disjuncts, limits=limits,
-                     full_oracle=full_oracle if full_check else None)
+        with phase(log, "prune", f"{len(problem.robots)} robots, "
+                                 f"{sum(map(len, problem.wts.values()))} regions"):
+            red = reduce(problem, objective, oracle, choice=choice, order=order,
+                         seed=seed, labels=labels, disjuncts=disjuncts, limits=limits,
+                         full_oracle=full_oracle if full_check else None)
+            reduced = restrict(problem, red.domains)
     except MemoryError:  # the engines' own are theirs to report
         raise out_of_memory(limits) from None
+    finally:
+        release_graphs()  # the engine's memory, from here on
     prune_s = time.perf_counter() - started
     t0 = time.perf_counter()
-    outcome = engine.solve(problem.restrict(red.domains), objective, alpha=alpha,
-                           limits=limits, **options)
+    name = getattr(engine, "NAME", getattr(engine, "__name__", "engine"))
+    with phase(log, "solve", f"{name} engine, reduced model, {_describe(red.domains)}"):
+        outcome = engine.solve(reduced, objective, alpha=alpha, limits=limits,
+                               **options)
     if (outcome.plan is not None) != red.nonempty:
         raise EngineDisagreement(
             f"{getattr(engine, '__name__', engine)}: nonempty() says "
