@@ -48,11 +48,14 @@ The runner solves each instance side by side, each run in its own child
 process under its time limit: ltlsym pruned (symbolic), ltlsym full
 (symbolic), the explicit engine pruned, and full where the full product fits
 (``FIT_STATES``), and NuSMV 2.6 on the SMV export of ``benchmarks/nusmv.py``
-(``-dynamic``, ``-dynamic -dcx``; existence only). A method that did not finish
-is skipped at the larger sizes. Per run: status, cost, the lower bound and gap
-where the result has them, wall and CPU seconds and peak memory of the child,
-and the phases' seconds (``seconds_*`` of the result's stats). Every plan is
-checked with ``ltlsym.plan.verify`` on the full graph. Prints a table; writes
+(``-dynamic``, ``-dynamic -dcx``; existence only). A child is killed
+``GRACE_S`` after its limit, and its data segment is capped (``DATA_CAP``). A
+method that did not finish is skipped at the larger sizes (never on the
+published 100 robots on 1,000 regions). Per run: status, cost, the lower bound
+and gap where the result has them, wall seconds, CPU seconds and peak memory
+of the child and its children (``wait4``), and the phases' seconds
+(``seconds_*`` of the result's stats). Every plan is checked with
+``ltlsym.plan.verify`` on the full graph. Prints a table; writes
 ``benchmarks/results/stylus.json``.
 
     python benchmarks/stylus.py --sizes 25x250 100x1000 --seeds 0 1 --timeout 120
@@ -68,6 +71,7 @@ import math
 import os
 import platform
 import re
+import resource
 import signal
 import subprocess
 import sys
@@ -90,6 +94,7 @@ FORMULA = ("G (p1 -> X (!p1 U p2)) & G F p1 & G F p3 & G F p4 & (!p1 U p5)"
 DISJUNCTIVE = frozenset({6})  # AP(k, N+3) = 1: p6 is an OR, every other an AND
 FIT_STATES = 10**7     # the explicit engine's full product at most this big
 MAX_MEMORY = 4 * 2**30  # bytes per ltlsym run
+DATA_CAP = 8 * 2**30   # RLIMIT_DATA of every child, NuSMV included
 GRACE_S = 30.0         # a child is killed this long after its time limit
 
 # AP{k, j} of DefineInputs.m: proposition k -> robot j -> its regions
@@ -345,7 +350,7 @@ def run_child(method: str, robots: int, regions: int, seed: int, timeout: float,
     with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
         t0 = time.perf_counter()
         proc = subprocess.Popen(cmd, stdout=out, stderr=err, cwd=ROOT, env=env,
-                                start_new_session=True)
+                                start_new_session=True, preexec_fn=_cap_memory)
         code, usage, killed = _wait(proc.pid, t0 + timeout + GRACE_S)
         proc.returncode = code
         wall = time.perf_counter() - t0
@@ -360,6 +365,11 @@ def run_child(method: str, robots: int, regions: int, seed: int, timeout: float,
         return {**base, "status": "killed" if code in (-9, 137) else "error",
                 **measured, "message": " | ".join(tail) or f"exit code {code}"}
     return {**base, **json.loads(text.strip().splitlines()[-1]), **measured}
+
+
+def _cap_memory() -> None:
+    """The child's data segment capped at ``DATA_CAP`` (a shared machine)."""
+    resource.setrlimit(resource.RLIMIT_DATA, (DATA_CAP, DATA_CAP))
 
 
 def _wait(pid: int, deadline: float):
@@ -387,9 +397,11 @@ def fits_explicit_full(robots: int, regions: int) -> bool:
 def plan_rows(sizes, seeds, methods, timeout: float, nusmv_binary: str | None,
               no_skip: bool = False, report=print) -> list[dict]:
     """Every (size, seed, method) row, in order; a method that did not finish
-    is skipped at larger sizes unless ``no_skip``."""
-    rows, failed = [], set()
-    for robots, regions in sizes:
+    is skipped at larger sizes (but never on the published case study) unless
+    ``no_skip``."""
+    rows, failed_at = [], {}
+    for size in sizes:
+        robots, regions = size
         for seed in seeds:
             for method in methods:
                 base = {"method": method, "robots": robots, "regions": regions,
@@ -399,16 +411,28 @@ def plan_rows(sizes, seeds, methods, timeout: float, nusmv_binary: str | None,
                 if method == "explicit full" and not fits_explicit_full(robots,
                                                                         regions):
                     row = {**base, "status": "too big"}
-                elif method in failed and not no_skip:
+                elif skipped(method, size, failed_at, no_skip):
                     row = {**base, "status": "skipped"}
                 else:
                     row = run_child(method, robots, regions, seed, timeout,
                                     nusmv_binary)
-                if row["status"] not in ("ok", "no plan", "too big", "skipped"):
-                    failed.add(method)
+                if row["status"] not in FINISHED:
+                    failed_at.setdefault(method, size)
                 rows.append(row)
                 report(table([row]).splitlines()[-1])
     return rows
+
+
+FINISHED = ("ok", "no plan", "too big", "skipped")
+
+
+def skipped(method: str, size: tuple[int, int], failed_at: dict,
+            no_skip: bool) -> bool:
+    """Whether ``method`` is not run at ``size``: it did not finish at a smaller
+    size, and ``size`` is not the published case study."""
+    first = failed_at.get(method)
+    return not no_skip and first is not None and size > first and \
+        size != PUBLISHED_SIZE
 
 
 def _phases(row: dict, most: int = 3) -> str:

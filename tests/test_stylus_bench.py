@@ -150,3 +150,12 @@ def test_a_child_past_its_deadline_is_killed():
     proc.returncode = code
     assert killed and code == -9 and time.perf_counter() - t0 < 30
     assert usage.ru_maxrss > 0
+
+
+def test_a_method_that_stopped_is_skipped_at_larger_sizes_only():
+    failed = {"ltlsym full": (25, 250)}
+    assert not stylus.skipped("ltlsym full", (25, 250), failed, False)
+    assert stylus.skipped("ltlsym full", (50, 500), failed, False)
+    assert not stylus.skipped("ltlsym full", stylus.PUBLISHED_SIZE, failed, False)
+    assert not stylus.skipped("ltlsym full", (50, 500), failed, True)
+    assert not stylus.skipped("NuSMV", (400, 4000), failed, False)
