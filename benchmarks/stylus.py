@@ -254,7 +254,7 @@ def stylus_cost(prefix: float, suffix: float) -> float:
 
 # -- one run (in a child process) -------------------------------------------------
 
-METHODS = {  # label -> ltlsym.solve options, or NuSMV's -dcx
+METHODS: dict[str, dict] = {  # label -> ltlsym.solve options, or NuSMV's -dcx
     "ltlsym pruned": {"engine": "symbolic", "prune": True},
     "ltlsym full": {"engine": "symbolic", "prune": False},
     "explicit pruned": {"engine": "explicit", "prune": True},
@@ -399,7 +399,8 @@ def plan_rows(sizes, seeds, methods, timeout: float, nusmv_binary: str | None,
     """Every (size, seed, method) row, in order; a method that did not finish
     is skipped at larger sizes (but never on the published case study) unless
     ``no_skip``."""
-    rows, failed_at = [], {}
+    rows: list[dict] = []
+    failed_at: dict[str, tuple[int, int]] = {}
     for size in sizes:
         robots, regions = size
         for seed in seeds:
