@@ -44,19 +44,19 @@ proposition gets as many regions as its published robot had, drawn uniformly
 without replacement (for ``p6``, never its own start: ``G !p6`` would fail at
 once).
 
-The runner solves each instance side by side, each run in its own child
-process under its time limit: ltlsym pruned (symbolic), ltlsym full
-(symbolic), the explicit engine pruned, and full where the full product fits
-(``FIT_STATES``), and NuSMV 2.6 on the SMV export of ``benchmarks/nusmv.py``
-(``-dynamic``, ``-dynamic -dcx``; existence only). A child is killed
-``GRACE_S`` after its limit, and its data segment is capped (``DATA_CAP``). A
-method that did not finish is skipped at the larger sizes (never on the
-published 100 robots on 1,000 regions). Per run: status, cost, the lower bound
-and gap where the result has them, wall seconds, CPU seconds and peak memory
-of the child and its children (``wait4``), and the phases' seconds
-(``seconds_*`` of the result's stats). Every plan is checked with
-``ltlsym.plan.verify`` on the full graph. Prints a table; writes
-``benchmarks/results/stylus.json``.
+The runner solves each instance side by side, each run in its own child process
+under its time limit: ltlsym pruned (symbolic), ltlsym full (symbolic), the
+explicit engine pruned, and full where the full product fits (``FIT_STATES``),
+and NuSMV 2.6 on the SMV export of ``benchmarks/nusmv.py`` (``-dynamic``,
+``-dynamic -dcx``; existence only). A child is killed ``GRACE_S`` after its
+limit (an ltlsym child dumps its stack before, and the row names the innermost
+frames, ``stuck_in``); its data segment is capped (``DATA_CAP``). A method that
+did not finish is skipped at the larger sizes (never on the published 100
+robots on 1,000 regions). Per run: status, cost, the lower bound and gap where
+the result has them, wall seconds, CPU seconds and peak memory of the child and
+its children (``wait4``), and the phases' seconds (``seconds_*`` of the
+result's stats). Every plan is checked with ``ltlsym.plan.verify`` on the full
+graph. Prints a table; writes ``benchmarks/results/stylus.json``.
 
     python benchmarks/stylus.py --sizes 25x250 100x1000 --seeds 0 1 --timeout 120
     python benchmarks/stylus.py --nusmv /path/to/NuSMV
@@ -66,6 +66,7 @@ of the child and its children (``wait4``), and the phases' seconds
 from __future__ import annotations
 
 import argparse
+import faulthandler
 import json
 import math
 import os
@@ -96,6 +97,7 @@ FIT_STATES = 10**7     # the explicit engine's full product at most this big
 MAX_MEMORY = 4 * 2**30  # bytes per ltlsym run
 DATA_CAP = 8 * 2**30   # RLIMIT_DATA of every child, NuSMV included
 GRACE_S = 30.0         # a child is killed this long after its time limit
+STACK_AFTER_S = 10.0   # and dumps its stack this long after it
 
 # AP{k, j} of DefineInputs.m: proposition k -> robot j -> its regions
 # (1-based, as in the file); robot 97's region 1010 of p6 dropped (see above).
@@ -330,7 +332,10 @@ def run_one(method: str, robots: int, regions: int, seed: int, timeout: float,
     if method.startswith("NuSMV"):
         row = run_nusmv_child(problem, str(nusmv_binary), options["dcx"], left)
     else:
+        # a solve that overruns its limit says where it is before it is killed
+        faulthandler.dump_traceback_later(timeout + STACK_AFTER_S)
         row = run_ltlsym(problem, dict(options), left)
+        faulthandler.cancel_dump_traceback_later()
     row["build_s"] = build
     return row
 
@@ -356,15 +361,38 @@ def run_child(method: str, robots: int, regions: int, seed: int, timeout: float,
         wall = time.perf_counter() - t0
         out.seek(0)
         err.seek(0)
-        text, tail = out.read(), err.read().strip().splitlines()[-3:]
+        text, errors = out.read(), err.read()
+        tail = errors.strip().splitlines()[-3:]
     measured = {"wall_s": wall, "cpu_s": usage.ru_utime + usage.ru_stime,
                 "peak_rss_mb": usage.ru_maxrss / 1024}
     if killed:
-        return {**base, "status": "timeout", **measured, "timeout_s": timeout}
+        return {**base, "status": "timeout", **measured, "timeout_s": timeout,
+                "stuck_in": stuck_in(errors)}
     if code != 0 or not text.strip():
         return {**base, "status": "killed" if code in (-9, 137) else "error",
                 **measured, "message": " | ".join(tail) or f"exit code {code}"}
     return {**base, **json.loads(text.strip().splitlines()[-1]), **measured}
+
+
+_FRAME = re.compile(r'File "([^"]+)", line (\d+) in (\S+)')
+
+
+def stuck_in(stderr: str, frames: int = 3) -> str | None:
+    """The innermost ``frames`` frames of the first stack ``faulthandler``
+    dumped (``path:line function``, innermost first), or ``None``."""
+    first = stderr.split("Timeout (", 2)
+    if len(first) < 2:
+        return None
+    found = _FRAME.findall(first[1])[:frames]
+    return " < ".join(f"{_short_path(f)}:{n} {fn}" for f, n, fn in found) or None
+
+
+def _short_path(path: str) -> str:
+    """``path`` relative to the repository when inside it."""
+    try:
+        return str(Path(path).resolve().relative_to(ROOT))
+    except ValueError:
+        return path
 
 
 def _cap_memory() -> None:
@@ -437,7 +465,9 @@ def skipped(method: str, size: tuple[int, int], failed_at: dict,
 
 
 def _phases(row: dict, most: int = 3) -> str:
-    """The longest phases of a row, ``name=seconds``."""
+    """The longest phases of a row, ``name=seconds``; where a killed run was."""
+    if row.get("stuck_in"):
+        return "killed in " + row["stuck_in"].split(" < ")[0]
     ph = sorted((row.get("phases") or {}).items(), key=lambda kv: -kv[1])[:most]
     return " ".join(f"{k.removeprefix('seconds_')}={v:.3g}" for k, v in ph) or "-"
 
@@ -448,7 +478,7 @@ def table(rows: list[dict]) -> str:
 
     head = (f"{'case':>9} {'seed':>4} {'method':>16} {'status':>10} {'cost':>9} "
             f"{'J_w':>8} {'bound':>9} {'gap':>6} {'wall_s':>7} {'cpu_s':>7} "
-            f"{'rss_MB':>7}  phases (s)")
+            f"{'rss_MB':>7}  phases (s) or where killed")
     lines = [head, "-" * len(head)]
     for r in rows:
         gap = r.get("gap")

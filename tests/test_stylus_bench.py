@@ -159,3 +159,16 @@ def test_a_method_that_stopped_is_skipped_at_larger_sizes_only():
     assert not stylus.skipped("ltlsym full", stylus.PUBLISHED_SIZE, failed, False)
     assert not stylus.skipped("ltlsym full", (50, 500), failed, True)
     assert not stylus.skipped("NuSMV", (400, 4000), failed, False)
+
+
+def test_stuck_in_names_the_innermost_frames_of_the_first_dump():
+    dump = ('Timeout (0:02:10)!\nThread 0x01 (most recent call first):\n'
+            f'  File "{ROOT}/ltlsym/symbolic/relations.py", line 234 in _move_robots\n'
+            f'  File "{ROOT}/ltlsym/symbolic/lasso.py", line 91 in layers\n'
+            '  File "<string>", line 6 in <module>\n'
+            'Timeout (0:02:15)!\nThread 0x01 (most recent call first):\n'
+            '  File "/elsewhere/x.py", line 1 in f\n')
+    assert stylus.stuck_in(dump, frames=2) == (
+        "ltlsym/symbolic/relations.py:234 _move_robots < "
+        "ltlsym/symbolic/lasso.py:91 layers")
+    assert stylus.stuck_in("Traceback (most recent call last): ...") is None
