@@ -476,14 +476,15 @@ def table(rows: list[dict]) -> str:
     """The printed table, one line per run."""
     from engines import _fmt
 
-    head = (f"{'case':>9} {'seed':>4} {'method':>16} {'status':>10} {'cost':>9} "
+    head = (f"{'case':<10} {'seed':>4} {'method':>16} {'status':>10} {'cost':>9} "
             f"{'J_w':>8} {'bound':>9} {'gap':>6} {'wall_s':>7} {'cpu_s':>7} "
             f"{'rss_MB':>7}  phases (s) or where killed")
     lines = [head, "-" * len(head)]
     for r in rows:
         gap = r.get("gap")
         lines.append(
-            f"{r['robots']}x{r['regions']:<5} {r['seed']:>4} {r['method']:>16} "
+            f"{str(r['robots']) + 'x' + str(r['regions']):<10} {r['seed']:>4} "
+            f"{r['method']:>16} "
             f"{r['status']:>10} {_fmt(r.get('cost'), '{:.1f}'):>9} "
             f"{_fmt(r.get('stylus_cost'), '{:.1f}'):>8} "
             f"{_fmt(r.get('lower_bound'), '{:.1f}'):>9} "
