@@ -172,3 +172,18 @@ def test_stuck_in_names_the_innermost_frames_of_the_first_dump():
         "ltlsym/symbolic/relations.py:234 _move_robots < "
         "ltlsym/symbolic/lasso.py:91 layers")
     assert stylus.stuck_in("Traceback (most recent call last): ...") is None
+
+
+def test_a_solved_run_gives_a_verified_row():
+    problem = load_spec(ROOT / "specs" / "paper.yaml")
+    row = stylus.run_ltlsym(problem, {"engine": "explicit", "prune": False}, 60)
+    assert row["status"] == "ok" and row["verified"] is True
+    assert row["cost"] == row["prefix_cost"] + problem.alpha * row["suffix_cost"]
+    assert row["stylus_cost"] == pytest.approx(
+        0.1 * row["prefix_cost"] + 0.9 * row["suffix_cost"])
+    assert "seconds_translate" in row["phases"]
+    assert all(k.startswith("seconds_") for k in row["phases"])
+    line = stylus.table([{**row, "method": "explicit full", "robots": 3,
+                          "regions": 22, "seed": 0}]).splitlines()[-1]
+    longest = max(row["phases"], key=row["phases"].get).removeprefix("seconds_")
+    assert " ok " in line and f" {longest}=" in line
