@@ -33,7 +33,10 @@ EXPLICIT_STATES = 50_000
 """At most this many nominal product states (the robots' region counts times
 the automaton's states) go to the explicit engine ..."""
 EXPLICIT_MARKS = 5
-"""... when the objective has at most this many recurrence marks."""
+"""... when the objective has at most this many recurrence marks ..."""
+EXPLICIT_REGIONS = 2_000
+"""... and no robot has more regions than this: the explicit search's bounds
+hold each robot's all-pairs distances (``|Q_i|^2`` floats: 32 MB at 2,000)."""
 
 
 def choose(problem: Problem, objective: Objective) -> tuple[ModuleType, str]:
@@ -42,12 +45,17 @@ def choose(problem: Problem, objective: Objective) -> tuple[ModuleType, str]:
     states = math.prod(len(w.regions) for w in problem.wts.values()) \
         * objective.nba.num_states
     marks = len(objective.marks)
-    if states <= EXPLICIT_STATES and marks <= EXPLICIT_MARKS:
-        return explicit, (f"explicit: {states:,} nominal product states <= "
-                          f"{EXPLICIT_STATES:,} and {marks} marks <= {EXPLICIT_MARKS}")
-    why = (f"{states:,} nominal product states > {EXPLICIT_STATES:,}"
-           if states > EXPLICIT_STATES else f"{marks} marks > {EXPLICIT_MARKS}")
-    return symbolic, f"symbolic: {why}"
+    regions = max(len(w.regions) for w in problem.wts.values())
+    if states > EXPLICIT_STATES:
+        return symbolic, (f"symbolic: {states:,} nominal product states > "
+                          f"{EXPLICIT_STATES:,}")
+    if marks > EXPLICIT_MARKS:
+        return symbolic, f"symbolic: {marks} marks > {EXPLICIT_MARKS}"
+    if regions > EXPLICIT_REGIONS:
+        return symbolic, (f"symbolic: a robot has {regions:,} regions > "
+                          f"{EXPLICIT_REGIONS:,}")
+    return explicit, (f"explicit: {states:,} nominal product states <= "
+                      f"{EXPLICIT_STATES:,}, {marks} marks <= {EXPLICIT_MARKS}")
 
 
 def cost_layers(problem: Problem, objective: Objective) -> bool:

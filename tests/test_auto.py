@@ -42,6 +42,9 @@ def test_many_marks_or_a_large_product_go_to_the_symbolic_engine():
     module, why = auto.choose(large, ltlsym.api.objective(large))
     assert module.NAME == "symbolic" and "states >" in why
     assert auto.cost_layers(large, ltlsym.api.objective(large))
+    wide = visits(1, 1, 50)  # 2,500 regions: all-pairs distances of 50 MB
+    module, why = auto.choose(wide, ltlsym.api.objective(wide))
+    assert module.NAME == "symbolic" and "regions >" in why
 
 
 @settings(max_examples=examples(40))
