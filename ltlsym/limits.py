@@ -285,9 +285,11 @@ def _nothing() -> None:
     return None
 
 
-PRELOAD = ("numpy",)
-"""Modules loaded before the data limit is set: numpy's OpenBLAS allocates its
-thread buffers when it starts and ends the process if that fails."""
+PRELOAD = ("numpy", "scipy.sparse.csgraph")
+"""Modules loaded before the data limit is set: numpy's OpenBLAS, and scipy's
+own (loaded by ``scipy.linalg``, which the shortest paths of pruning and the
+explicit engine import), allocate their thread buffers when they start and
+end the process if that fails."""
 
 
 def _preload() -> None:

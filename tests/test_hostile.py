@@ -763,10 +763,11 @@ def test_a_large_grid_is_drawn_coarse_within_the_caps(tmp_path):
 def test_max_memory_holds_while_drawing(tmp_path):
     png = tmp_path / "x.png"
     run = run_cli(["plan", grid_spec(tmp_path, 100, 100), "--plot", png,
-                   "--max-memory", "150M"], tmp_path, wall=90)
+                   "--engine", "symbolic", "--max-memory", "190M"], tmp_path,
+                  wall=90)  # solved in about 130 MB; drawn, about 240 MB
     assert run.code == 3, run.text
-    assert "resource limit reached: memory limit of 150 MiB" in run.err
-    assert run.peak_mb <= 150 + 50, run.peak_mb
+    assert "resource limit reached: memory limit of 190 MiB" in run.err
+    assert run.peak_mb <= 190 + 50, run.peak_mb
     assert not png.exists() and "Traceback" not in run.err
 
 
