@@ -6,63 +6,47 @@ result. Every CLI feature is one of these calls.
 
 from __future__ import annotations
 
-import importlib
 import time
 
-from .engine import check_alpha
+from .automata.hoa import read_hoa as _read_hoa
+from .automata.translate import translate as _translate
+from .engine import DEFAULT_ENGINE, ENGINES, check_alpha, check_options, engine_module
 from .errors import ResourceLimit
+from .explain import explain_unsat as _explain_unsat
+from .explain import explained
+from .lazy import LazyCollisions
 from .limits import Limits, out_of_memory
+from .ltl.parser import parse as _parse
 from .ltl.syntax import Formula
-from .plan import Outcome, Result
+from .model.spec import load_spec as _load_spec
+from .model.waypoints import world_steps
+from .objective import problem_objective as objective
+from .plan import Outcome, Result, verify
+from .prune import PRUNE_OPTIONS, solve_pruned
 
-ENGINES = {"explicit": "ltlsym.explicit.engine", "symbolic": "ltlsym.symbolic.engine"}
-DEFAULT_ENGINE = "symbolic"
+__all__ = ["DEFAULT_ENGINE", "ENGINES", "engine_module", "explain_unsat",
+           "load_spec", "objective", "parse", "read_hoa", "solve", "translate"]
 
 
 def parse(text: str) -> Formula:
     """Parse an LTL formula (docs/semantics.md)."""
-    from .ltl.parser import parse as _parse
-
     return _parse(text)
 
 
 def translate(formula, **options):
     """LTL -> state-based Büchi automaton (``formula``: text or :class:`Formula`)."""
-    from .automata.translate import translate as _translate
-
     f = parse(formula) if isinstance(formula, str) else formula
     return _translate(f, **options)
 
 
 def read_hoa(text: str, limits=None):
     """Read a one-acceptance-set Büchi automaton in HOA v1 (as Spot prints it)."""
-    from .automata.hoa import read_hoa as _read_hoa
-
     return _read_hoa(text, limits=limits)
 
 
 def load_spec(path):
     """Load and validate a spec file into a :class:`~ltlsym.model.Problem`."""
-    from .model.spec import load_spec as _load_spec
-
     return _load_spec(path)
-
-
-def engine_module(name: str):
-    """The engine module (the contract of :mod:`ltlsym.engine`)."""
-    if name not in ENGINES:
-        raise ValueError(f"unknown engine {name!r} (choose from {', '.join(ENGINES)})")
-    return importlib.import_module(ENGINES[name])
-
-
-def objective(problem, nba=None, limits: Limits | None = None):
-    """``phi`` of ``problem`` as the engines check it (:mod:`ltlsym.objective`):
-    invariants and recurrence marks split off, the rest translated (within
-    ``limits``); or, with ``nba`` (an automaton for the whole of ``phi``), that
-    automaton alone."""
-    from .objective import objective as _objective
-
-    return _objective(problem.formula, lambda f: translate(f, limits=limits), nba=nba)
 
 
 def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
@@ -83,14 +67,10 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     rules whole). Every plan returned has passed
     :func:`ltlsym.plan.verify` against the full model.
     """
-    from .plan import verify
-
     alpha = check_alpha(problem.alpha if alpha is None else alpha)
     eng = engine_module(engine)
     _check_options(eng, engine, prune, options)
     if lazy_collisions:
-        from .lazy import LazyCollisions
-
         eng = LazyCollisions(eng)
     limits = Limits(timeout, max_memory)
     started = time.perf_counter()
@@ -118,15 +98,11 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     stats = _base_stats(problem, obj, started, translate_s)
     stats.update(outcome.stats)
     stats["seconds"] = time.perf_counter() - started
-    from .model.waypoints import world_steps
-
     result = Result(problem.name, outcome.plan is not None, engine, prune, alpha,
                     outcome.plan, stats,
                     world=None if outcome.plan is None else world_steps(problem,
                                                                         outcome.plan))
     if explain and outcome.plan is None:
-        from .explain import explained
-
         left = None if timeout is None else timeout - (time.perf_counter() - started)
         result = explained(problem, result, timeout=left)
     return result
@@ -137,15 +113,10 @@ def explain_unsat(problem, engine: str = DEFAULT_ENGINE,
     """Why ``problem`` has no plan: the texts of a minimal set of ``phi``'s
     top-level conjuncts (task conjuncts, group requirements) that is already
     unsatisfiable; ``None`` when ``problem`` has a plan (see ltlsym.explain)."""
-    from .explain import explain_unsat as _explain_unsat
-
     return _explain_unsat(problem, engine, timeout=timeout)
 
 
 def _check_options(eng, name: str, prune: bool, options: dict) -> None:
-    from .engine import check_options
-    from .prune import PRUNE_OPTIONS
-
     extra = PRUNE_OPTIONS if prune else {}
     where = f"engine {name!r}" + (" with pruning" if prune else "")
     check_options(eng, options, extra, where)
@@ -153,16 +124,12 @@ def _check_options(eng, name: str, prune: bool, options: dict) -> None:
 
 def _run(problem, obj, eng, alpha, limits, prune, options) -> Outcome:
     if prune:
-        from .prune import solve_pruned
-
         return solve_pruned(problem, obj, eng, alpha=alpha, limits=limits, **options)
     return eng.solve(problem, obj, alpha=alpha, limits=limits, **options)
 
 
 def _compare_full(problem, obj, eng, alpha, limits, options, outcome) -> None:
     """``compare_full``: the full model's optimum and pruning's gap, in stats."""
-    from .prune import PRUNE_OPTIONS
-
     t_full = time.perf_counter()
     full = eng.solve(problem, obj, alpha=alpha, limits=limits,
                      **{k: v for k, v in options.items() if k not in PRUNE_OPTIONS})

@@ -19,15 +19,27 @@ import errno
 import json
 import logging
 import math
+import multiprocessing
 import os
 import signal
 import sys
 import threading
 import time
 from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
+from concurrent.futures import (
+    FIRST_COMPLETED,
+    Executor,
+    Future,
+    ProcessPoolExecutor,
+    wait,
+)
 from pathlib import Path
 from typing import Any, Literal
+
+from .api import DEFAULT_ENGINE, load_spec, solve
+from .errors import InputError, LtlsymError, ResourceLimit
+from .explain import explain_unsat
+from .report import sizes
 
 log = logging.getLogger(__name__)
 
@@ -100,8 +112,6 @@ def job_settings(engine: str | None, prune: bool, timeout: float | None,
     the limits, the explanation and every solve option (``alpha`` only when it
     overrides the spec's), as plain JSON. ``--resume`` reuses a row only when
     its settings are these."""
-    from .api import DEFAULT_ENGINE
-
     out = {"engine": engine or DEFAULT_ENGINE, "prune": bool(prune),
            "timeout": _num(timeout), "explain": bool(explain)}
     out.update((k, _num(v)) for k, v in sorted((solve_options or {}).items()))
@@ -109,8 +119,6 @@ def job_settings(engine: str | None, prune: bool, timeout: float | None,
 
 
 def _fill_row(row, path, engine, prune, timeout, explain, options, started):
-    from .api import DEFAULT_ENGINE, load_spec, solve
-
     engine = engine or DEFAULT_ENGINE
     row.update(engine=engine, pruned=bool(prune))
     problem = load_spec(path)
@@ -132,8 +140,6 @@ def _fill_row(row, path, engine, prune, timeout, explain, options, started):
     if row["exit_code"] == 1:
         row["error"] = _miss_message(problem.expect, result)
         if row["error"] == "no plan exists":
-            from .report import sizes
-
             row["error"] = f"no plan exists ({sizes(row)} searched)"
     if note:
         row["error"] = f"{row['error']}; {note}" if row["error"] else note
@@ -141,9 +147,6 @@ def _fill_row(row, path, engine, prune, timeout, explain, options, started):
 
 def _explanation(problem, engine, pruned, seconds_left):
     """``(conjunct texts or None, note or None)`` for a "no plan" result."""
-    from .errors import ResourceLimit
-    from .explain import explain_unsat
-
     if seconds_left is not None and seconds_left <= 0:
         return None, "no explanation: time limit reached"
     try:
@@ -215,8 +218,6 @@ def _empty_row(path: str) -> dict:
 
 def _fail_row(row: dict, exc: Exception) -> None:
     """A row for a job that raised: the error's exit code and one message."""
-    from .errors import LtlsymError, ResourceLimit
-
     message = str(exc)
     if isinstance(exc, ResourceLimit):
         row.update(status="resource limit", exit_code=3)
@@ -264,8 +265,6 @@ class _hard_deadline:
 
 
 def _alarm(signum, frame):
-    from .errors import ResourceLimit
-
     raise ResourceLimit("resource limit reached: hard time limit (worker alarm)")
 
 
@@ -299,8 +298,6 @@ def resume_rows(path: str | os.PathLike, settings: dict,
     missing key, not JSON), and a row for one of ``specs`` made with other
     settings than ``settings`` (see :func:`job_settings`). A torn last line
     (no newline) is left to :class:`RowWriter` to cut off."""
-    from .errors import InputError
-
     try:
         data = Path(path).read_bytes()
     except FileNotFoundError:
@@ -696,9 +693,6 @@ class executor_for:
         if self.scheduler:
             return self._dask()
         if self.jobs and self.jobs > 1:
-            import multiprocessing
-            from concurrent.futures import ProcessPoolExecutor
-
             # fork: the worker's parent is this process, as PR_SET_PDEATHSIG needs
             method = "fork" if sys.platform == "linux" else None
             self.pool = ProcessPoolExecutor(
@@ -708,8 +702,6 @@ class executor_for:
         return None
 
     def _dask(self) -> Executor:
-        from .errors import InputError
-
         try:
             import distributed
         except ImportError as exc:

@@ -13,14 +13,22 @@ reduced by pruning), and its emptiness.
 
 from __future__ import annotations
 
+import importlib
 import math
 from collections.abc import Mapping
-from typing import Protocol
+from typing import Protocol, cast
 
 from .limits import Limits
 from .model.wts import Problem
 from .objective import Objective
 from .plan import Outcome
+
+ENGINES: dict[str, str] = {"explicit": "ltlsym.explicit.engine",
+                           "symbolic": "ltlsym.symbolic.engine"}
+"""The registry: engine name -> the module that implements :class:`Engine`
+(imported on first use, so that a run loads only the engine it asks for)."""
+
+DEFAULT_ENGINE = "symbolic"
 
 
 class Engine(Protocol):
@@ -34,6 +42,20 @@ class Engine(Protocol):
     def nonempty(self, problem: Problem, objective: Objective, *, limits: Limits,
                  **options) -> tuple[bool, int | None]:
         """Whether a plan exists, and the reachable product states if known."""
+
+
+def register(name: str, module: str) -> None:
+    """Make the engine module ``module`` (a dotted name) known as ``name``:
+    ``solve(..., engine=name)``, the command line's ``--engine`` choices and
+    the engine-contract tests all read :data:`ENGINES`."""
+    ENGINES[name] = module
+
+
+def engine_module(name: str) -> Engine:
+    """The engine module registered as ``name``."""
+    if name not in ENGINES:
+        raise ValueError(f"unknown engine {name!r} (choose from {', '.join(ENGINES)})")
+    return cast(Engine, importlib.import_module(ENGINES[name]))
 
 
 def check_options(engine: Engine, options: Mapping, extra: Mapping[str, object],

@@ -13,9 +13,11 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+from .engine import DEFAULT_ENGINE, engine_module
 from .limits import Limits
 from .ltl.syntax import AND, And, Formula
 from .model.wts import Group, Problem, phi_com
+from .objective import problem_objective
 
 
 @dataclass(frozen=True)
@@ -48,9 +50,7 @@ def is_satisfiable(problem: Problem, engine: str, limits: Limits) -> bool:
     """Whether the full wTSs have a plan for ``phi`` (the engine's emptiness
     check on the objective ``solve`` builds, translated within ``limits``: no
     optimal lasso is needed)."""
-    from .api import engine_module, objective
-
-    target = objective(problem, limits=limits)
+    target = problem_objective(problem, limits=limits)
     limits.check()
     return engine_module(engine).nonempty(problem, target, limits=limits)[0]
 
@@ -78,8 +78,6 @@ def explain_unsat(problem: Problem, engine: str | None = None, *,
     """The texts of a minimal unsatisfiable set of ``phi``'s top-level
     conjuncts (empty when the team has no infinite run at all), or ``None``
     when ``phi`` is satisfiable on the full model."""
-    from .api import DEFAULT_ENGINE
-
     core = minimal_core(problem, engine or DEFAULT_ENGINE, Limits(timeout),
                         check_whole)
     return None if core is None else tuple(c.text for c in core)

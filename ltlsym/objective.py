@@ -28,9 +28,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .automata.nba import NBA
+from .automata.translate import translate as _translate
+from .limits import Limits
 from .ltl import syntax as S
 from .ltl.nnf import negate, nnf
 from .ltl.syntax import Formula
+from .model.wts import Problem
 
 Term = tuple[int, int]  # (marks that must be set, marks that must stay clear)
 Literal = tuple[Formula, bool]  # (state formula t, whether t must be visited)
@@ -101,11 +104,20 @@ def objective(formula: Formula, translate=None, nba: NBA | None = None) -> Objec
     if nba is not None:
         return as_objective(nba)
     if translate is None:
-        from .automata.translate import translate
+        translate = _translate
     invariants, dnfs, rest = split(formula)
     marks, acceptance = _index(_conjoin(dnfs))
     rest_f = S.And(*rest)
     return Objective(S.And(*invariants), marks, acceptance, translate(rest_f), rest_f)
+
+
+def problem_objective(problem: Problem, nba: NBA | None = None,
+                      limits: Limits | None = None) -> Objective:
+    """``phi`` of ``problem`` as the engines check it: invariants and
+    recurrence marks split off, the rest translated (within ``limits``); or,
+    with ``nba`` (an automaton for the whole of ``phi``), that automaton alone.
+    ``ltlsym.api`` and ``ltlsym.explain`` both build their objective here."""
+    return objective(problem.formula, lambda f: _translate(f, limits=limits), nba=nba)
 
 
 def split(formula: Formula) -> tuple[list[Formula], list[list[frozenset]], list]:

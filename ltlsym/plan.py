@@ -15,7 +15,8 @@ from dataclasses import dataclass, field
 from itertools import pairwise
 
 from .errors import VerificationError
-from .model.wts import Joint
+from .ltl.semantics import holds
+from .model.wts import Joint, collision
 
 FULL_MODEL = "full model"
 PRUNED_MODEL = "pruned model"
@@ -183,8 +184,6 @@ def _check_steps(problem, run: list[Joint], what: str) -> float:
 
 def _check_collisions(problem, run: list[Joint]) -> None:
     """Every joint state and step of ``run`` keeps ``problem.collisions``."""
-    from .model.wts import collision
-
     for k, a in enumerate(run[:-1]):
         broken = collision(problem, a, run[k + 1])
         if broken is not None:
@@ -203,8 +202,6 @@ def verify(problem, plan: Plan) -> None:
     (:func:`canonical`). Raises
     :class:`VerificationError` naming the first failure.
     """
-    from .ltl.semantics import holds
-
     if tuple(plan.robots) != tuple(problem.robots):
         raise VerificationError(f"plan robots {plan.robots} are not the problem's "
                                 f"{problem.robots}")

@@ -30,6 +30,8 @@ import math
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any, NamedTuple
 
+import numpy as np
+
 from . import mapviz
 from .model.wts import WTS, Problem, Region
 
@@ -89,8 +91,6 @@ def _edges(wts: WTS) -> list[tuple[Region, Region]]:
 def spring_layout(nodes: Sequence[Region], edges: Sequence[tuple[Region, Region]],
                   iterations: int = 200) -> dict[Region, tuple[float, float]]:
     """Fruchterman-Reingold force layout (deterministic: starts on a circle)."""
-    import numpy as np
-
     n = len(nodes)
     if n <= 2:
         return {q: (float(k), 0.0) for k, q in enumerate(nodes)}

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from .nba import NBA
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # below nba.py, which draws and checks through this module
+    from .nba import NBA
 
 
 def _escape(text: str) -> str:

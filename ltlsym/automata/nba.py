@@ -15,8 +15,14 @@ from collections.abc import Iterable
 from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, field
 
+from ..errors import ResourceLimit
 from ..ltl import syntax as S
+from ..ltl.nnf import nnf
 from ..ltl.syntax import Formula, format_name
+from ._guards import Tables, isop
+from ._hoa_writer import to_hoa
+from .dot import to_dot
+from .words import accepts_lasso
 
 TRUTH_TABLE_PROPS = 12  # is_true / is_false are exact up to this many propositions
 MAX_CUBES = 1 << 16  # guard.cubes refuses to expand a formula into more cubes
@@ -126,8 +132,6 @@ class Guard:
             props = S.atoms(self.formula)
             table = None
             if len(props) <= TRUTH_TABLE_PROPS:
-                from ._guards import Tables
-
                 alg = Tables(props)
                 table = (alg.of(self.formula), alg.true)
             object.__setattr__(self, "_table", (table,))
@@ -238,15 +242,11 @@ def _dnf(f: Formula) -> tuple[Cube, ...]:
     cubes = _as_cubes(f)
     if cubes is not None:
         return cubes
-    from ._guards import Tables, isop
-
     props = S.atoms(f)
     if len(props) <= TRUTH_TABLE_PROPS:
         alg = Tables(props)
         tt = alg.of(f)
         return tuple(_cube_of(c, props) for c in isop(tt, tt, len(props))[0])
-    from ..ltl.nnf import nnf
-
     return tuple(_distribute(nnf(f)))
 
 
@@ -257,8 +257,6 @@ def _cube_of(c: tuple[int, int], props) -> Cube:
 
 def _distribute(f: Formula) -> list[Cube]:
     """The DNF of an NNF propositional formula, children first."""
-    from ..errors import ResourceLimit
-
     memo: dict[Formula, list[Cube]] = {}
     for g in S.subformulas(f):
         op = g.op
@@ -338,21 +336,15 @@ class NBA:
     def accepts(self, prefix: list[AbstractSet[str]],
                 cycle: list[AbstractSet[str]]) -> bool:
         """Does the automaton accept ``prefix cycle^omega``? (Reference check.)"""
-        from .words import accepts_lasso
-
         return accepts_lasso(self, prefix, cycle)
 
     def __len__(self) -> int:
         return self.num_states
 
     def to_hoa(self, name: str | None = None) -> str:
-        from .hoa import to_hoa
-
         return to_hoa(self, name=name)
 
     def to_dot(self) -> str:
-        from .dot import to_dot
-
         return to_dot(self)
 
     def __str__(self) -> str:

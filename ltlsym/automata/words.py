@@ -12,8 +12,10 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from collections.abc import Set as AbstractSet
+from typing import TYPE_CHECKING
 
-from .nba import NBA
+if TYPE_CHECKING:  # below nba.py, which draws and checks through this module
+    from .nba import NBA
 
 Node = tuple[int, int]
 

@@ -17,7 +17,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import ResourceLimit
 from ..limits import NO_LIMITS, Limits
+from ..ltl import syntax as S
 from ..model.wts import Joint, Problem, split_ap, swap_pairs
 
 DENSE_INDEX_LIMIT = 1 << 25
@@ -298,8 +300,6 @@ def build_product(problem: Problem, nba, limits: Limits = NO_LIMITS, aps=None,
         strides[i] = strides[i + 1] * sizes[i + 1]
     nominal = int(np.prod(sizes, dtype=object)) * nq
     if nominal >= 1 << 62:
-        from ..errors import ResourceLimit
-
         raise ResourceLimit("resource limit reached: the explicit product cannot be "
                             f"indexed ({nominal} nominal states)")
     index = _KeyIndex(nominal)
@@ -402,8 +402,6 @@ def _expand(fcode, fq, ids, moves, cnba, sizes, strides, encode, letters, nq,
 def compile_state(formula, bit: dict[str, int], words: int):
     """A state formula as a test on letters: ``test(masks) -> bool array``
     (``masks``: one row of proposition bits per joint state)."""
-    from ..ltl import syntax as S
-
     def test(masks: np.ndarray, f=formula) -> np.ndarray:
         op = f.op
         if op == S.TRUE:

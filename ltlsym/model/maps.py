@@ -314,6 +314,7 @@ def blocked_pixels(omap: OccupancyMap, inflate: float = 0.0,
     radius = inflate / omap.meta.resolution
     if radius <= 0 or not blocked.any() or blocked.all():
         return blocked
+    # deferred: scipy.ndimage costs 0.1-0.4 s to import, inflation is rare
     from scipy.ndimage import distance_transform_edt
 
     reach = math.floor(radius + EPS)

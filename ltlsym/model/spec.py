@@ -33,6 +33,7 @@ from yaml.resolver import Resolver
 
 from ..errors import LtlSyntaxError, SpecError, SpecErrors
 from ..limits import NO_LIMITS, Limits, Ticker, format_size, out_of_memory
+from ..ltl.parser import parse
 from ..ltl.syntax import Formula, atoms, true
 from .builders import graph_wts, grid_wts, with_initial
 from .wts import WTS, Collisions, Expect, Group, Problem, Region
@@ -1082,8 +1083,6 @@ def _region_list(regions) -> str:
 def _check_task(chk: _Checker, data: Mapping, robots: dict | None) -> Formula | None:
     """The parsed task; syntax errors, unknown robots / places and formulas
     over the caps are reported."""
-    from ..ltl.parser import parse
-
     if "task" not in data:
         return true
     text = data["task"]

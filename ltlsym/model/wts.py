@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 from types import MappingProxyType
 
-from ..ltl.syntax import And, F, Formula, G, Or, ap, atoms
+from ..ltl.syntax import And, F, Formula, G, Not, Or, ap, atoms
 
 Region = int | str
 Joint = tuple  # one region per robot, in ``Problem.robots`` order
@@ -258,8 +258,6 @@ def vertex_invariant(problem: Problem) -> Formula:
     ``!(i@q & j@q)`` for every pair of a rule's robots and every region ``q``
     both have, except the rule's exempt regions (the engines keep it as an
     invariant, with the task's own)."""
-    from ..ltl.syntax import Not
-
     parts = []
     for rule in problem.collisions:
         if not rule.vertex:

@@ -23,7 +23,7 @@ import bisect
 import heapq
 from collections.abc import Iterable, Mapping
 
-from .encoding import CUR, FRZ
+from .encoding import CUR, FRZ, mark_robots
 
 TOL = 1e-9
 INF = float("inf")
@@ -92,8 +92,6 @@ class StepBound:
 def _owned_marks(cycle) -> dict[str, list[int]]:
     """Per robot, the required marks (other than the frozen one) whose state
     formula only that robot's regions decide."""
-    from .engine import mark_robots
-
     problem, req = cycle.enc.problem, cycle.obj.required
     out: dict[str, list[int]] = {}
     for j, t in enumerate(cycle.obj.marks):

@@ -55,6 +55,12 @@ class Var:
         return len(self.copies[CUR])
 
 
+def mark_robots(t, problem: Problem) -> frozenset[str]:
+    """The robots whose regions decide the state formula ``t``."""
+    return frozenset(split_ap(a)[0] for a in atoms(t) if "@" in a) & frozenset(
+        problem.robots)
+
+
 def robot_order(problem: Problem) -> tuple[str, ...]:
     """Robots in a BDD-friendly order: the robots of each top-level task
     conjunct and of each group placed together, smallest clusters first (so
@@ -86,7 +92,7 @@ def _rules_adjacent(problem: Problem, order: tuple[str, ...]) -> tuple[str, ...]
     n = len(order)
     if not edges or len(edges) == n * (n - 1) // 2:
         return order
-    import numpy as np
+    import numpy as np  # deferred: scipy costs 0.45 s to import, rules are rare
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import reverse_cuthill_mckee
 

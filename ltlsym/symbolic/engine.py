@@ -16,13 +16,13 @@ import time
 
 from ..engine import check_alpha
 from ..limits import NO_LIMITS, memory_room, out_of_memory
-from ..ltl.syntax import And, atoms
-from ..model.wts import split_ap, vertex_invariant
+from ..ltl.syntax import And
+from ..model.wts import vertex_invariant
 from ..objective import Objective, as_objective
 from ..plan import Outcome, canonical_plan
 from .bdd import make_backend
 from .cycle import CycleSearch
-from .encoding import CUR, Encoding
+from .encoding import CUR, Encoding, mark_robots
 from .fixpoints import FixpointStats, fair_states, reachable
 from .lasso import dijkstra, walk_back
 from .meet import MeetSearch
@@ -52,12 +52,6 @@ def initial_states(enc: Encoding, keep):
     for q in sorted(nba.post_set(nba.initial, letter)):
         u |= enc.state(joint, q, CUR)
     return u & keep
-
-
-def mark_robots(t, problem) -> frozenset[str]:
-    """The robots whose regions decide the state formula ``t``."""
-    return frozenset(split_ap(a)[0] for a in atoms(t) if "@" in a) & frozenset(
-        problem.robots)
 
 
 class _Model:

@@ -1,0 +1,286 @@
+"""The import graph of ltlsym/: no circles, no arrow back up the layers, no
+import inside a function but of an optional extra or a measured heavy one.
+
+The graph is read from the source (``ast``), nothing is imported. An arrow
+``a -> b`` means "module ``a`` runs ``import b``" at import time; imports under
+``if TYPE_CHECKING:`` are annotations only and draw no arrow. Layers (and
+docs/internals.md, "Layers") are listed bottom first; a unit is a top-level
+module or subpackage of ltlsym and may import only units of lower layers
+(within a unit, any module of it, without circles).
+"""
+
+from __future__ import annotations
+
+import ast
+import itertools
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parent.parent / "ltlsym"
+
+LAYERS: tuple[tuple[str, ...], ...] = (
+    ("errors",),                          # exceptions and their exit codes
+    ("limits", "ltl"),                    # resource limits; LTL syntax and semantics
+    ("automata", "model"),                # Büchi automata; wTSs, problems, specs
+    ("objective", "transfer", "plan"),    # what the engines search for; plans
+    ("engine", "prune", "lazy"),          # contract and registry; engine wrappers
+    ("explicit", "symbolic"),             # the engines
+    ("explain", "report", "mapviz"),      # "no plan" explained; text; map drawing
+    ("api", "viz"),                       # the public calls; pictures
+    ("batch",),                           # many specs, in parallel
+    ("cli",),                             # the command line
+    ("__main__", "__init__"),             # entry points
+)
+
+# import inside a function: optional extras, and scipy where it is rare and
+# costly (0.1-0.45 s to import, against 0.5 s for all of ltlsym)
+OPTIONAL = ("matplotlib", "PIL", "dask", "distributed", "yaml._yaml")
+DEFERRED = {("ltlsym.symbolic.encoding", "numpy"),
+            ("ltlsym.symbolic.encoding", "scipy.sparse"),
+            ("ltlsym.symbolic.encoding", "scipy.sparse.csgraph"),
+            ("ltlsym.model.maps", "scipy.ndimage")}
+
+# the circle that the split of model/spec.py into a package removes (the map
+# workspace's checker borrows the spec checker's private helpers)
+KNOWN_CIRCLES = {frozenset({"ltlsym.model.spec", "ltlsym.model.mapspec"})}
+
+
+def module_name(path: Path, root: Path = PACKAGE) -> str:
+    """``ltlsym/model/wts.py`` -> ``ltlsym.model.wts`` (a package: its name)."""
+    parts = [root.name, *path.relative_to(root).with_suffix("").parts]
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def modules(root: Path = PACKAGE) -> dict[str, Path]:
+    """Every module of the package under ``root``, by dotted name."""
+    return {module_name(p, root): p for p in sorted(root.rglob("*.py"))}
+
+
+def _is_type_checking(node: ast.If) -> bool:
+    test = node.test
+    return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
+        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
+
+
+def runtime_imports(tree: ast.AST):
+    """``(import node, inside a function?)`` for every import that runs
+    (those under ``if TYPE_CHECKING:`` do not)."""
+    stack = [(tree, False)]
+    while stack:
+        node, in_def = stack.pop()
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, ast.If) and _is_type_checking(child):
+                for orelse in child.orelse:
+                    stack.append((orelse, in_def))
+                continue
+            if isinstance(child, ast.Import | ast.ImportFrom):
+                yield child, in_def
+            inner = in_def or isinstance(child, ast.FunctionDef | ast.AsyncFunctionDef
+                                         | ast.Lambda)
+            stack.append((child, inner))
+
+
+def imported_names(node: ast.Import | ast.ImportFrom, module: str,
+                   is_package: bool) -> list[str]:
+    """The absolute names an import statement of ``module`` names: the module
+    after ``from``, and each ``from X import y`` as ``X.y`` (maybe a module)."""
+    if isinstance(node, ast.Import):
+        return [a.name for a in node.names]
+    base = module.split(".") if is_package else module.split(".")[:-1]
+    if node.level:
+        base = base[:len(base) - node.level + 1]
+        target = ".".join(base + ([node.module] if node.module else []))
+    else:
+        target = node.module or ""
+    return [target] + [f"{target}.{a.name}" for a in node.names]
+
+
+def resolve(name: str, known: dict[str, Path]) -> str | None:
+    """The longest known module that ``name`` starts with."""
+    while name and name not in known:
+        name = name.rpartition(".")[0]
+    return name or None
+
+
+def import_graph(root: Path = PACKAGE):
+    """``(arrows, inner)``: module -> set of package modules it imports, and
+    every import inside a function as ``(module, imported name)``."""
+    known = modules(root)
+    arrows: dict[str, set[str]] = {m: set() for m in known}
+    inner: list[tuple[str, str]] = []
+    for m, path in known.items():
+        tree = ast.parse(path.read_text(encoding="utf-8"), str(path))
+        for node, in_def in runtime_imports(tree):
+            names = imported_names(node, m, path.name == "__init__.py")
+            inside = names[0].split(".")[0] == root.name
+            if isinstance(node, ast.ImportFrom):
+                # ``from X import y`` loads X.y when it is a module, else X
+                names = names[1:] if inside else names[:1]
+            targets = {resolve(n, known) if inside else n for n in names}
+            if in_def:
+                inner += [(m, t) for t in sorted(t for t in targets if t)]
+            # a module always loads its own packages first: no arrow
+            arrows[m] |= {t for t in targets if t in known and t != m
+                          and not m.startswith(t + ".")}
+    return arrows, inner
+
+
+def circles(arrows: dict[str, set[str]]) -> list[frozenset[str]]:
+    """The strongly connected components of more than one module (Tarjan,
+    iterative)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    on_stack: set[str] = set()
+    stack: list[str] = []
+    out: list[frozenset[str]] = []
+    counter = itertools.count()
+    for start in sorted(arrows):
+        if start in index:
+            continue
+        work = [(start, iter(sorted(arrows[start])))]
+        index[start] = low[start] = next(counter)
+        stack.append(start)
+        on_stack.add(start)
+        while work:
+            v, it = work[-1]
+            w = next(it, None)
+            if w is not None:
+                if w not in index:
+                    index[w] = low[w] = next(counter)
+                    stack.append(w)
+                    on_stack.add(w)
+                    work.append((w, iter(sorted(arrows.get(w, ())))))
+                elif w in on_stack:
+                    low[v] = min(low[v], index[w])
+                continue
+            work.pop()
+            if work:
+                low[work[-1][0]] = min(low[work[-1][0]], low[v])
+            if low[v] == index[v]:
+                comp = set()
+                while True:
+                    u = stack.pop()
+                    on_stack.discard(u)
+                    comp.add(u)
+                    if u == v:
+                        break
+                if len(comp) > 1:
+                    out.append(frozenset(comp))
+    return out
+
+
+def unit(module: str) -> str:
+    """The top-level module or subpackage of ltlsym that ``module`` is in."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else "__init__"
+
+
+def layer_of(name: str) -> int:
+    for k, names in enumerate(LAYERS):
+        if name in names:
+            return k
+    raise KeyError(f"{name} is in no layer of LAYERS: add it")
+
+
+def upward_arrows(arrows: dict[str, set[str]]) -> list[str]:
+    """Arrows from a unit to one of its own layer or a higher one."""
+    bad = []
+    for a, targets in sorted(arrows.items()):
+        for b in sorted(targets):
+            ua, ub = unit(a), unit(b)
+            if ua != ub and layer_of(ub) >= layer_of(ua):
+                bad.append(f"{a} -> {b} ({ua}: layer {layer_of(ua)}, "
+                           f"{ub}: layer {layer_of(ub)})")
+    return bad
+
+
+# --- the package ---------------------------------------------------------------
+
+ARROWS, INNER = import_graph()
+
+
+def test_every_unit_has_a_layer():
+    units = {unit(m) for m in ARROWS}
+    listed = {u for names in LAYERS for u in names}
+    assert units == listed
+
+
+def test_no_import_circles():
+    found = [sorted(c) for c in circles(ARROWS) if c not in KNOWN_CIRCLES]
+    assert found == []
+
+
+def test_known_circles_are_still_there():
+    """Drop an entry of KNOWN_CIRCLES once its circle is gone."""
+    found = set(circles(ARROWS))
+    assert KNOWN_CIRCLES <= found
+
+
+def test_no_arrow_back_up_the_layers():
+    assert upward_arrows(ARROWS) == []
+
+
+def test_imports_inside_functions_are_optional_extras():
+    def allowed(m: str, name: str) -> bool:
+        return (name.split(".")[0] in OPTIONAL or name.startswith(OPTIONAL)
+                or (m, name) in DEFERRED or frozenset({m, name}) in KNOWN_CIRCLES)
+
+    assert [(m, name) for m, name in INNER if not allowed(m, name)] == []
+
+
+# --- the checker itself, on small packages written here ------------------------
+
+def write_package(root: Path, files: dict[str, str]) -> Path:
+    """A package ``root/pkg`` made of ``files`` (relative path -> source)."""
+    pkg = root / "pkg"
+    for rel, text in files.items():
+        path = pkg / rel
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+    return pkg
+
+
+def test_finds_a_circle_through_a_relative_import(tmp_path):
+    pkg = write_package(tmp_path, {
+        "__init__.py": "",
+        "a.py": "from .b import f\n",
+        "sub/__init__.py": "",
+        "b.py": "def f():\n    return 1\nfrom .sub import c\n",
+        "sub/c.py": "from .. import a\n",
+    })
+    arrows, _ = import_graph(pkg)
+    assert arrows["pkg.sub.c"] == {"pkg.a"}
+    assert circles(arrows) == [frozenset({"pkg.a", "pkg.b", "pkg.sub.c"})]
+
+
+def test_annotations_only_and_own_package_draw_no_arrow(tmp_path):
+    pkg = write_package(tmp_path, {
+        "__init__.py": "from .a import x\n",
+        "a.py": ("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n"
+                 "    from .b import y\nx = 1\n"),
+        "b.py": "from .a import x\nfrom . import a\ny = 2\n",
+    })
+    arrows, inner = import_graph(pkg)
+    assert arrows == {"pkg": {"pkg.a"}, "pkg.a": set(), "pkg.b": {"pkg.a"}}
+    assert circles(arrows) == [] and inner == []
+
+
+def test_finds_imports_inside_functions(tmp_path):
+    pkg = write_package(tmp_path, {
+        "__init__.py": "",
+        "a.py": "def f():\n    from . import b\n    import json\n    return b, json\n",
+        "b.py": "",
+    })
+    arrows, inner = import_graph(pkg)
+    assert sorted(inner) == [("pkg.a", "json"), ("pkg.a", "pkg.b")]
+    assert arrows["pkg.a"] == {"pkg.b"}
+
+
+@pytest.mark.parametrize("arrow, bad", [(("api", "cli"), True), (("cli", "api"), False),
+                                        (("model", "automata"), True),
+                                        (("prune", "model"), False)])
+def test_an_arrow_up_or_sideways_is_refused(arrow, bad):
+    a, b = arrow
+    arrows = {f"ltlsym.{a}": {f"ltlsym.{b}.x" if b == "model" else f"ltlsym.{b}"}}
+    assert bool(upward_arrows(arrows)) == bad
