@@ -18,12 +18,10 @@ import ctypes
 import errno
 import json
 import logging
-import math
 import multiprocessing
 import os
 import signal
 import sys
-import threading
 import time
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import (
@@ -39,6 +37,8 @@ from typing import Any, Literal
 from .api import DEFAULT_ENGINE, load_spec, solve
 from .errors import InputError, LtlsymError, ResourceLimit
 from .explain import explain_unsat
+from .limits import Limits, alarm
+from .model.costs import close
 from .report import sizes
 
 log = logging.getLogger(__name__)
@@ -53,8 +53,7 @@ STATUSES = {"ok": (0, 1), "resource limit": (3,), "error": (1, 2)}
 """Each row status with the exit codes it goes with."""
 POLL_SECONDS = 0.25
 BACKSTOP_GRACE = 10.0
-MAX_ALARM = 1e8
-"""Time limits above this many seconds (three years) set no alarm backstop."""
+HARD_LIMIT = "resource limit reached: hard time limit (worker alarm)"
 CONNECT_SECONDS = 5.0
 """How long to try to reach a dask scheduler before giving up."""
 
@@ -96,12 +95,12 @@ def check_spec(path: str, engine: str | None = None, prune: bool = True,
     started = time.monotonic()
     row = _empty_row(path)
     row["settings"] = job_settings(engine, prune, timeout, explain, solve_options)
-    with _hard_deadline(timeout):
-        try:
+    try:
+        with _hard_deadline(timeout):
             _fill_row(row, path, engine, prune, timeout, explain,
                       dict(solve_options or {}), started)
-        except Exception as exc:  # a job returns a row, whatever went wrong
-            _fail_row(row, exc)
+    except Exception as exc:  # a job returns a row, whatever went wrong
+        _fail_row(row, exc)
     row["seconds"] = round(time.monotonic() - started, 6)
     return row
 
@@ -183,8 +182,7 @@ def expect_met(expect, result) -> bool | None:
     if expect.satisfiable is not None and result.satisfiable != expect.satisfiable:
         return False
     if expect.cost is not None:
-        return result.cost is not None and math.isclose(
-            result.cost, expect.cost, rel_tol=1e-9, abs_tol=1e-9)
+        return result.cost is not None and close(result.cost, expect.cost)
     return True
 
 
@@ -237,35 +235,12 @@ def _fail_row(row: dict, exc: Exception) -> None:
     row["error"] = message
 
 
-class _hard_deadline:
-    """Backstop for ``timeout``: an alarm at ``2 * timeout + 1`` s raises
-    :class:`ResourceLimit` in Python code that does not call
-    ``limits.check()`` (a long translation, say). Only in a main thread (signals
-    need it) and only when nobody else handles ``SIGALRM``."""
-
-    def __init__(self, timeout: float | None):
-        self.active = (timeout is not None and 2 * timeout + 1 <= MAX_ALARM
-                       and hasattr(signal, "setitimer")
-                       and threading.current_thread() is threading.main_thread()
-                       and signal.getsignal(signal.SIGALRM) == signal.SIG_DFL)
-        self.seconds = 0.0 if timeout is None else 2 * timeout + 1
-        self.old: Any = None
-
-    def __enter__(self):
-        if self.active:
-            self.old = signal.signal(signal.SIGALRM, _alarm)
-            signal.setitimer(signal.ITIMER_REAL, self.seconds)
-        return self
-
-    def __exit__(self, *exc) -> Literal[False]:
-        if self.active:
-            signal.setitimer(signal.ITIMER_REAL, 0)
-            signal.signal(signal.SIGALRM, self.old)
-        return False
-
-
-def _alarm(signum, frame):
-    raise ResourceLimit("resource limit reached: hard time limit (worker alarm)")
+def _hard_deadline(timeout: float | None):
+    """Backstop for ``timeout``: :func:`ltlsym.limits.alarm` at ``2 * timeout
+    + 1`` s raises :class:`ResourceLimit` in Python code that does not call
+    ``limits.check()`` (a long translation, say)."""
+    return alarm(Limits(timeout), grace=0.0 if timeout is None else timeout + 1,
+                 message=HARD_LIMIT)
 
 
 # --- the output file ---------------------------------------------------------

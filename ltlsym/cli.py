@@ -24,20 +24,9 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import NoReturn
 
-from . import api, report, viz
-from .batch import (
-    Progress,
-    batch_exit_code,
-    executor_for,
-    expand_paths,
-    format_rows,
-    run_batch,
-    worker_count,
-)
+from . import api, report
 from .errors import InputError, LtlsymError
 from .limits import Limits, enforced, parse_size
-from .model.maps import map_of
-from .model.waypoints import write_waypoints
 
 log = logging.getLogger(__name__)
 
@@ -331,6 +320,8 @@ def _phase_seconds(stats: dict) -> str:
 
 def _check_waypoints(problem, path) -> None:
     """``--waypoints`` needs a robot on a map workspace (refused before solving)."""
+    from .model.maps import map_of
+
     if path and not any(map_of(problem.wts[r]) for r in problem.robots):
         raise InputError("--waypoints needs a map workspace (docs/maps.md)")
 
@@ -338,6 +329,8 @@ def _check_waypoints(problem, path) -> None:
 def _waypoints(problem, result, path) -> None:
     """``--waypoints FILE``: the plan's poses in the map frame (docs/maps.md),
     written whole or not at all."""
+    from .model.waypoints import write_waypoints
+
     if result.plan is None:
         print("ltlsym: no plan, no waypoints written", file=sys.stderr)
         return
@@ -351,6 +344,8 @@ def _waypoints(problem, result, path) -> None:
 def _pictures(problem, result, plot, animate) -> None:
     """``--plot`` / ``--animate``: the plan drawn by :mod:`ltlsym.viz`, each file
     written whole or not at all."""
+    from . import viz
+
     try:
         if plot:
             _draw("--plot", plot, lambda tmp: viz.plot_plan(problem, result, tmp))
@@ -377,6 +372,16 @@ def _draw(flag: str, path: str, draw) -> None:
 
 def cmd_check(args) -> int:
     """Every spec through :func:`ltlsym.batch.run_batch` (see docs/batch.md)."""
+    from .batch import (
+        Progress,
+        batch_exit_code,
+        executor_for,
+        expand_paths,
+        format_rows,
+        run_batch,
+        worker_count,
+    )
+
     specs = expand_paths(args.specs)
     if not specs:
         raise InputError("no spec files found")

@@ -312,17 +312,34 @@ def _cap_data(max_memory: int | None):
     return undo
 
 
-def _arm_alarm(limits: Limits):
-    if limits.timeout is None or limits.timeout > MAX_ALARM \
+@contextmanager
+def alarm(limits: Limits, grace: float = ALARM_GRACE,
+          message: str | None = None) -> Iterator[None]:
+    """``SIGALRM`` ``grace`` seconds after ``limits``' deadline (and every
+    ``ALARM_REPEAT`` seconds after that) raises :class:`ResourceLimit`
+    (``message``, else the time limit's) wherever Python code runs: the
+    backstop for code that does not call ``limits.check()``. Main thread only
+    (signals need it); an enclosing alarm is re-armed on leaving."""
+    undo = _arm_alarm(limits, grace, message)
+    try:
+        yield
+    finally:
+        undo()
+
+
+def _arm_alarm(limits: Limits, grace: float = ALARM_GRACE,
+               message: str | None = None):
+    if limits.timeout is None or limits.timeout + grace > MAX_ALARM \
             or threading.current_thread() is not threading.main_thread():
         return _nothing
+    timeout = limits.timeout
 
     def on_alarm(signum, frame):
-        raise time_exceeded(limits.timeout)
+        raise time_exceeded(timeout) if message is None else ResourceLimit(message)
 
     old = signal.signal(signal.SIGALRM, on_alarm)
     armed = time.monotonic()
-    delay = max(limits.started + limits.timeout + ALARM_GRACE - armed, 0.001)
+    delay = max(limits.started + timeout + grace - armed, 0.001)
     old_delay, old_repeat = signal.setitimer(signal.ITIMER_REAL, delay, ALARM_REPEAT)
 
     def undo() -> None:

@@ -10,12 +10,12 @@ entered; ``suffix_cost`` is the cost of one turn of the cycle back to
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass, field
 from itertools import pairwise
 
 from .errors import VerificationError
 from .ltl.semantics import holds
+from .model.costs import close
 from .model.wts import Joint, collision
 
 FULL_MODEL = "full model"
@@ -164,10 +164,6 @@ def canonical_plan(problem, prefix: list[Joint], cycle: list[Joint]) -> Plan:
                 sum((problem.joint_cost(a, b) for a, b in pairwise(loop)), 0))
 
 
-def _close(a, b) -> bool:
-    return math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-9)
-
-
 def _check_steps(problem, run: list[Joint], what: str) -> float:
     """Every step of ``run`` is a move of every robot; returns their cost."""
     total = 0
@@ -222,10 +218,10 @@ def verify(problem, plan: Plan) -> None:
     prefix_cost = _check_steps(problem, list(plan.prefix) + [plan.suffix[0]], "prefix")
     loop = list(plan.suffix) + [plan.suffix[0]]
     suffix_cost = _check_steps(problem, loop, "suffix")
-    if not _close(prefix_cost, plan.prefix_cost):
+    if not close(prefix_cost, plan.prefix_cost):
         raise VerificationError(f"prefix_cost is {plan.prefix_cost}, but its moves "
                                 f"add up to {prefix_cost}")
-    if not _close(suffix_cost, plan.suffix_cost):
+    if not close(suffix_cost, plan.suffix_cost):
         raise VerificationError(f"suffix_cost is {plan.suffix_cost}, but its moves "
                                 f"add up to {suffix_cost}")
     _check_collisions(problem, list(plan.prefix) + list(plan.suffix) + [plan.suffix[0]])

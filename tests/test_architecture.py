@@ -12,10 +12,13 @@ module or subpackage of ltlsym and may import only units of lower layers
 from __future__ import annotations
 
 import ast
+import inspect
 import itertools
 from pathlib import Path
 
 import pytest
+
+from ltlsym import prune
 
 PACKAGE = Path(__file__).resolve().parent.parent / "ltlsym"
 
@@ -33,13 +36,20 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("__main__", "__init__"),             # entry points
 )
 
-# import inside a function: optional extras, and scipy where it is rare and
-# costly (0.1-0.45 s to import, against 0.5 s for all of ltlsym)
+# import inside a function: optional extras; scipy where it is rare and costly
+# (0.1-0.45 s to import, against 0.5 s for all of ltlsym); and the command
+# line's subcommands, each loading its own machinery when it runs (pictures,
+# waypoints, batches: numpy, multiprocessing), so that a refused input costs
+# the start-up of ltlsym alone
 OPTIONAL = ("matplotlib", "PIL", "dask", "distributed", "yaml._yaml")
 DEFERRED = {("ltlsym.symbolic.encoding", "numpy"),
             ("ltlsym.symbolic.encoding", "scipy.sparse"),
             ("ltlsym.symbolic.encoding", "scipy.sparse.csgraph"),
-            ("ltlsym.model.maps", "scipy.ndimage")}
+            ("ltlsym.model.maps", "scipy.ndimage"),
+            ("ltlsym.cli", "ltlsym.viz"),
+            ("ltlsym.cli", "ltlsym.batch"),
+            ("ltlsym.cli", "ltlsym.model.maps"),
+            ("ltlsym.cli", "ltlsym.model.waypoints")}
 
 # the circle that the split of model/spec.py into a package removes (the map
 # workspace's checker borrows the spec checker's private helpers)
@@ -284,3 +294,14 @@ def test_an_arrow_up_or_sideways_is_refused(arrow, bad):
     a, b = arrow
     arrows = {f"ltlsym.{a}": {f"ltlsym.{b}.x" if b == "model" else f"ltlsym.{b}"}}
     assert bool(upward_arrows(arrows)) == bad
+
+
+# --- one copy of each policy ---------------------------------------------------
+
+def test_pruning_defaults_are_prune_options():
+    """The keyword defaults of pruning's entry points are PRUNE_OPTIONS'."""
+    for fn in (prune.solve_pruned, prune.reduce):
+        params = inspect.signature(fn).parameters
+        for name, default in prune.PRUNE_OPTIONS.items():
+            if name in params:
+                assert params[name].default == default, (fn.__name__, name)

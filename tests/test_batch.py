@@ -32,6 +32,7 @@ from ltlsym.batch import (
     run_batch,
 )
 from ltlsym.errors import InputError
+from ltlsym.limits import Limits, enforced
 
 ROOT = Path(__file__).resolve().parent.parent
 SPECS = ROOT / "specs"
@@ -215,6 +216,25 @@ def test_code_that_ignores_the_deadline_is_stopped_by_the_alarm(monkeypatch):
     row = batch.check_spec(str(SPECS / "paper.yaml"), timeout=0.1)
     assert row["exit_code"] == 3 and "hard time limit" in row["error"]
     assert signal.getsignal(signal.SIGALRM) == signal.SIG_DFL  # restored
+
+
+def test_the_jobs_alarm_nests_in_an_enclosing_one(monkeypatch):
+    """One alarm mechanism (ltlsym.limits.alarm): a job's backstop inside an
+    enforced block fires, and the block's own alarm is armed again after."""
+    def spin(row, *args):
+        end = time.monotonic() + 20
+        while time.monotonic() < end:
+            pass
+
+    monkeypatch.setattr(batch, "_fill_row", spin)
+    with enforced(Limits(timeout=30)):
+        outer = signal.getsignal(signal.SIGALRM)
+        row = batch.check_spec(str(SPECS / "paper.yaml"), timeout=0.1)
+        assert row["exit_code"] == 3 and "hard time limit" in row["error"]
+        assert signal.getsignal(signal.SIGALRM) is outer
+        left, _ = signal.getitimer(signal.ITIMER_REAL)
+        assert 25 < left <= 30.3
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
 
 
 def test_a_worker_that_never_answers_is_abandoned(monkeypatch):

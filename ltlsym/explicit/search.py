@@ -38,6 +38,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
 from ..limits import NO_LIMITS, Limits
+from ..model.costs import slack
 from ..objective import Objective
 from ..transfer import Profiles
 from .product import Product, compile_state, joint_post
@@ -516,7 +517,7 @@ class CycleSearch:
                               np.array([self.obj.required & ~marks]), True)[0])
         for dv, q0, p in entries:
             f = g + dv + h
-            if f < self.best[0] + _tol(self.best[0]):
+            if f < self.best[0] + slack(self.best[0]):
                 self._push(f, c, g + dv, c, (x, w, q0, p1, self.identity, marks),
                            ("join", key, p))
 
@@ -538,8 +539,8 @@ class CycleSearch:
                 self._close(key, int(ys[k]), int(m2[k]), g2[k], c2[k])
         h = self._bound(team.regs[:, ys], ys, w, obj.required & ~m2, joined)
         f1 = g2 + h
-        cut = self.best[0] + _tol(self.best[0])
-        now = f1 <= level + _tol(level)
+        cut = self.best[0] + slack(self.best[0])
+        now = f1 <= level + slack(level)
         later = f1[~now]
         later = later[later < cut]
         if len(later):
@@ -603,9 +604,5 @@ class CycleSearch:
 
 def _done(f: float, fc: float, best) -> bool:
     """No open entry can beat (or tie on ``J`` with a cheaper cycle) the best."""
-    tol = _tol(best[0])
-    return f > best[0] + tol or (f >= best[0] - tol and fc >= best[1] - _tol(best[1]))
-
-
-def _tol(x: float) -> float:
-    return 1e-9 * max(1.0, abs(x)) if math.isfinite(x) else 0.0
+    tol = slack(best[0])
+    return f > best[0] + tol or (f >= best[0] - tol and fc >= best[1] - slack(best[1]))

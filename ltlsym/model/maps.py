@@ -30,6 +30,7 @@ import yaml
 from ..errors import SpecError, SpecErrors
 from .builders import _check_cost
 from .wts import WTS, Region
+from .wts import map_of as map_of  # where it was first defined
 
 FREE, OCCUPIED, UNKNOWN = 0, 1, 2
 CLASS_NAMES = ("free", "occupied", "unknown")
@@ -567,6 +568,3 @@ def _centres(grid: MapGrid, regions: tuple[int, ...]) -> dict[int, tuple]:
     return dict(zip(regions, zip(xs, ys, strict=True), strict=True))
 
 
-def map_of(wts: WTS) -> MapGrid | None:
-    """The map a wTS was built on (``None`` for grid and graph workspaces)."""
-    return (wts.layout or {}).get("map")

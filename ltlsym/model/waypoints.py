@@ -13,11 +13,15 @@ import math
 import os
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import yaml
 
 from ..errors import SpecError, SpecErrors
-from .maps import MapGrid, map_of
+from .wts import map_of
+
+if TYPE_CHECKING:  # the maps themselves (and numpy) only where a plan is on one
+    from .maps import MapGrid
 
 FORMAT = "ltlsym-waypoints/1"
 FRAME = "map"

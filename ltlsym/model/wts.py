@@ -8,11 +8,15 @@ non-negative cost, and labels. Region ``q`` of robot ``i`` satisfies ``i@q`` and
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from types import MappingProxyType
+from typing import TYPE_CHECKING
 
 from ..ltl.syntax import And, F, Formula, G, Not, Or, ap, atoms
+
+if TYPE_CHECKING:
+    from .maps import MapGrid
 
 Region = int | str
 Joint = tuple  # one region per robot, in ``Problem.robots`` order
@@ -154,6 +158,11 @@ class Expect:
     cost: float | None = None
 
 
+def map_of(wts: WTS) -> MapGrid | None:
+    """The map a wTS was built on (``None`` for grid and graph workspaces)."""
+    return (wts.layout or {}).get("map")
+
+
 def phi_com(groups: Iterable[Group]) -> Formula:
     """``AND_m OR_{l in C_m} G F (AND_{i in T_m} i@l)`` (paper, Section III)."""
     return And(*(
@@ -249,8 +258,7 @@ class Problem:
         """The same problem over reduced wTSs (robots not named keep theirs)."""
         wts = {r: (self.wts[r].restrict(domains[r]) if r in domains else self.wts[r])
                for r in self.robots}
-        return Problem(self.robots, wts, self.task, self.groups, self.alpha,
-                       self.name, self.expect, self.source, self.collisions)
+        return replace(self, wts=wts)
 
 
 def vertex_invariant(problem: Problem) -> Formula:

@@ -23,9 +23,9 @@ import bisect
 import heapq
 from collections.abc import Iterable, Mapping
 
+from ..model.costs import slack
 from .encoding import CUR, FRZ, mark_robots
 
-TOL = 1e-9
 INF = float("inf")
 
 
@@ -76,7 +76,7 @@ class StepBound:
         cost`` (only when it ``prunes``)."""
         bdd = self.cycle.bdd
         room = (self.bound - cost) / self.unit
-        room += TOL * max(1.0, abs(room))
+        room += slack(room)
         key = (half, round(room, 9))
         u = self._memo.get(key)
         if u is None:

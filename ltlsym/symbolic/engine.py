@@ -17,6 +17,7 @@ import time
 from ..engine import check_alpha
 from ..limits import NO_LIMITS, memory_room, out_of_memory
 from ..ltl.syntax import And
+from ..model.costs import slack
 from ..model.wts import vertex_invariant
 from ..objective import Objective, as_objective
 from ..plan import Outcome, canonical_plan
@@ -156,7 +157,7 @@ def solve(problem, objective: Objective, *, alpha, limits=NO_LIMITS,
             clock.lap(stats, "witness")
         if cost_bound is not None and stats.get("cycle_bounded"):
             stats["beyond_bound"] = plan is None or \
-                plan.cost(alpha) > cost_bound + 1e-9 * max(1.0, abs(cost_bound))
+                plan.cost(alpha) > cost_bound + slack(cost_bound)
     stats["images"] = trans.images
     stats.update(m.be.statistics())
     return Outcome(plan, stats)

@@ -13,6 +13,7 @@ import heapq
 import math
 from dataclasses import dataclass, field
 
+from ..model.costs import TOL
 from .encoding import CUR, Encoding
 from .relations import cost_key
 
@@ -47,7 +48,7 @@ def dijkstra(bdd, seeds, step, limits, target=None, bound=None,
         None if target is None else (lambda f: f & target))
     out = Search(visited=bdd.false)
     for layer in layers(bdd, seeds, step, limits, dominated):
-        if bound is not None and layer.cost >= bound - 1e-9:
+        if bound is not None and layer.cost >= bound - TOL:
             break
         out.iterations += 1
         out.visited = out.visited | layer.states
@@ -171,7 +172,7 @@ def split_by_cost(bdd, x, robots) -> list[tuple[float, object]]:
 
 
 def walk_back(bdd, search: Search, index: int, point, predecessors, is_source,
-              limits, tol: float = 1e-9) -> list:
+              limits, tol: float = TOL) -> list:
     """A path of concrete points ``[source, ..., point]`` through the layers.
 
     ``point`` lies in layer ``index``; ``predecessors(point)`` gives
@@ -189,7 +190,7 @@ def walk_back(bdd, search: Search, index: int, point, predecessors, is_source,
             if layer.cost > target_cost + tol:
                 continue
             for w, u, pick in steps:
-                if not math.isclose(layer.cost + w, target_cost, rel_tol=1e-9,
+                if not math.isclose(layer.cost + w, target_cost, rel_tol=TOL,
                                     abs_tol=tol):
                     continue
                 x = layer.states & u

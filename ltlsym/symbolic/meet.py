@@ -21,12 +21,11 @@ import itertools
 import math
 from dataclasses import dataclass
 
+from ..model.costs import TOL
 from .bound import StepBound
 from .cycle import CycleSearch, Point
 from .encoding import CUR, FRZ, MOVED, PHASE
 from .lasso import Search, layers, robots_pre, split_by_cost, walk_back
-
-TOL = 1e-9
 
 
 @dataclass(frozen=True)
