@@ -16,6 +16,7 @@ from problems import problems
 from profiles import examples
 
 from ltlsym import prune as P
+from ltlsym.engine import ENGINES as REGISTRY
 from ltlsym.limits import Limits
 from ltlsym.ltl.nnf import nnf
 from ltlsym.ltl.parser import parse
@@ -316,7 +317,7 @@ def test_reduce_ends_full_when_the_oracle_never_agrees():
 # --- emptiness and the pruned planner -----------------------------------------
 
 
-ENGINES = ("ltlsym.explicit.engine", "ltlsym.symbolic.engine")
+ENGINES = tuple(REGISTRY.values())  # the engine modules, as registered
 
 
 @pytest.mark.parametrize("name", ENGINES)

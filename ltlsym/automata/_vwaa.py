@@ -50,10 +50,6 @@ _TEMPORAL = {S.NEXT, S.UNTIL, S.RELEASE, S.FINALLY, S.GLOBALLY, S.WEAK_UNTIL,
              S.STRONG_RELEASE}
 
 
-def is_propositional(f: Formula) -> bool:
-    return not f.temporal
-
-
 def is_gf(f: Formula) -> bool:
     """``G F p`` with ``p`` propositional: one Büchi-style state."""
     return (f.op == S.GLOBALLY and f.args[0].op == S.FINALLY

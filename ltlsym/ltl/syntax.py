@@ -103,10 +103,6 @@ class Formula:
     def __invert__(self) -> Formula:
         return Not(self)
 
-    @property
-    def is_atom(self) -> bool:
-        return self.op == AP
-
 
 true = Formula(TRUE)
 false = Formula(FALSE)

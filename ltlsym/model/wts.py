@@ -238,8 +238,8 @@ class Problem:
 
     def joint_cost(self, a: Joint, b: Joint) -> float | None:
         """Cost of the joint step ``a -> b`` (sum of the robots' move costs), or
-        ``None`` if it is not a step."""
-        total = 0
+        ``None`` if it is not a step (an int when every cost is an int)."""
+        total: float = 0
         for r, qa, qb in zip(self.robots, a, b, strict=True):
             c = self.wts[r].cost(qa, qb)
             if c is None:
