@@ -21,7 +21,7 @@ from .ltl.syntax import Formula
 from .model.spec import load_spec as _load_spec
 from .model.waypoints import world_steps
 from .objective import problem_objective as objective
-from .plan import Outcome, Result, verify
+from .plan import Outcome, Result, verify, verify_bound
 from .prune import PRUNE_OPTIONS, solve_pruned
 
 __all__ = ["DEFAULT_ENGINE", "ENGINES", "engine_module", "explain_unsat",
@@ -95,13 +95,15 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
                       status="resource limit", message=str(exc))
     if outcome.plan is not None:
         verify(problem, outcome.plan)
+        verify_bound(outcome.plan.cost(alpha), outcome.lower_bound)
     stats = _base_stats(problem, obj, started, translate_s)
     stats.update(outcome.stats)
     stats["seconds"] = time.perf_counter() - started
     result = Result(problem.name, outcome.plan is not None, engine, prune, alpha,
                     outcome.plan, stats,
                     world=None if outcome.plan is None else world_steps(problem,
-                                                                        outcome.plan))
+                                                                        outcome.plan),
+                    bound=outcome.lower_bound)
     if explain and outcome.plan is None:
         left = None if timeout is None else timeout - (time.perf_counter() - started)
         result = explained(problem, result, timeout=left)

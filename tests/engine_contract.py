@@ -31,7 +31,7 @@ from ltlsym.model.builders import graph_wts
 from ltlsym.model.costs import close, slack
 from ltlsym.model.wts import Group, Problem
 from ltlsym.objective import as_objective, problem_objective
-from ltlsym.plan import canonical, verify
+from ltlsym.plan import canonical, verify, verify_bound
 
 # (task, start of r, start of g or None for r alone, groups, alpha, optimum)
 CASES = [
@@ -95,8 +95,9 @@ def check_module(name: str) -> None:
 
 
 def check_hand_cases(name: str) -> None:
-    """The optimum of every hand case, a canonical verified plan, and
-    ``nonempty`` agreeing with ``solve``."""
+    """The optimum of every hand case, a canonical verified plan (with a
+    lower bound, if one is claimed, below its cost), and ``nonempty`` agreeing
+    with ``solve``."""
     eng = engine_module(name)
     for problem, alpha, optimum in hand_cases():
         reference = bf.cheapest_lasso(problem, alpha, 3, 4)
@@ -110,7 +111,9 @@ def check_hand_cases(name: str) -> None:
             assert out.plan is None, problem.name
         else:
             assert out.plan is not None, problem.name
-            assert close(check_plan(problem, out.plan, alpha), optimum), problem.name
+            cost = check_plan(problem, out.plan, alpha)
+            verify_bound(cost, out.lower_bound)  # a bound claimed is below the cost
+            assert close(cost, optimum), problem.name
 
 
 def check_user_automaton(name: str) -> None:
