@@ -9,6 +9,10 @@ may therefore not be the optimum. Both engines answer the same question
 and must agree on every problem: the optimal plan for an
 :class:`~ltlsym.objective.Objective` over the problem's wTSs as given (full or
 reduced by pruning), and its emptiness.
+
+The registry (:data:`ENGINES`, :func:`register`, :func:`engine_module`) names
+the engines by module, so that this layer, below the engines, never imports
+one; tests/engine_contract.py checks every engine registered.
 """
 
 from __future__ import annotations
