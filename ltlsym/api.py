@@ -10,7 +10,7 @@ import time
 
 from .automata.hoa import read_hoa as _read_hoa
 from .automata.translate import translate as _translate
-from .engine import DEFAULT_ENGINE, ENGINES, check_alpha, check_options, engine_module
+from .engine import DEFAULT_ENGINE, ENGINES, check_options, engine_module
 from .errors import ResourceLimit
 from .explain import explain_unsat as _explain_unsat
 from .explain import explained
@@ -21,8 +21,14 @@ from .ltl.syntax import Formula
 from .model.spec import load_spec as _load_spec
 from .model.waypoints import world_steps
 from .objective import problem_objective as objective
+from .options import (
+    check_declared,
+    check_solve_options,
+    check_timeout,
+)
 from .plan import Outcome, Result, verify, verify_bound
 from .prune import PRUNE_OPTIONS, solve_pruned
+from .quantize import CostGrid
 
 __all__ = ["DEFAULT_ENGINE", "ENGINES", "engine_module", "explain_unsat",
            "load_spec", "objective", "parse", "read_hoa", "solve", "translate"]
@@ -50,9 +56,10 @@ def load_spec(path):
 
 
 def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
-          timeout: float | None = None, max_memory: int | None = None,
+          timeout: float | None = None, max_memory: int | str | None = None,
           compare_full: bool = False, nba=None, explain: bool = False,
-          lazy_collisions: bool = True, **options) -> Result:
+          lazy_collisions: bool = True, cost_resolution="auto", **options
+          ) -> Result:
     """Minimal-cost plan for ``problem`` (or a proof that none exists).
 
     The optimum is over every plan of the team (docs/semantics.md), whatever
@@ -64,15 +71,28 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     ``lazy_collisions`` the engine forbids the collision rules' conflicts
     (two robots in one region, or trading one edge) as its plans meet them
     (:mod:`ltlsym.lazy`: the same optimum, with far smaller BDDs than the
-    rules whole). Every plan returned has passed
-    :func:`ltlsym.plan.verify` against the full model.
+    rules whole). ``cost_resolution`` (``"auto"``, ``"exact"`` or a grid
+    step) is for engines whose search walks cost layers (the symbolic one):
+    with many distinct real-valued costs, ``"auto"`` solves on refined cost
+    grids and returns the best plan with a proven ``lower_bound``
+    (:mod:`ltlsym.quantize`). Every plan returned has passed
+    :func:`ltlsym.plan.verify` against the full model. Every option is
+    checked first (:mod:`ltlsym.options`: ``OptionError``, the command's
+    words); ``max_memory`` is bytes or a size such as ``"2G"``.
     """
-    alpha = check_alpha(problem.alpha if alpha is None else alpha)
+    checked = check_solve_options({
+        "alpha": problem.alpha if alpha is None else alpha, "timeout": timeout,
+        "max_memory": max_memory, "prune": prune, "compare_full": compare_full,
+        "explain": explain, "lazy_collisions": lazy_collisions,
+        "cost_resolution": cost_resolution})
+    alpha, timeout = checked["alpha"], checked["timeout"]
+    memory: int | None = checked["max_memory"]
     eng = engine_module(engine)
     _check_options(eng, engine, prune, options)
     if lazy_collisions:
         eng = LazyCollisions(eng)
-    limits = Limits(timeout, max_memory)
+    eng = CostGrid(eng, checked["cost_resolution"])
+    limits = Limits(timeout, memory)
     started = time.perf_counter()
     try:
         obj = objective(problem, nba, limits)
@@ -99,13 +119,15 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     stats = _base_stats(problem, obj, started, translate_s)
     stats.update(outcome.stats)
     stats["seconds"] = time.perf_counter() - started
-    result = Result(problem.name, outcome.plan is not None, engine, prune, alpha,
+    ran = outcome.stats.get("engine", engine)  # auto: the engine it chose
+    result = Result(problem.name, outcome.plan is not None, ran, prune, alpha,
                     outcome.plan, stats,
                     world=None if outcome.plan is None else world_steps(problem,
                                                                         outcome.plan),
                     bound=outcome.lower_bound)
     if explain and outcome.plan is None:
-        left = None if timeout is None else timeout - (time.perf_counter() - started)
+        left = None if timeout is None else max(
+            timeout - (time.perf_counter() - started), 0.0)
         result = explained(problem, result, timeout=left)
     return result
 
@@ -114,14 +136,17 @@ def explain_unsat(problem, engine: str = DEFAULT_ENGINE,
                   timeout: float | None = None):
     """Why ``problem`` has no plan: the texts of a minimal set of ``phi``'s
     top-level conjuncts (task conjuncts, group requirements) that is already
-    unsatisfiable; ``None`` when ``problem`` has a plan (see ltlsym.explain)."""
-    return _explain_unsat(problem, engine, timeout=timeout)
+    unsatisfiable; ``None`` when ``problem`` has a plan (see ltlsym.explain).
+    ``engine`` and ``timeout`` are checked as :func:`solve` checks them."""
+    engine_module(engine)
+    return _explain_unsat(problem, engine, timeout=check_timeout(timeout))
 
 
 def _check_options(eng, name: str, prune: bool, options: dict) -> None:
     extra = PRUNE_OPTIONS if prune else {}
     where = f"engine {name!r}" + (" with pruning" if prune else "")
     check_options(eng, options, extra, where)
+    check_declared(options, {**eng.OPTIONS, **extra})
 
 
 def _run(problem, obj, eng, alpha, limits, prune, options) -> Outcome:

@@ -14,9 +14,9 @@ import contextlib
 import errno
 import importlib.util
 import logging
-import math
 import os
 import signal
+import stat
 import sys
 import tempfile
 import time
@@ -24,9 +24,17 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import NoReturn
 
-from . import api, report
-from .errors import InputError, LtlsymError
-from .limits import Limits, enforced, parse_size
+from . import __version__, api, report
+from .errors import InputError, LtlsymError, OptionError, ResourceLimit, clip, clip_repr
+from .files import file_kind
+from .limits import Limits, enforced, out_of_memory, parse_size  # noqa: F401
+from .options import (
+    check_alpha,
+    check_cost_resolution,
+    check_jobs,
+    check_max_memory,
+    check_timeout,
+)
 
 log = logging.getLogger(__name__)
 
@@ -57,33 +65,32 @@ class _Parser(argparse.ArgumentParser):
     """argparse with usage errors on one line (exit 2), no usage block."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: {message} (see {self.prog} --help)\n")
+        self.exit(2, f"{self.prog}: {clip(message, MAX_ERROR_LINE)} (see {self.prog} "
+                  "--help)\n")
 
 
 def seconds(text: str) -> float | None:
     """``--timeout``: seconds > 0; ``inf`` means no limit (``None``)."""
-    value = _number(text, "a number of seconds")
-    if math.isnan(value) or value <= 0:
-        raise argparse.ArgumentTypeError(
-            f"{text!r}: a time limit must be > 0 seconds (inf: no limit)")
-    return None if math.isinf(value) else value
+    return _checked(text, check_timeout, _number(text, "a number of seconds"))
 
 
 def alpha(text: str) -> float:
     """``--alpha``: a finite number >= 0 (integers stay integers)."""
-    value = _number(text, "a number")
-    if not math.isfinite(value) or value < 0:
-        raise argparse.ArgumentTypeError(
-            f"{text!r}: alpha must be a finite number >= 0")
-    return int(value) if value.is_integer() else value
+    value = _checked(text, check_alpha, _number(text, "a number"))
+    return int(value) if float(value).is_integer() else value
+
+
+def resolution(text: str) -> float | str:
+    """``--cost-resolution``: ``auto``, ``exact`` or a grid step > 0."""
+    if text in ("auto", "exact"):
+        return text
+    return _checked(text, check_cost_resolution,
+                    _number(text, "auto, exact or a number"))
 
 
 def memory(text: str) -> int:
     """``--max-memory``: a size as :func:`ltlsym.limits.parse_size` reads it."""
-    try:
-        return parse_size(text)
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
+    return _checked(text, check_max_memory, text)
 
 
 def jobs(text: str) -> int:
@@ -91,20 +98,58 @@ def jobs(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: not a whole number") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r}: needs at least 1 job")
-    return value
+        raise argparse.ArgumentTypeError(f"{_echo(text)}: not a whole number") \
+            from None
+    return _checked(text, check_jobs, value)
+
+
+def file_name(text: str) -> str:
+    """A file or directory argument: not empty (``--plot ''`` is no picture)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"{text!r}: needs a file name")
+    return text
+
+
+def _checked(text: str, check, value):
+    """``check(value)`` (:mod:`ltlsym.options`), its refusal as argparse's, in
+    the library's words."""
+    try:
+        return check(value)
+    except OptionError as err:
+        raise argparse.ArgumentTypeError(f"{_echo(text)}: {err.reason}") from None
+
+
+def _echo(text: str) -> str:
+    return clip_repr(text)
 
 
 def _number(text: str, what: str) -> float:
     try:
         return float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: not {what}") from None
+        raise argparse.ArgumentTypeError(f"{_echo(text)}: not {what}") from None
 
 
 # --- the parser --------------------------------------------------------------
+
+
+def version() -> str:
+    """The installed distribution's version, else the package's own."""
+    from importlib import metadata
+
+    try:
+        return metadata.version("ltlsym")
+    except metadata.PackageNotFoundError:
+        return __version__
+
+
+class _Version(argparse.Action):
+    """``--version``, looked up only when asked for (the package metadata
+    takes a fifth of a second to read)."""
+
+    def __call__(self, parser, namespace, values, option_string=None) -> NoReturn:
+        print(f"ltlsym {version()}")
+        raise SystemExit(0)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -113,6 +158,8 @@ def _parser() -> argparse.ArgumentParser:
                         help="log each phase with its seconds on stderr (-vv: more)")
     top = _Parser(prog="ltlsym", parents=[common], description="LTL model "
                   "checking and optimal planning for teams of mobile robots")
+    top.add_argument("--version", action=_Version, nargs=0,
+                     help="print ltlsym's version and exit")
     sub = top.add_subparsers(dest="command", required=True)
 
     tr = sub.add_parser("translate", parents=[common],
@@ -126,14 +173,14 @@ def _parser() -> argparse.ArgumentParser:
                      help="states, edges, accepting states and time")
 
     pl = sub.add_parser("plan", parents=[common], help="the optimal plan of one spec")
-    pl.add_argument("spec")
+    pl.add_argument("spec", type=file_name)
     _solve_options(pl, default_timeout=None)
     pl.add_argument("--json", action="store_true", help="the plan JSON")
-    pl.add_argument("--plot", metavar="FILE",
+    pl.add_argument("--plot", metavar="FILE", type=file_name,
                     help="draw the plan (png, svg or pdf; needs the plot extra)")
-    pl.add_argument("--animate", metavar="FILE.gif",
+    pl.add_argument("--animate", metavar="FILE.gif", type=file_name,
                     help="a GIF of the prefix and two turns of the suffix")
-    pl.add_argument("--waypoints", metavar="FILE.yaml",
+    pl.add_argument("--waypoints", metavar="FILE.yaml", type=file_name,
                     help="write each robot's poses in the map frame (map "
                     "workspaces; docs/maps.md)")
     pl.add_argument("--compare-full", action="store_true",
@@ -142,17 +189,17 @@ def _parser() -> argparse.ArgumentParser:
 
     ck = sub.add_parser("check", parents=[common],
                         help="solve specs and compare with their expect")
-    ck.add_argument("specs", nargs="+", metavar="SPEC_OR_DIR")
+    ck.add_argument("specs", nargs="+", metavar="SPEC_OR_DIR", type=file_name)
     _solve_options(ck, default_timeout=CHECK_TIMEOUT)
     ck.add_argument("--jobs", "-j", type=jobs, default=1, metavar="N",
                     help="solve in N worker processes (default 1: in this "
-                    "process; never more than there are specs)")
+                    "process; never more than there are specs or CPUs)")
     ck.add_argument("--scheduler", metavar="ADDRESS",
                     help="run on a dask.distributed cluster: tcp://HOST:PORT, or "
                     "'local' for a local cluster of --jobs workers (dask extra)")
     ck.add_argument("--format", choices=("table", "json", "jsonl"), default="table",
                     help="what to print on stdout (default: table)")
-    ck.add_argument("--output", "-o", metavar="FILE.jsonl",
+    ck.add_argument("--output", "-o", metavar="FILE.jsonl", type=file_name,
                     help="append one JSON line per finished spec")
     ck.add_argument("--resume", action="store_true",
                     help="skip the specs already in --output (same settings only)")
@@ -176,6 +223,11 @@ def _solve_options(p: argparse.ArgumentParser, default_timeout) -> None:
                    help="BDD backend of the symbolic engine (default: cudd if present)")
     p.add_argument("--reorder", action="store_true",
                    help="dynamic BDD reordering (symbolic engine; default off)")
+    p.add_argument("--cost-resolution", type=resolution, default="auto",
+                   metavar="auto|exact|STEP",
+                   help="real-valued costs in the symbolic engine: on refined cost "
+                        "grids with a proven bound (auto, the default), as they are "
+                        "(exact), or on one grid of this step")
     p.add_argument("--no-explain", dest="explain", action="store_false",
                    help="do not look for the conjuncts that make a spec unsatisfiable")
 
@@ -189,6 +241,8 @@ def _engine_options(args) -> dict:
         out["backend"] = args.backend
     if args.reorder:
         out["reorder"] = True
+    if args.cost_resolution != "auto":
+        out["cost_resolution"] = args.cost_resolution
     return out
 
 
@@ -206,11 +260,18 @@ def check_writable(path: str, flag: str, *, replace: bool) -> None:
     """Refuse ``path`` before anything runs when it cannot be written: a missing
     directory, a directory, a read-only file or file system. ``replace``: the
     file will be written beside and renamed over (pictures), so the directory
-    must take a new file; otherwise it is opened to append (``--output``)."""
+    must take a new file; otherwise it is opened to append (``--output``).
+    A FIFO, a device or a socket is refused too: opening one may block, and
+    renaming over it would replace it."""
     p = Path(path)
     try:
         if p.is_dir():
             raise IsADirectoryError(errno.EISDIR, "is a directory", path)
+        if os.path.lexists(p):
+            mode = os.stat(p).st_mode
+            if not stat.S_ISREG(mode):
+                raise CommandError(f"{flag} {path}: cannot write: it is "
+                                   f"{file_kind(mode)}, not a regular file")
         if not p.parent.is_dir():
             raise FileNotFoundError(errno.ENOENT, f"no directory {p.parent}", path)
         if replace:
@@ -254,6 +315,9 @@ def _check_pictures(args) -> None:
         return
     if importlib.util.find_spec("matplotlib") is None:
         raise InputError("plan pictures need matplotlib: pip install 'ltlsym[plot]'")
+    from . import viz
+
+    viz.preload()
     if args.plot:
         from matplotlib.backend_bases import FigureCanvasBase
 
@@ -291,7 +355,7 @@ def cmd_plan(args) -> int:
     _check_pictures(args)
     if args.waypoints:
         check_writable(args.waypoints, "--waypoints", replace=True)
-    with enforced(Limits.for_process(args.timeout, args.max_memory)):
+    with enforced(Limits.for_process(args.timeout, args.max_memory)) as limits:
         problem = api.load_spec(args.spec)
         _check_waypoints(problem, args.waypoints)
         t0 = time.perf_counter()
@@ -299,13 +363,17 @@ def cmd_plan(args) -> int:
                            alpha=args.alpha, timeout=args.timeout,
                            explain=args.explain, compare_full=args.compare_full,
                            **_engine_options(args))
-    log.info("solve: %.3f s (%s)", time.perf_counter() - t0,
-             _phase_seconds(result.stats))
-    print(result.to_json(indent=2) if args.json else report.render_plan(result))
-    if args.waypoints:
-        _waypoints(problem, result, args.waypoints)
-    if args.plot or args.animate:
-        _pictures(problem, result, args.plot, args.animate)
+        log.info("solve: %.3f s (%s)", time.perf_counter() - t0,
+                 _phase_seconds(result.stats))
+        print(result.to_json(indent=2) if args.json else report.render_plan(result))
+        sys.stdout.flush()
+        if args.waypoints:
+            _waypoints(problem, result, args.waypoints)
+        if (args.plot or args.animate) and result.status != "ok":
+            print("ltlsym: no picture drawn: the limit was reached while solving",
+                  file=sys.stderr)
+        elif args.plot or args.animate:  # drawing is inside the limits too
+            _pictures(problem, result, args.plot, args.animate, limits)
     if result.status != "ok":
         return 3
     return 0 if result.satisfiable else 1
@@ -341,18 +409,20 @@ def _waypoints(problem, result, path) -> None:
     print(f"waypoints: {path}", file=sys.stderr)
 
 
-def _pictures(problem, result, plot, animate) -> None:
-    """``--plot`` / ``--animate``: the plan drawn by :mod:`ltlsym.viz`, each file
-    written whole or not at all."""
+def _pictures(problem, result, plot, animate, limits=None) -> None:
+    """``--plot`` / ``--animate``: the plan drawn by :mod:`ltlsym.viz` within
+    ``limits``, each file written whole or not at all."""
     from . import viz
 
+    limits = limits or Limits()
     try:
         if plot:
-            _draw("--plot", plot, lambda tmp: viz.plot_plan(problem, result, tmp))
+            _draw("--plot", plot,
+                  lambda tmp: viz.plot_plan(problem, result, tmp, limits=limits))
             print(f"picture: {plot}", file=sys.stderr)
         if animate and result.plan is not None:
             _draw("--animate", animate,
-                  lambda tmp: viz.animate_plan(problem, result, tmp))
+                  lambda tmp: viz.animate_plan(problem, result, tmp, limits=limits))
             print(f"animation: {animate}", file=sys.stderr)
         elif animate:
             print("ltlsym: no plan to animate", file=sys.stderr)
@@ -367,7 +437,28 @@ def _draw(flag: str, path: str, draw) -> None:
             draw(tmp)
     except OSError as err:
         raise output_error(flag, path, err) from err
+    except MemoryError:
+        raise ResourceLimit(f"{out_of_memory()} while drawing {flag} {path} (the "
+                            "plan is above; no picture written)") from None
+    except Exception as err:
+        stop = _limit_in(err)
+        if stop is None:
+            raise
+        raise ResourceLimit(f"{stop} while drawing {flag} {path} (the plan is "
+                            "above; no picture written)") from None
     log.info("%s: %s, %.3f s", flag.lstrip("-"), path, time.perf_counter() - t0)
+
+
+def _limit_in(err: BaseException) -> ResourceLimit | None:
+    """The :class:`ResourceLimit` behind ``err`` (itself, or its cause or
+    context: a library may wrap the alarm's exception in its own)."""
+    seen = 0
+    while err is not None and seen < 20:
+        if isinstance(err, ResourceLimit):
+            return err
+        err = err.__cause__ or err.__context__  # type: ignore[assignment]
+        seen += 1
+    return None
 
 
 def cmd_check(args) -> int:
@@ -379,7 +470,6 @@ def cmd_check(args) -> int:
         expand_paths,
         format_rows,
         run_batch,
-        worker_count,
     )
 
     specs = expand_paths(args.specs)
@@ -392,7 +482,7 @@ def cmd_check(args) -> int:
     options = {} if args.alpha is None else {"alpha": args.alpha}
     options.update(_engine_options(args))
     progress = None if args.quiet else Progress(sys.stderr)
-    n = worker_count(args.jobs, len(specs))
+    n = _jobs(args.jobs, len(specs), args.scheduler)
     log.info("check: %d specs, %s", len(specs), f"scheduler {args.scheduler}"
              if args.scheduler else f"{n} worker processes" if n > 1
              else "in this process")
@@ -413,6 +503,22 @@ def cmd_check(args) -> int:
         raise
     print(format_rows(rows, args.format))
     return batch_exit_code(rows)
+
+
+def _jobs(jobs: int, specs: int, scheduler: str | None) -> int:
+    """``--jobs`` capped at the specs and, on this machine, at the CPUs this
+    process may run on (a warning says so): more workers than CPUs only
+    share them, at the memory of one process each."""
+    from .batch import available_cpus, worker_count
+
+    if scheduler not in (None, "local"):  # a cluster's workers are its own
+        return worker_count(jobs, specs)
+    cpus = available_cpus()
+    n = worker_count(jobs, specs, cpus)
+    if n < worker_count(jobs, specs):
+        log.warning("--jobs %d: this machine has %d CPUs for ltlsym; running %d "
+                    "workers", jobs, cpus, n)
+    return n
 
 
 COMMANDS = {"translate": cmd_translate, "plan": cmd_plan, "check": cmd_check}
@@ -492,9 +598,15 @@ def _quiet_streams() -> None:
     os.close(devnull)
 
 
+MAX_ERROR_LINE = 400
+"""Characters of one line of an error message at most (a backstop: echoes of
+input are windowed where they are made)."""
+
+
 def _fail(message: str, code: int) -> int:
+    text = "\n".join(clip(line, MAX_ERROR_LINE) for line in message.splitlines())
     with contextlib.suppress(OSError, ValueError):
-        print(f"ltlsym: {message}", file=sys.stderr)
+        print(f"ltlsym: {text}", file=sys.stderr)
     return code
 
 

@@ -5,7 +5,10 @@ defaults), ``solve`` and ``nonempty`` (as dd's ``_abc.BDD`` states one
 interface for several BDD backends). An engine with ``COST_BOUND = True``
 also takes ``solve(..., cost_bound=B)``: it may leave out plans dearer than
 ``B``, and sets ``stats["beyond_bound"]`` when the plan it returns (or none)
-may therefore not be the optimum. Both engines answer the same question
+may therefore not be the optimum. An engine with ``COST_LAYERS = True``
+searches one cost layer per distinct cost: :func:`ltlsym.solve` hands it
+real-valued costs on a grid (:mod:`ltlsym.quantize`), and its plan then
+carries a lower bound. Both engines answer the same question
 and must agree on every problem: the optimal plan for an
 :class:`~ltlsym.objective.Objective` over the problem's wTSs as given (full or
 reduced by pruning), and its emptiness.
@@ -18,21 +21,25 @@ one; tests/engine_contract.py checks every engine registered.
 from __future__ import annotations
 
 import importlib
-import math
 from collections.abc import Mapping
 from typing import Protocol, cast
 
 from .limits import Limits
 from .model.wts import Problem
 from .objective import Objective
+from .options import (
+    check_alpha,  # noqa: F401  (the engines' check of alpha)
+    check_engine,
+)
 from .plan import Outcome
 
-ENGINES: dict[str, str] = {"explicit": "ltlsym.explicit.engine",
+ENGINES: dict[str, str] = {"auto": "ltlsym.auto",
+                           "explicit": "ltlsym.explicit.engine",
                            "symbolic": "ltlsym.symbolic.engine"}
 """The registry: engine name -> the module that implements :class:`Engine`
 (imported on first use, so that a run loads only the engine it asks for)."""
 
-DEFAULT_ENGINE = "symbolic"
+DEFAULT_ENGINE = "auto"
 
 
 class Engine(Protocol):
@@ -56,10 +63,9 @@ def register(name: str, module: str) -> None:
 
 
 def engine_module(name: str) -> Engine:
-    """The engine module registered as ``name``."""
-    if name not in ENGINES:
-        raise ValueError(f"unknown engine {name!r} (choose from {', '.join(ENGINES)})")
-    return cast(Engine, importlib.import_module(ENGINES[name]))
+    """The engine module registered as ``name`` (an ``OptionError``, naming
+    the choices, for any other)."""
+    return cast(Engine, importlib.import_module(ENGINES[check_engine(name, ENGINES)]))
 
 
 def check_options(engine: Engine, options: Mapping, extra: Mapping[str, object],
@@ -74,9 +80,3 @@ def check_options(engine: Engine, options: Mapping, extra: Mapping[str, object],
                          f"(valid options: {names})")
 
 
-def check_alpha(alpha) -> float:
-    """``alpha`` (the suffix's weight) must be a finite number ``>= 0``."""
-    if isinstance(alpha, bool) or not isinstance(alpha, int | float) \
-            or not math.isfinite(alpha) or alpha < 0:
-        raise ValueError(f"alpha must be a finite number >= 0, got {alpha!r}")
-    return alpha

@@ -7,14 +7,19 @@ from __future__ import annotations
 
 from .plan import Result
 
+EXACT = 2**53
+"""Floats below this that are whole numbers print as the integer they are;
+beyond, a float's digits past the 16th are noise (``1e30`` is not
+``1000000000000000019884624838656``)."""
+
 
 def num(x) -> str:
     """A cost as text: integers without ``.0``, others to 6 significant digits."""
     if x is None:
         return "-"
-    if isinstance(x, bool):
+    if isinstance(x, bool | int):
         return str(x)
-    if float(x).is_integer():
+    if float(x).is_integer() and abs(x) < EXACT:
         return str(int(x))
     return f"{x:.6g}"
 
@@ -36,7 +41,9 @@ def sizes(stats: dict) -> str:
 
 def render_plan(result: Result) -> str:
     """A result for people: per robot the prefix then the repeated suffix."""
-    lines = [f"spec {result.spec}: engine {result.engine}, "
+    choice = result.stats.get("engine_choice")
+    lines = [f"spec {result.spec}: engine {result.engine}"
+             f"{' (auto)' if choice else ''}, "
              f"optimum over the {result.optimal_over}, alpha {num(result.alpha)}"]
     if result.status != "ok":
         lines.append(result.message or result.status)
@@ -62,6 +69,8 @@ def render_plan(result: Result) -> str:
                  f"{sizes(result.stats)}; {result.stats.get('seconds', 0):.3f} s")
     if result.pruned:
         lines += pruning(result.stats)
+    if choice:
+        lines.append(f"engine auto chose {choice}")
     return "\n".join(lines)
 
 

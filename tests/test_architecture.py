@@ -24,12 +24,13 @@ PACKAGE = Path(__file__).resolve().parent.parent / "ltlsym"
 
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("errors",),                          # exceptions and their exit codes
-    ("limits", "ltl"),                    # resource limits; LTL syntax and semantics
+    ("limits",),                          # resource limits
+    ("ltl", "files", "options"),          # LTL; input files; option checks
     ("automata", "model"),                # Büchi automata; wTSs, problems, specs
     ("objective", "transfer", "plan"),    # what the engines search for; plans
-    ("engine", "prune", "lazy"),          # contract and registry; engine wrappers
+    ("engine", "prune", "lazy", "quantize"),  # contract, registry; wrappers
     ("explicit", "symbolic"),             # the engines
-    ("explain", "report", "mapviz"),      # "no plan" explained; text; map drawing
+    ("auto", "explain", "report", "mapviz"),  # one engine chosen; "no plan"
     ("api", "viz"),                       # the public calls; pictures
     ("batch",),                           # many specs, in parallel
     ("cli",),                             # the command line
@@ -49,7 +50,8 @@ DEFERRED = {("ltlsym.symbolic.encoding", "numpy"),
             ("ltlsym.cli", "ltlsym.viz"),
             ("ltlsym.cli", "ltlsym.batch"),
             ("ltlsym.cli", "ltlsym.model.maps"),
-            ("ltlsym.cli", "ltlsym.model.waypoints")}
+            ("ltlsym.cli", "ltlsym.model.waypoints"),
+            ("ltlsym.cli", "importlib")}  # --version: package metadata, 0.2 s
 
 # the circle that the split of model/spec.py into a package removes (the map
 # workspace's checker borrows the spec checker's private helpers)

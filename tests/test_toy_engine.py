@@ -42,7 +42,7 @@ def test_a_registered_engine_solves_behind_the_api(toy):
     problem, alpha, optimum = next(hand_cases())
     result = ltlsym.solve(problem, engine=toy, alpha=alpha, max_cycle=2)
     assert result.engine == toy and result.cost == optimum
-    with pytest.raises(ValueError, match="unknown engine 'nope'"):
+    with pytest.raises(ValueError, match="'nope': unknown engine"):
         engine_module("nope")
 
 

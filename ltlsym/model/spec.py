@@ -18,9 +18,7 @@ throughout, workspace building included.
 from __future__ import annotations
 
 import math
-import os
 import re
-import stat
 import sys
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -31,8 +29,9 @@ from yaml.composer import Composer
 from yaml.constructor import SafeConstructor
 from yaml.resolver import Resolver
 
-from ..errors import LtlSyntaxError, SpecError, SpecErrors
-from ..limits import NO_LIMITS, Limits, Ticker, format_size, out_of_memory
+from ..errors import LtlSyntaxError, SpecError, SpecErrors, caret, clip_repr
+from ..files import UnreadableFile, read_regular
+from ..limits import NO_LIMITS, Limits, Ticker, out_of_memory
 from ..ltl.parser import parse
 from ..ltl.syntax import Formula, atoms, true
 from .builders import graph_wts, grid_wts, with_initial
@@ -104,57 +103,15 @@ def read_spec_text(path, caps: Caps = CAPS) -> str:
     """The text of spec file ``path``: a regular file of at most
     ``caps.file_bytes`` bytes of UTF-8 (never blocks on a FIFO or a device)."""
     file = str(path)
-
-    def refused(reason: str) -> SpecErrors:
-        return SpecErrors([SpecError(file, "", reason)])
-
-    flags = os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0)
     try:
-        fd = os.open(path, flags)
-    except FileNotFoundError:
-        raise refused("no such file") from None
-    except IsADirectoryError:
-        raise refused("is a directory, not a spec file") from None
-    except OSError as err:
-        raise refused(f"cannot read: {err.strerror or err}") from None
-    try:
-        st = os.fstat(fd)
-        if stat.S_ISDIR(st.st_mode):
-            raise refused("is a directory, not a spec file")
-        if not stat.S_ISREG(st.st_mode):
-            raise refused(f"is {_file_kind(st.st_mode)}, not a regular file: a spec "
-                          "is read from a file")
-        data = b"" if st.st_size > caps.file_bytes else \
-            _read_at_most(fd, caps.file_bytes + 1)
-        if st.st_size > caps.file_bytes or len(data) > caps.file_bytes:
-            raise refused(f"is larger than the cap of {format_size(caps.file_bytes)}"
-                          " for a spec file")
-    except OSError as err:
-        raise refused(f"cannot read: {err.strerror or err}") from None
-    finally:
-        os.close(fd)
+        data = read_regular(path, "spec", caps.file_bytes)
+    except UnreadableFile as err:
+        raise SpecErrors([SpecError(file, "", err.reason)]) from None
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as err:
-        raise refused(f"cannot read: not UTF-8 text ({err.reason} at byte "
-                      f"{err.start})") from None
-
-
-def _read_at_most(fd: int, n: int) -> bytes:
-    chunks, left = [], n
-    while left > 0:
-        chunk = os.read(fd, min(left, 1 << 20))
-        if not chunk:
-            break
-        chunks.append(chunk)
-        left -= len(chunk)
-    return b"".join(chunks)
-
-
-def _file_kind(mode: int) -> str:
-    kinds = ((stat.S_ISFIFO, "a named pipe (FIFO)"), (stat.S_ISCHR, "a character "
-             "device"), (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"))
-    return next((kind for test, kind in kinds if test(mode)), "not a file")
+        raise SpecErrors([SpecError(file, "", f"cannot read: not UTF-8 text "
+                                    f"({err.reason} at byte {err.start})")]) from None
 
 
 # ---------------------------------------------------------------- YAML reading
@@ -283,6 +240,7 @@ class _Source:
     lines: dict[str, int] = field(default_factory=dict)
     duplicates: list[tuple[str, str, int]] = field(default_factory=list)
     task_line: int | None = None
+    task_written: str | None = None  # the task's plain YAML scalar as written
 
 
 def _read_yaml(text: str, file: str | None, caps: Caps = CAPS,
@@ -302,6 +260,7 @@ def _read_yaml(text: str, file: str | None, caps: Caps = CAPS,
                 _check_aliases(node, caps, Ticker(limits, 4096))
                 _marks(node, info.lines, info.duplicates)
                 info.task_line = _task_line(node)
+                info.task_written = _task_written(node)
             data = None if node is None else loader.construct_document(node)
         finally:
             loader.dispose()
@@ -334,6 +293,17 @@ def _task_line(node) -> int | None:
             if knode.value == "task" and isinstance(vnode, yaml.ScalarNode):
                 block = vnode.style in ("|", ">")
                 return vnode.start_mark.line + (2 if block else 1)
+    return None
+
+
+def _task_written(node) -> str | None:
+    """The ``task`` scalar as written when it is plain (unquoted): what tells
+    the formula ``true`` from YAML 1.1's other booleans (``on``, ``no``)."""
+    if isinstance(node, yaml.MappingNode):
+        for knode, vnode in node.value:
+            if knode.value == "task" and isinstance(vnode, yaml.ScalarNode) \
+                    and not vnode.style:  # None, or "" from libyaml
+                return vnode.value
     return None
 
 
@@ -524,6 +494,8 @@ class _Workspace:
     labels: frozenset[str] = frozenset()
     cells: int = 0                          # rows * cols of a grid, else 0
     _wts: WTS | None = None
+    labelled: dict[str, frozenset[Region]] = field(default_factory=dict)
+    """The regions of each label (and map place), for ``meet_at: [door]``."""
 
     @property
     def size(self) -> int:
@@ -551,6 +523,13 @@ class _Workspace:
     def has_place(self, place: str) -> bool:
         return self.has_id(place) or place in self.labels
 
+    def regions_labelled(self, label: str) -> list[Region]:
+        """The regions carrying ``label``, in the workspace's region order."""
+        found = self.labelled.get(label, frozenset())
+        if self.names:
+            return [q for q in self.names.values() if q in found]
+        return sorted(found)  # a grid's regions are integers
+
     def wts(self, start: Region) -> WTS:
         """The wTS from ``start``: built the first time, then shared."""
         if self._wts is None:
@@ -577,6 +556,15 @@ def _check_costs(chk: _Checker, ws: Mapping, path: str, grid: bool,
     if stay_cost is not None:
         chk.number(stay_cost, join(path, "stay_cost"), "stay_cost")
     return move_cost, stay, stay_cost
+
+
+def by_label(labels: Mapping) -> dict[str, frozenset[Region]]:
+    """``{region: labels}`` turned round: ``{label: regions}``."""
+    out: dict[str, set] = {}
+    for q, names in labels.items():
+        for name in names:
+            out.setdefault(name, set()).add(q)
+    return {name: frozenset(qs) for name, qs in out.items()}
 
 
 def _check_labels(chk: _Checker, ws: Mapping, path: str, space, obstacles=None):
@@ -649,6 +637,7 @@ def _check_grid(chk: _Checker, ws: Mapping, path: str) -> _Workspace:
                        cells=rows * cols)
     labels = _check_labels(chk, ws, path, space)
     space.labels = frozenset().union(*labels.values())
+    space.labelled = by_label(labels)
     limits = chk.limits
 
     def make(start) -> WTS:  # an int: region() of a grid gives ints
@@ -719,6 +708,7 @@ def _check_graph(chk: _Checker, ws: Mapping, path: str) -> _Workspace:
     coords = _check_coords(chk, ws, path, space)
     labels = _check_labels(chk, ws, path, space)
     space.labels = frozenset().union(*labels.values())
+    space.labelled = by_label(labels)
     order = tuple(regions.values())
     limits = chk.limits
 
@@ -955,25 +945,60 @@ def _names(robots, most: int = 20) -> str:
 
 def _check_meet_at(chk: _Checker, g: Mapping, path: str, members: list[str],
                    robots: dict) -> list[Region]:
+    """The group's meeting regions: region ids, points of a map, and labels
+    or map places, each of which stands for every region that carries it in
+    the workspace of every member (the group meets in one of them)."""
     places: list[Region] = []
     mpath = join(path, "meet_at")
     if "meet_at" in g and chk.seq(g["meet_at"], mpath, "meet_at"):
         if not g["meet_at"]:
             chk.error(mpath, "a group needs at least one meeting region")
+        written: set[str] = set()
         for j, q in enumerate(g["meet_at"]):
             qpath = index(mpath, j)
-            if any(str(q) == str(p) for p in places):
-                chk.error(qpath, f"duplicate meeting region {q!r}")
+            if str(q) in written or (_is_region_of(q, members, robots) and any(
+                    str(q) == str(p) for p in places)):
+                chk.error(qpath, f"duplicate meeting region {_short(q)}")
                 continue
-            missing = [r for r in members if robots[r][0].size
-                       and robots[r][0].region(q) is None]
-            if missing:
-                chk.error(qpath, f"meeting region {_short(q)} is not a region of the "
-                          f"workspace of {', '.join(missing)}{_id_hint(q)}")
-                continue
-            if members and robots[members[0]][0].size:
-                places.append(robots[members[0]][0].region(q))
+            written.add(str(q))
+            found = _meeting_regions(chk, qpath, q, members, robots)
+            places += [p for p in found if all(str(p) != str(o) for o in places)]
     return places
+
+
+def _is_region_of(q, members: list[str], robots: dict) -> bool:
+    return bool(members) and all(robots[r][0].region(q) is not None
+                                 for r in members)
+
+
+def _meeting_regions(chk: _Checker, qpath: str, q, members: list[str],
+                     robots: dict) -> list[Region]:
+    """The regions ``meet_at`` item ``q`` stands for (errors reported)."""
+    spaces = [robots[r][0] for r in members]
+    if not members or not all(ws.size for ws in spaces):
+        return []  # the members' own errors say why
+    if _is_region_of(q, members, robots):
+        return [spaces[0].region(q)]
+    if isinstance(q, str) and any(q in ws.labelled for ws in spaces):
+        lacking = [r for r, ws in zip(members, spaces, strict=True)
+                   if q not in ws.labelled]
+        if lacking:
+            chk.error(qpath, f"meeting place {_short(q)} is no region or label of "
+                      f"the workspace of {', '.join(lacking)}")
+            return []
+        common = [p for p in spaces[0].regions_labelled(q)
+                  if all(any(str(p) == str(o) for o in ws.labelled[q])
+                         for ws in spaces[1:])]
+        if not common:
+            each = "; ".join(f"{r}: {_region_list(ws.labelled[q])}"
+                             for r, ws in zip(members, spaces, strict=True))
+            chk.error(qpath, f"label {_short(q)} names no region that every member "
+                      f"has ({each}): the group meets in one region")
+        return common
+    missing = [r for r, ws in zip(members, spaces, strict=True) if ws.region(q) is None]
+    chk.error(qpath, f"meeting region {_short(q)} is not a region of the "
+              f"workspace of {', '.join(missing)}{_id_hint(q)}")
+    return []
 
 
 def _check_group_graph(chk: _Checker, raw: list, groups: list[Group], robots: dict):
@@ -1086,12 +1111,15 @@ def _check_task(chk: _Checker, data: Mapping, robots: dict | None) -> Formula | 
     if "task" not in data:
         return true
     text = data["task"]
+    if isinstance(text, bool) and chk.info.task_written in ("true", "false"):
+        text = chk.info.task_written  # the constants of LTL, as YAML reads them
     if not isinstance(text, str):
-        if isinstance(text, bool):
-            text = "true" if text else "false"
-        else:
-            chk.error("task", f"task must be an LTL formula (text), got {_show(text)}")
-            return None
+        written = chk.info.task_written
+        shown = (f"the boolean {text} (YAML reads an unquoted {_short(written)} "
+                 "as one; quote the formula)") if isinstance(text, bool) \
+            and written is not None else _show(text)
+        chk.error("task", f"task must be an LTL formula (text), got {shown}")
+        return None
     if len(text) > chk.caps.task_chars:
         chk.error("task", f"the task has {len(text):,} characters, more than the cap "
                   f"of {chk.caps.task_chars:,}")
@@ -1118,7 +1146,7 @@ def _syntax_error(chk: _Checker, text: str, err: LtlSyntaxError) -> str:
     lines = text.splitlines() or [""]
     shown = lines[err.line - 1] if 0 < err.line <= len(lines) else ""
     return (f"syntax error at line {err.line}, column {err.column} of the formula"
-            f"{where}{expected}\n    {shown}\n    {' ' * (err.column - 1)}^")
+            f"{where}{expected}\n{caret(shown, err.column, '    ')}")
 
 
 def formula_depth(f: Formula) -> int:
@@ -1142,17 +1170,18 @@ def _check_atoms(chk: _Checker, f: Formula, text: str, robots: dict) -> bool:
         robot, sep, place = name.partition("@")
         at, line = ("", None) if chk.full else _locate(text, name, chk.info.task_line)
         if not sep or not robot or not place:
-            chk.error("task", f"{at}proposition {name!r} is not robot@place", line)
+            chk.error("task", f"{at}proposition {clip_repr(name)} is not "
+                      "robot@place", line)
             ok = False
         elif robot not in robots:
-            chk.error("task", f"{at}unknown robot {robot!r} in {name!r}; robots: "
-                      + _names(robots), line)
+            chk.error("task", f"{at}unknown robot {clip_repr(robot)} in "
+                      f"{clip_repr(name)}; robots: " + _names(robots), line)
             ok = False
         elif robots[robot][0].size and not robots[robot][0].has_place(place):
             ws = robots[robot][0]
             why = " (an obstacle)" if place in ws.obstacles else ""
-            chk.error("task", f"{at}no region or label {place!r}{why} in the "
-                      f"workspace of {robot!r} ({name!r})", line)
+            chk.error("task", f"{at}no region or label {clip_repr(place)}{why} in the "
+                      f"workspace of {clip_repr(robot)} ({clip_repr(name)})", line)
             ok = False
     return ok
 

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 import yaml
 
 from ..errors import SpecError, SpecErrors
+from ..files import UnreadableFile, read_regular
 from .wts import map_of
 
 if TYPE_CHECKING:  # the maps themselves (and numpy) only where a plan is on one
@@ -123,7 +124,9 @@ def read_waypoints(path) -> dict:
     (file, key path, reason) for a file that is not one."""
     file = str(path)
     try:
-        data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+        data = yaml.safe_load(read_regular(path, "waypoint").decode("utf-8"))
+    except UnreadableFile as err:
+        raise SpecErrors([SpecError(file, "", err.reason)]) from None
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as err:
         raise SpecErrors([SpecError(file, "", f"cannot read: {err}")]) from None
     errors = []
