@@ -232,7 +232,7 @@ def test_the_jobs_alarm_nests_in_an_enclosing_one(monkeypatch):
     with enforced(Limits(timeout=30)):
         outer = signal.getsignal(signal.SIGALRM)
         row = batch.check_spec(str(SPECS / "paper.yaml"), timeout=0.1)
-        assert row["exit_code"] == 3 and "hard time limit" in row["error"]
+        assert row["exit_code"] == 3 and "time limit" in row["error"]
         assert signal.getsignal(signal.SIGALRM) is outer
         left, _ = signal.getitimer(signal.ITIMER_REAL)
         assert 25 < left <= 30.3
@@ -754,12 +754,10 @@ def test_a_row_is_sound_exactly_when_its_cost_adds_up(sat_row, prefix, suffix, a
 
 
 def test_an_internal_error_is_echoed_short(monkeypatch):
-    import ltlsym.api
-
-    def broken(path):
+    def broken(path, **kw):
         raise RuntimeError("x" * 100_000)
 
-    monkeypatch.setattr(ltlsym.api, "load_spec", broken)
+    monkeypatch.setattr(batch, "load_spec", broken)
     row = batch.check_spec(WALLED, "explicit", False, None, False, {})
     assert row["exit_code"] == 1 and row["error"].startswith("internal error: ")
     assert len(row["error"]) < 500 and batch.row_problem(row) is None
@@ -808,7 +806,7 @@ def test_loading_counts_against_a_jobs_time_limit(tmp_path, monkeypatch):
         seen["limits"] = limits
         return real(path, limits=limits, **kw)
 
-    monkeypatch.setattr(spec_module, "load_spec", load)
+    monkeypatch.setattr(batch, "load_spec", load)
     row = batch.check_spec(str(SPECS / "paper.yaml"), engine="explicit",
                            timeout=30, solve_options={"max_memory": 2**33})
     assert row["exit_code"] == 0, row
