@@ -420,15 +420,17 @@ def test_both_engines_give_the_same_reduction(problem, full_check):
                            alpha=problem.alpha, limits=Limits(),
                            full_check=full_check)
             for name in ENGINES]
-    a, b = (o.stats for o in outs)
-    assert a["reduced_regions"] == b["reduced_regions"]
-    assert a["prune_iterations"] == b["prune_iterations"]
-    assert a["prune_full_check"] == b["prune_full_check"]
+    a = outs[0].stats
+    for b in (o.stats for o in outs[1:]):  # every registered engine alike
+        assert a["reduced_regions"] == b["reduced_regions"]
+        assert a["prune_iterations"] == b["prune_iterations"]
+        assert a["prune_full_check"] == b["prune_full_check"]
     costs = [None if o.plan is None else o.plan.cost(problem.alpha) for o in outs]
     if None in costs:
-        assert costs == [None, None]
+        assert costs == [None] * len(outs)
     else:
-        assert math.isclose(costs[0], costs[1], rel_tol=1e-9, abs_tol=1e-9)
+        assert all(math.isclose(costs[0], c, rel_tol=1e-9, abs_tol=1e-9)
+                   for c in costs[1:])
 
 
 def test_a_disagreeing_engine_is_an_internal_error(paper):
