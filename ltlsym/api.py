@@ -8,19 +8,14 @@ from __future__ import annotations
 
 import time
 
-from .automata.hoa import read_hoa as _read_hoa
-from .automata.translate import translate as _translate
 from .engine import DEFAULT_ENGINE, ENGINES, check_options, engine_module
 from .errors import ResourceLimit
-from .explain import explain_unsat as _explain_unsat
-from .explain import explained
 from .lazy import LazyCollisions
 from .limits import Limits, out_of_memory
 from .ltl.parser import parse as _parse
 from .ltl.syntax import Formula
 from .model.spec import load_spec as _load_spec
 from .model.waypoints import world_steps
-from .objective import problem_objective as objective
 from .options import (
     check_declared,
     check_solve_options,
@@ -41,18 +36,32 @@ def parse(text: str) -> Formula:
 
 def translate(formula, **options):
     """LTL -> state-based Büchi automaton (``formula``: text or :class:`Formula`)."""
+    from .automata.translate import translate as _translate
+
     f = parse(formula) if isinstance(formula, str) else formula
     return _translate(f, **options)
 
 
 def read_hoa(text: str, limits=None):
     """Read a one-acceptance-set Büchi automaton in HOA v1 (as Spot prints it)."""
+    from .automata.hoa import read_hoa as _read_hoa
+
     return _read_hoa(text, limits=limits)
 
 
 def load_spec(path):
     """Load and validate a spec file into a :class:`~ltlsym.model.Problem`."""
     return _load_spec(path)
+
+
+def objective(problem, nba=None, limits: Limits | None = None):
+    """``phi`` of ``problem`` as the engines check it (:mod:`ltlsym.objective`):
+    invariants and recurrence marks split off, the rest translated (within
+    ``limits``); or, with ``nba`` (an automaton for the whole of ``phi``), that
+    automaton alone."""
+    from .objective import problem_objective
+
+    return problem_objective(problem, nba, limits)
 
 
 def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
@@ -126,6 +135,8 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
                                                                         outcome.plan),
                     bound=outcome.lower_bound)
     if explain and outcome.plan is None:
+        from .explain import explained
+
         left = None if timeout is None else max(
             timeout - (time.perf_counter() - started), 0.0)
         result = explained(problem, result, timeout=left)
@@ -138,6 +149,8 @@ def explain_unsat(problem, engine: str = DEFAULT_ENGINE,
     top-level conjuncts (task conjuncts, group requirements) that is already
     unsatisfiable; ``None`` when ``problem`` has a plan (see ltlsym.explain).
     ``engine`` and ``timeout`` are checked as :func:`solve` checks them."""
+    from .explain import explain_unsat as _explain_unsat
+
     engine_module(engine)
     return _explain_unsat(problem, engine, timeout=check_timeout(timeout))
 
@@ -157,6 +170,7 @@ def _run(problem, obj, eng, alpha, limits, prune, options) -> Outcome:
 
 def _compare_full(problem, obj, eng, alpha, limits, options, outcome) -> None:
     """``compare_full``: the full model's optimum and pruning's gap, in stats."""
+
     t_full = time.perf_counter()
     full = eng.solve(problem, obj, alpha=alpha, limits=limits,
                      **{k: v for k, v in options.items() if k not in PRUNE_OPTIONS})

@@ -22,16 +22,18 @@ from __future__ import annotations
 
 import importlib
 from collections.abc import Mapping
-from typing import Protocol, cast
+from typing import TYPE_CHECKING, Protocol, cast
 
-from .limits import Limits
-from .model.wts import Problem
-from .objective import Objective
 from .options import (
     check_alpha,  # noqa: F401  (the engines' check of alpha)
     check_engine,
 )
-from .plan import Outcome
+
+if TYPE_CHECKING:  # the contract's types; importing them would load the translator
+    from .limits import Limits
+    from .model.wts import Problem
+    from .objective import Objective
+    from .plan import Outcome
 
 ENGINES: dict[str, str] = {"auto": "ltlsym.auto",
                            "explicit": "ltlsym.explicit.engine",

@@ -38,10 +38,11 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 )
 
 # import inside a function: optional extras; scipy where it is rare and costly
-# (0.1-0.45 s to import, against 0.5 s for all of ltlsym); and the command
-# line's subcommands, each loading its own machinery when it runs (pictures,
-# waypoints, batches: numpy, multiprocessing), so that a refused input costs
-# the start-up of ltlsym alone
+# (0.1-0.45 s to import, against 0.5 s for all of ltlsym); the public calls'
+# translator and BDDs (dd: 0.15 s), loaded on first use, so that `import
+# ltlsym` costs 0.14 s of CPU, not 0.4 s; and the command line's subcommands,
+# each loading its own machinery when it runs (pictures, waypoints, batches:
+# numpy, multiprocessing), so that a refused input costs the start-up alone
 OPTIONAL = ("matplotlib", "PIL", "dask", "distributed", "yaml._yaml")
 DEFERRED = {("ltlsym.symbolic.encoding", "numpy"),
             ("ltlsym.symbolic.encoding", "scipy.sparse"),
@@ -51,7 +52,11 @@ DEFERRED = {("ltlsym.symbolic.encoding", "numpy"),
             ("ltlsym.cli", "ltlsym.batch"),
             ("ltlsym.cli", "ltlsym.model.maps"),
             ("ltlsym.cli", "ltlsym.model.waypoints"),
-            ("ltlsym.cli", "importlib")}  # --version: package metadata, 0.2 s
+            ("ltlsym.cli", "importlib"),
+            ("ltlsym.api", "ltlsym.automata.translate"),
+            ("ltlsym.api", "ltlsym.automata.hoa"),
+            ("ltlsym.api", "ltlsym.objective"),
+            ("ltlsym.api", "ltlsym.explain")}  # --version: package metadata, 0.2 s
 
 # the circle that the split of model/spec.py into a package removes (the map
 # workspace's checker borrows the spec checker's private helpers)
