@@ -6,33 +6,35 @@ result. Every CLI feature is one of these calls.
 
 from __future__ import annotations
 
-import importlib
 import logging
 import time
 
+from .engine import DEFAULT_ENGINE, ENGINES, check_options, engine_module
 from .errors import ResourceLimit
+from .lazy import LazyCollisions
 from .limits import Limits, out_of_memory
-from .ltl.syntax import Formula
+from .ltl.parser import parse as _parse
+from .ltl.syntax import Formula, atoms
+from .model.spec import load_spec as _load_spec
+from .model.waypoints import world_steps
 from .options import (
     check_declared,
-    check_engine,
     check_solve_options,
     check_timeout,
 )
-from .plan import Outcome, Result
+from .plan import Outcome, Result, verify, verify_bound
+from .progress import count_text, phase
+from .prune import PRUNE_OPTIONS, solve_pruned
 from .quantize import CostGrid
 
 log = logging.getLogger(__name__)
 
-ENGINES = {"auto": "ltlsym.auto", "explicit": "ltlsym.explicit.engine",
-           "symbolic": "ltlsym.symbolic.engine"}
-DEFAULT_ENGINE = "auto"
+__all__ = ["DEFAULT_ENGINE", "ENGINES", "engine_module", "explain_unsat",
+           "load_spec", "objective", "parse", "read_hoa", "solve", "translate"]
 
 
 def parse(text: str) -> Formula:
     """Parse an LTL formula (docs/semantics.md)."""
-    from .ltl.parser import parse as _parse
-
     return _parse(text)
 
 
@@ -53,14 +55,7 @@ def read_hoa(text: str, limits=None):
 
 def load_spec(path):
     """Load and validate a spec file into a :class:`~ltlsym.model.Problem`."""
-    from .model.spec import load_spec as _load_spec
-
     return _load_spec(path)
-
-
-def engine_module(name: str):
-    """The engine module (the contract of :mod:`ltlsym.engine`)."""
-    return importlib.import_module(ENGINES[check_engine(name, ENGINES)])
 
 
 def objective(problem, nba=None, limits: Limits | None = None):
@@ -68,9 +63,7 @@ def objective(problem, nba=None, limits: Limits | None = None):
     invariants and recurrence marks split off, the rest translated (within
     ``limits``); or, with ``nba`` (an automaton for the whole of ``phi``), that
     automaton alone."""
-    from .ltl.syntax import atoms
     from .objective import objective as _objective
-    from .progress import phase
 
     def translated(f):
         with phase(log, "translate", f"{len(atoms(f))} propositions"):
@@ -105,8 +98,6 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     checked first (:mod:`ltlsym.options`: ``OptionError``, the command's
     words); ``max_memory`` is bytes or a size such as ``"2G"``.
     """
-    from .plan import verify, verify_bound
-
     checked = check_solve_options({
         "alpha": problem.alpha if alpha is None else alpha, "timeout": timeout,
         "max_memory": max_memory, "prune": prune, "compare_full": compare_full,
@@ -117,8 +108,6 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     eng = engine_module(engine)
     _check_options(eng, engine, prune, options)
     if lazy_collisions:
-        from .lazy import LazyCollisions
-
         eng = LazyCollisions(eng)
     eng = CostGrid(eng, checked["cost_resolution"])
     limits = Limits(timeout, memory)
@@ -148,8 +137,6 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     stats = _base_stats(problem, obj, started, translate_s)
     stats.update(outcome.stats)
     stats["seconds"] = time.perf_counter() - started
-    from .model.waypoints import world_steps
-
     ran = outcome.stats.get("engine", engine)  # auto: the engine it chose
     result = Result(problem.name, outcome.plan is not None, ran, prune, alpha,
                     outcome.plan, stats,
@@ -178,9 +165,6 @@ def explain_unsat(problem, engine: str = DEFAULT_ENGINE,
 
 
 def _check_options(eng, name: str, prune: bool, options: dict) -> None:
-    from .engine import check_options
-    from .prune import PRUNE_OPTIONS
-
     extra = PRUNE_OPTIONS if prune else {}
     where = f"engine {name!r}" + (" with pruning" if prune else "")
     check_options(eng, options, extra, where)
@@ -188,12 +172,8 @@ def _check_options(eng, name: str, prune: bool, options: dict) -> None:
 
 
 def _run(problem, obj, eng, alpha, limits, prune, options) -> Outcome:
-    from .progress import count_text, phase
-
     name = getattr(eng, "NAME", "engine")
     if prune:
-        from .prune import solve_pruned
-
         return solve_pruned(problem, obj, eng, alpha=alpha, limits=limits, **options)
     nominal = count_text(problem.nominal_regions * obj.nba.num_states)
     with phase(log, "solve", f"{name} engine, full model, {nominal} nominal "
@@ -203,7 +183,6 @@ def _run(problem, obj, eng, alpha, limits, prune, options) -> Outcome:
 
 def _compare_full(problem, obj, eng, alpha, limits, options, outcome) -> None:
     """``compare_full``: the full model's optimum and pruning's gap, in stats."""
-    from .prune import PRUNE_OPTIONS
 
     t_full = time.perf_counter()
     full = eng.solve(problem, obj, alpha=alpha, limits=limits,

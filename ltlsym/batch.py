@@ -19,16 +19,33 @@ import errno
 import json
 import logging
 import math
+import multiprocessing
 import os
 import signal
 import sys
 import threading
 import time
 from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
+from concurrent.futures import (
+    FIRST_COMPLETED,
+    Executor,
+    Future,
+    ProcessPoolExecutor,
+    wait,
+)
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any, Literal
+
+from .api import DEFAULT_ENGINE, engine_module, solve
+from .errors import InputError, LtlsymError, ResourceLimit, clip
+from .explain import explain_unsat
+from .files import UnreadableFile, not_regular, read_regular, refusal
+from .limits import Limits, alarm, enforced
+from .model.costs import close
+from .model.spec import load_spec
+from .options import check_flag, check_solve_options, check_timeout
+from .report import sizes
 
 log = logging.getLogger(__name__)
 
@@ -43,8 +60,7 @@ STATUSES = {"ok": (0, 1), "resource limit": (3,), "error": (1, 2)}
 """Each row status with the exit codes it goes with."""
 POLL_SECONDS = 0.25
 BACKSTOP_GRACE = 10.0
-MAX_ALARM = 1e8
-"""Time limits above this many seconds (three years) set no alarm backstop."""
+HARD_LIMIT = "resource limit reached: hard time limit (worker alarm)"
 CONNECT_SECONDS = 5.0
 """How long to try to reach a dask scheduler before giving up."""
 
@@ -82,8 +98,6 @@ def _is_dir(p: Path) -> bool:
 def _specs_in(folder: Path) -> list[Path]:
     """The spec files of ``folder``; the entries with a spec's suffix that are
     not regular files are logged as skipped, one warning each."""
-    from .files import not_regular, refusal
-
     out = []
     for c in sorted(folder.iterdir()):
         if c.suffix not in SPEC_SUFFIXES:
@@ -125,13 +139,13 @@ def check_spec(path: str, engine: str | None = None, prune: bool = True,
         return row
     row["settings"] = job_settings(engine, prune, timeout, explain, solve_options)
     options = dict(solve_options or {})
-    with _hard_deadline(timeout):
-        try:
-            with _job_limits(timeout, options.get("max_memory"), started) as limits:
-                _fill_row(row, path, engine, prune, timeout, explain, options,
-                          started, limits)
-        except Exception as exc:  # a job returns a row, whatever went wrong
-            _fail_row(row, exc)
+    try:
+        with _hard_deadline(timeout), \
+                _job_limits(timeout, options.get("max_memory"), started) as limits:
+            _fill_row(row, path, engine, prune, timeout, explain, options,
+                      started, limits)
+    except Exception as exc:  # a job returns a row, whatever went wrong
+        _fail_row(row, exc)
     row["seconds"] = round(time.monotonic() - started, 6)
     return row
 
@@ -141,9 +155,6 @@ def checked_settings(engine: str | None, prune, timeout, explain,
     """The job's options checked as ``ltlsym.solve`` checks them
     (:mod:`ltlsym.options`, ``OptionError``) and in normal form (``max_memory``
     in bytes, ``timeout=inf`` as ``None``), so that rows record one form."""
-    from .api import engine_module
-    from .options import check_flag, check_solve_options, check_timeout
-
     if engine is not None:
         engine_module(engine)
     options = check_solve_options(dict(solve_options or {}))
@@ -157,8 +168,6 @@ def job_settings(engine: str | None, prune: bool, timeout: float | None,
     the limits, the explanation and every solve option (``alpha`` only when it
     overrides the spec's), as plain JSON. ``--resume`` reuses a row only when
     its settings are these."""
-    from .api import DEFAULT_ENGINE
-
     out = {"engine": engine or DEFAULT_ENGINE, "prune": bool(prune),
            "timeout": _num(timeout), "explain": bool(explain)}
     out.update((k, _num(v)) for k, v in sorted((solve_options or {}).items()))
@@ -171,8 +180,6 @@ def _job_limits(timeout: float | None, max_memory: int | None, started: float):
     too, as ``ltlsym plan`` has them); enforced (:func:`ltlsym.limits.enforced`:
     a data limit, an alarm) where the job runs in a main thread, as in this
     process or a pool worker."""
-    from .limits import Limits, enforced
-
     limits = Limits(timeout, max_memory, started=started)
     if threading.current_thread() is not threading.main_thread():
         yield limits
@@ -183,9 +190,6 @@ def _job_limits(timeout: float | None, max_memory: int | None, started: float):
 
 def _fill_row(row, path, engine, prune, timeout, explain, options, started,
               limits=None):
-    from .api import DEFAULT_ENGINE, solve
-    from .model.spec import load_spec
-
     engine = engine or DEFAULT_ENGINE
     row.update(engine=engine, pruned=bool(prune))
     problem = load_spec(path, limits=limits)
@@ -207,8 +211,6 @@ def _fill_row(row, path, engine, prune, timeout, explain, options, started,
     if row["exit_code"] == 1:
         row["error"] = _miss_message(problem.expect, result)
         if row["error"] == "no plan exists":
-            from .report import sizes
-
             row["error"] = f"no plan exists ({sizes(row)} searched)"
     if note:
         row["error"] = f"{row['error']}; {note}" if row["error"] else note
@@ -216,9 +218,6 @@ def _fill_row(row, path, engine, prune, timeout, explain, options, started,
 
 def _explanation(problem, engine, pruned, seconds_left):
     """``(conjunct texts or None, note or None)`` for a "no plan" result."""
-    from .errors import ResourceLimit
-    from .explain import explain_unsat
-
     if seconds_left is not None and seconds_left <= 0:
         return None, "no explanation: time limit reached"
     try:
@@ -257,8 +256,7 @@ def expect_met(expect, result) -> bool | None:
     if expect.satisfiable is not None and result.satisfiable != expect.satisfiable:
         return False
     if expect.cost is not None:
-        return result.cost is not None and math.isclose(
-            result.cost, expect.cost, rel_tol=1e-9, abs_tol=1e-9)
+        return result.cost is not None and close(result.cost, expect.cost)
     return True
 
 
@@ -292,8 +290,6 @@ def _empty_row(path: str) -> dict:
 
 def _fail_row(row: dict, exc: Exception) -> None:
     """A row for a job that raised: the error's exit code and one message."""
-    from .errors import LtlsymError, ResourceLimit
-
     message = str(exc)
     if isinstance(exc, ResourceLimit):
         row.update(status="resource limit", exit_code=3)
@@ -309,43 +305,16 @@ def _fail_row(row: dict, exc: Exception) -> None:
         row.update(status="error", exit_code=2)
     else:
         row.update(status="error", exit_code=1)
-        from .errors import clip
-
         message = f"internal error: {type(exc).__name__}: {clip(str(exc), 400)}"
     row["error"] = message
 
 
-class _hard_deadline:
-    """Backstop for ``timeout``: an alarm at ``2 * timeout + 1`` s raises
-    :class:`ResourceLimit` in Python code that does not call
-    ``limits.check()`` (a long translation, say). Only in a main thread (signals
-    need it) and only when nobody else handles ``SIGALRM``."""
-
-    def __init__(self, timeout: float | None):
-        self.active = (timeout is not None and 2 * timeout + 1 <= MAX_ALARM
-                       and hasattr(signal, "setitimer")
-                       and threading.current_thread() is threading.main_thread()
-                       and signal.getsignal(signal.SIGALRM) == signal.SIG_DFL)
-        self.seconds = 0.0 if timeout is None else 2 * timeout + 1
-        self.old: Any = None
-
-    def __enter__(self):
-        if self.active:
-            self.old = signal.signal(signal.SIGALRM, _alarm)
-            signal.setitimer(signal.ITIMER_REAL, self.seconds)
-        return self
-
-    def __exit__(self, *exc) -> Literal[False]:
-        if self.active:
-            signal.setitimer(signal.ITIMER_REAL, 0)
-            signal.signal(signal.SIGALRM, self.old)
-        return False
-
-
-def _alarm(signum, frame):
-    from .errors import ResourceLimit
-
-    raise ResourceLimit("resource limit reached: hard time limit (worker alarm)")
+def _hard_deadline(timeout: float | None):
+    """Backstop for ``timeout``: :func:`ltlsym.limits.alarm` at ``2 * timeout
+    + 1`` s raises :class:`ResourceLimit` in Python code that does not call
+    ``limits.check()`` (a long translation, say)."""
+    return alarm(Limits(timeout), grace=0.0 if timeout is None else timeout + 1,
+                 message=HARD_LIMIT)
 
 
 # --- the output file ---------------------------------------------------------
@@ -375,8 +344,6 @@ def resume_rows(path: str | os.PathLike, settings: dict,
     missing key, not JSON), and a row for one of ``specs`` made with other
     settings than ``settings`` (see :func:`job_settings`). A torn last line
     (no newline) is left to :class:`RowWriter` to cut off."""
-    from .errors import InputError
-
     data = _output_bytes(path)
     wanted = {resolved(p) for p in specs}
     rows: dict[str, dict] = {}
@@ -398,8 +365,6 @@ def _output_bytes(path: str | os.PathLike) -> bytes:
     """The bytes of an output file (none when it does not exist yet); refused
     (:class:`~ltlsym.files.UnreadableFile`, exit 2) when it is not a regular
     file."""
-    from .files import UnreadableFile, read_regular
-
     try:
         return read_regular(path, "rows")
     except UnreadableFile as err:
@@ -490,7 +455,7 @@ def _answer_problem(row: dict) -> str | None:
         return "a plan without its costs (cost, prefix_cost, suffix_cost, alpha)"
     cost, prefix, suffix = costs
     total = prefix + row["alpha"] * suffix
-    if not math.isclose(cost, total, rel_tol=1e-9, abs_tol=1e-9):
+    if not close(cost, total):
         return (f"cost {_shown(cost)} is not prefix_cost + alpha * suffix_cost "
                 f"= {_shown(total)}")
     return None
@@ -528,8 +493,6 @@ def _expect_problem(row: dict) -> str | None:
 
 def _shown(value) -> str:
     """A row's value in a message, short."""
-    from .errors import clip
-
     return clip(repr(value), 60)
 
 
@@ -915,9 +878,6 @@ class executor_for:
         if self.scheduler:
             return self._dask()
         if self.jobs and self.jobs > 1:
-            import multiprocessing
-            from concurrent.futures import ProcessPoolExecutor
-
             # fork: the worker's parent is this process, as PR_SET_PDEATHSIG needs
             method = "fork" if sys.platform == "linux" else None
             self.pool = ProcessPoolExecutor(
@@ -927,8 +887,6 @@ class executor_for:
         return None
 
     def _dask(self) -> Executor:
-        from .errors import InputError
-
         try:
             import distributed
         except ImportError as exc:

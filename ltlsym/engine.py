@@ -12,18 +12,36 @@ carries a lower bound. Both engines answer the same question
 and must agree on every problem: the optimal plan for an
 :class:`~ltlsym.objective.Objective` over the problem's wTSs as given (full or
 reduced by pruning), and its emptiness.
+
+The registry (:data:`ENGINES`, :func:`register`, :func:`engine_module`) names
+the engines by module, so that this layer, below the engines, never imports
+one; tests/engine_contract.py checks every engine registered.
 """
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Mapping
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol, cast
 
-from .limits import Limits
-from .model.wts import Problem
-from .objective import Objective
-from .options import check_alpha  # noqa: F401  (the engines' check of alpha)
-from .plan import Outcome
+from .options import (
+    check_alpha,  # noqa: F401  (the engines' check of alpha)
+    check_engine,
+)
+
+if TYPE_CHECKING:  # the contract's types; importing them would load the translator
+    from .limits import Limits
+    from .model.wts import Problem
+    from .objective import Objective
+    from .plan import Outcome
+
+ENGINES: dict[str, str] = {"auto": "ltlsym.auto",
+                           "explicit": "ltlsym.explicit.engine",
+                           "symbolic": "ltlsym.symbolic.engine"}
+"""The registry: engine name -> the module that implements :class:`Engine`
+(imported on first use, so that a run loads only the engine it asks for)."""
+
+DEFAULT_ENGINE = "auto"
 
 
 class Engine(Protocol):
@@ -37,6 +55,19 @@ class Engine(Protocol):
     def nonempty(self, problem: Problem, objective: Objective, *, limits: Limits,
                  **options) -> tuple[bool, int | None]:
         """Whether a plan exists, and the reachable product states if known."""
+
+
+def register(name: str, module: str) -> None:
+    """Make the engine module ``module`` (a dotted name) known as ``name``:
+    ``solve(..., engine=name)``, the command line's ``--engine`` choices and
+    the engine-contract tests all read :data:`ENGINES`."""
+    ENGINES[name] = module
+
+
+def engine_module(name: str) -> Engine:
+    """The engine module registered as ``name`` (an ``OptionError``, naming
+    the choices, for any other)."""
+    return cast(Engine, importlib.import_module(ENGINES[check_engine(name, ENGINES)]))
 
 
 def check_options(engine: Engine, options: Mapping, extra: Mapping[str, object],

@@ -15,7 +15,9 @@ from dataclasses import dataclass, field
 from itertools import pairwise
 
 from .errors import VerificationError
-from .model.wts import Joint
+from .ltl.semantics import holds
+from .model.costs import close
+from .model.wts import Joint, collision
 
 FULL_MODEL = "full model"
 PRUNED_MODEL = "pruned model"
@@ -196,10 +198,6 @@ def canonical_plan(problem, prefix: list[Joint], cycle: list[Joint]) -> Plan:
                 sum((problem.joint_cost(a, b) for a, b in pairwise(loop)), 0))
 
 
-def _close(a, b) -> bool:
-    return math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-9)
-
-
 def _check_steps(problem, run: list[Joint], what: str) -> float:
     """Every step of ``run`` is a move of every robot; returns their cost."""
     total = 0
@@ -216,8 +214,6 @@ def _check_steps(problem, run: list[Joint], what: str) -> float:
 
 def _check_collisions(problem, run: list[Joint]) -> None:
     """Every joint state and step of ``run`` keeps ``problem.collisions``."""
-    from .model.wts import collision
-
     for k, a in enumerate(run[:-1]):
         broken = collision(problem, a, run[k + 1])
         if broken is not None:
@@ -233,7 +229,7 @@ def verify_bound(cost: float, lower_bound: float | None) -> None:
     if not (math.isfinite(lower_bound) and lower_bound >= 0):
         raise VerificationError(f"the lower bound {lower_bound} is not a finite "
                                 f"number >= 0")
-    if lower_bound > cost and not _close(lower_bound, cost):
+    if lower_bound > cost and not close(lower_bound, cost):
         raise VerificationError(f"the lower bound {lower_bound} is above the "
                                 f"plan's cost {cost}")
 
@@ -249,8 +245,6 @@ def verify(problem, plan: Plan) -> None:
     (:func:`canonical`). Raises
     :class:`VerificationError` naming the first failure.
     """
-    from .ltl.semantics import holds
-
     if tuple(plan.robots) != tuple(problem.robots):
         raise VerificationError(f"plan robots {plan.robots} are not the problem's "
                                 f"{problem.robots}")
@@ -271,10 +265,10 @@ def verify(problem, plan: Plan) -> None:
     prefix_cost = _check_steps(problem, list(plan.prefix) + [plan.suffix[0]], "prefix")
     loop = list(plan.suffix) + [plan.suffix[0]]
     suffix_cost = _check_steps(problem, loop, "suffix")
-    if not _close(prefix_cost, plan.prefix_cost):
+    if not close(prefix_cost, plan.prefix_cost):
         raise VerificationError(f"prefix_cost is {plan.prefix_cost}, but its moves "
                                 f"add up to {prefix_cost}")
-    if not _close(suffix_cost, plan.suffix_cost):
+    if not close(suffix_cost, plan.suffix_cost):
         raise VerificationError(f"suffix_cost is {plan.suffix_cost}, but its moves "
                                 f"add up to {suffix_cost}")
     _check_collisions(problem, list(plan.prefix) + list(plan.suffix) + [plan.suffix[0]])

@@ -39,10 +39,13 @@ loop checks the active limits (``limits.check()``), so ``--timeout`` and
 
 from __future__ import annotations
 
+import importlib
 import itertools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any, NamedTuple
+
+import numpy as np
 
 from . import mapviz
 from .errors import InputError
@@ -107,8 +110,6 @@ MODULES = ("matplotlib.figure", "matplotlib.backends.backend_agg",
 def preload() -> None:
     """Import what drawing needs, before the limits run out: an alarm landing
     inside an import breaks the module it was loading."""
-    import importlib
-
     _mpl()
     for name in MODULES:
         importlib.import_module(name)
@@ -153,8 +154,6 @@ def spring_layout(nodes: Sequence[Region], edges: Sequence[tuple[Region, Region]
                   ) -> dict[Region, tuple[float, float]]:
     """Fruchterman-Reingold force layout (deterministic: starts on a circle;
     ``iterations=0``: the circle)."""
-    import numpy as np
-
     n = len(nodes)
     if n <= 2:
         return {q: (float(k), 0.0) for k, q in enumerate(nodes)}
@@ -334,7 +333,6 @@ GRID_SHADES = (OBSTACLE_FILL, "white", MEET_FILL)
 def grid_shades(wts: WTS, meet: set[Region]):
     """A grid workspace as one integer per cell, ``(rows, cols)`` with row 0 at
     the top: 0 an obstacle (or not a region), 1 free, 2 a meeting region."""
-    import numpy as np
 
     layout = wts.layout or {}
     rows, cols = layout["rows"], layout["cols"]
@@ -353,7 +351,6 @@ def grid_shades(wts: WTS, meet: set[Region]):
 def _draw_grid_image(ax, wts: WTS, meet: set[Region]) -> None:
     """A large grid: the cells as one mesh (drawn in one go, whatever the
     picture's size), cell edges while there are few enough to see, labels."""
-    import numpy as np
     from matplotlib.colors import ListedColormap
 
     layout = wts.layout or {}
@@ -1000,7 +997,6 @@ def animate_plan(problem: Problem, result, path, *, turns: int = 2, fps: float =
     once; each frame restores it and draws only what :func:`film`'s
     ``update`` changed (blitting), so a frame costs a few artists, not the
     whole workspace again. Returns the :class:`Film`."""
-    import numpy as np
 
     _mpl()
     from PIL import Image
@@ -1035,7 +1031,6 @@ def gif_palette(rgb):
     """One palette for every frame (quantizing each frame on its own is most
     of a GIF's time): the first frame's colours and every colour the frames
     add (robots, the meeting ring, the caption)."""
-    import numpy as np
     from matplotlib.colors import to_rgb
     from PIL import Image
 

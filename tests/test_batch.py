@@ -32,6 +32,7 @@ from ltlsym.batch import (
     run_batch,
 )
 from ltlsym.errors import InputError
+from ltlsym.limits import Limits, enforced
 
 ROOT = Path(__file__).resolve().parent.parent
 SPECS = ROOT / "specs"
@@ -217,6 +218,25 @@ def test_code_that_ignores_the_deadline_is_stopped_by_the_alarm(monkeypatch):
     assert row["error"] == "resource limit reached: time limit of 0.1 s"
     assert row["seconds"] < 0.1 + 0.3 + 1.0  # the job's own alarm, not 2 T + 1
     assert signal.getsignal(signal.SIGALRM) == signal.SIG_DFL  # restored
+
+
+def test_the_jobs_alarm_nests_in_an_enclosing_one(monkeypatch):
+    """One alarm mechanism (ltlsym.limits.alarm): a job's backstop inside an
+    enforced block fires, and the block's own alarm is armed again after."""
+    def spin(row, *args):
+        end = time.monotonic() + 20
+        while time.monotonic() < end:
+            pass
+
+    monkeypatch.setattr(batch, "_fill_row", spin)
+    with enforced(Limits(timeout=30)):
+        outer = signal.getsignal(signal.SIGALRM)
+        row = batch.check_spec(str(SPECS / "paper.yaml"), timeout=0.1)
+        assert row["exit_code"] == 3 and "time limit" in row["error"]
+        assert signal.getsignal(signal.SIGALRM) is outer
+        left, _ = signal.getitimer(signal.ITIMER_REAL)
+        assert 25 < left <= 30.3
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
 
 
 def test_a_worker_that_never_answers_is_abandoned(monkeypatch):
@@ -734,12 +754,10 @@ def test_a_row_is_sound_exactly_when_its_cost_adds_up(sat_row, prefix, suffix, a
 
 
 def test_an_internal_error_is_echoed_short(monkeypatch):
-    import ltlsym.api
-
-    def broken(path):
+    def broken(path, **kw):
         raise RuntimeError("x" * 100_000)
 
-    monkeypatch.setattr(ltlsym.api, "load_spec", broken)
+    monkeypatch.setattr(batch, "load_spec", broken)
     row = batch.check_spec(WALLED, "explicit", False, None, False, {})
     assert row["exit_code"] == 1 and row["error"].startswith("internal error: ")
     assert len(row["error"]) < 500 and batch.row_problem(row) is None
@@ -788,7 +806,7 @@ def test_loading_counts_against_a_jobs_time_limit(tmp_path, monkeypatch):
         seen["limits"] = limits
         return real(path, limits=limits, **kw)
 
-    monkeypatch.setattr(spec_module, "load_spec", load)
+    monkeypatch.setattr(batch, "load_spec", load)
     row = batch.check_spec(str(SPECS / "paper.yaml"), engine="explicit",
                            timeout=30, solve_options={"max_memory": 2**33})
     assert row["exit_code"] == 0, row

@@ -40,6 +40,7 @@ from ..limits import (
 )
 from .builders import _check_cost
 from .wts import WTS, Region
+from .wts import map_of as map_of  # where it was first defined
 
 FREE, OCCUPIED, UNKNOWN = 0, 1, 2
 CLASS_NAMES = ("free", "occupied", "unknown")
@@ -440,6 +441,7 @@ def blocked_pixels(omap: OccupancyMap, inflate: float = 0.0,
     radius = inflate / omap.meta.resolution
     if radius <= 0 or not blocked.any() or blocked.all():
         return blocked
+    # deferred: scipy.ndimage costs 0.1-0.4 s to import, inflation is rare
     from scipy.ndimage import distance_transform_edt
 
     reach = math.floor(radius + EPS)
@@ -739,6 +741,3 @@ def _centres(grid: MapGrid, regions: tuple[int, ...]) -> dict[int, tuple]:
     return dict(zip(regions, zip(xs, ys, strict=True), strict=True))
 
 
-def map_of(wts: WTS) -> MapGrid | None:
-    """The map a wTS was built on (``None`` for grid and graph workspaces)."""
-    return (wts.layout or {}).get("map")

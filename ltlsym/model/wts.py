@@ -8,11 +8,15 @@ non-negative cost, and labels. Region ``q`` of robot ``i`` satisfies ``i@q`` and
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from types import MappingProxyType
+from typing import TYPE_CHECKING
 
-from ..ltl.syntax import And, F, Formula, G, Or, ap, atoms
+from ..ltl.syntax import And, F, Formula, G, Not, Or, ap, atoms
+
+if TYPE_CHECKING:
+    from .maps import MapGrid
 
 Region = int | str
 Joint = tuple  # one region per robot, in ``Problem.robots`` order
@@ -154,6 +158,11 @@ class Expect:
     cost: float | None = None
 
 
+def map_of(wts: WTS) -> MapGrid | None:
+    """The map a wTS was built on (``None`` for grid and graph workspaces)."""
+    return (wts.layout or {}).get("map")
+
+
 def phi_com(groups: Iterable[Group]) -> Formula:
     """``AND_m OR_{l in C_m} G F (AND_{i in T_m} i@l)`` (paper, Section III)."""
     return And(*(
@@ -229,8 +238,8 @@ class Problem:
 
     def joint_cost(self, a: Joint, b: Joint) -> float | None:
         """Cost of the joint step ``a -> b`` (sum of the robots' move costs), or
-        ``None`` if it is not a step."""
-        total = 0
+        ``None`` if it is not a step (an int when every cost is an int)."""
+        total: float = 0
         for r, qa, qb in zip(self.robots, a, b, strict=True):
             c = self.wts[r].cost(qa, qb)
             if c is None:
@@ -249,8 +258,7 @@ class Problem:
         """The same problem over reduced wTSs (robots not named keep theirs)."""
         wts = {r: (self.wts[r].restrict(domains[r]) if r in domains else self.wts[r])
                for r in self.robots}
-        return Problem(self.robots, wts, self.task, self.groups, self.alpha,
-                       self.name, self.expect, self.source, self.collisions)
+        return replace(self, wts=wts)
 
 
 def vertex_invariant(problem: Problem) -> Formula:
@@ -258,8 +266,6 @@ def vertex_invariant(problem: Problem) -> Formula:
     ``!(i@q & j@q)`` for every pair of a rule's robots and every region ``q``
     both have, except the rule's exempt regions (the engines keep it as an
     invariant, with the task's own)."""
-    from ..ltl.syntax import Not
-
     parts = []
     for rule in problem.collisions:
         if not rule.vertex:

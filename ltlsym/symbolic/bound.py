@@ -23,9 +23,9 @@ import bisect
 import heapq
 from collections.abc import Iterable, Mapping
 
-from .encoding import CUR, FRZ
+from ..model.costs import slack
+from .encoding import CUR, FRZ, mark_robots
 
-TOL = 1e-9
 INF = float("inf")
 
 
@@ -76,7 +76,7 @@ class StepBound:
         cost`` (only when it ``prunes``)."""
         bdd = self.cycle.bdd
         room = (self.bound - cost) / self.unit
-        room += TOL * max(1.0, abs(room))
+        room += slack(room)
         key = (half, round(room, 9))
         u = self._memo.get(key)
         if u is None:
@@ -92,8 +92,6 @@ class StepBound:
 def _owned_marks(cycle) -> dict[str, list[int]]:
     """Per robot, the required marks (other than the frozen one) whose state
     formula only that robot's regions decide."""
-    from .engine import mark_robots
-
     problem, req = cycle.enc.problem, cycle.obj.required
     out: dict[str, list[int]] = {}
     for j, t in enumerate(cycle.obj.marks):

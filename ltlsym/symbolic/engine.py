@@ -17,13 +17,14 @@ import time
 
 from ..engine import check_alpha
 from ..limits import NO_LIMITS, memory_room, out_of_memory
-from ..ltl.syntax import And, atoms
-from ..model.wts import split_ap, vertex_invariant
+from ..ltl.syntax import And
+from ..model.costs import slack
+from ..model.wts import vertex_invariant
 from ..objective import Objective, as_objective
 from ..plan import Outcome, canonical_plan
 from .bdd import make_backend
 from .cycle import CycleSearch
-from .encoding import CUR, Encoding
+from .encoding import CUR, Encoding, mark_robots
 from .fixpoints import FixpointStats, fair_states, reachable
 from .lasso import dijkstra, walk_back
 from .meet import MeetSearch
@@ -58,12 +59,6 @@ def initial_states(enc: Encoding, keep):
     for q in sorted(nba.post_set(nba.initial, letter)):
         u |= enc.state(joint, q, CUR)
     return u & keep
-
-
-def mark_robots(t, problem) -> frozenset[str]:
-    """The robots whose regions decide the state formula ``t``."""
-    return frozenset(split_ap(a)[0] for a in atoms(t) if "@" in a) & frozenset(
-        problem.robots)
 
 
 class _Model:
@@ -179,7 +174,7 @@ def solve(problem, objective: Objective, *, alpha, limits=NO_LIMITS,
             clock.lap(stats, "witness")
         if cost_bound is not None and stats.get("cycle_bounded"):
             stats["beyond_bound"] = plan is None or \
-                plan.cost(alpha) > cost_bound + 1e-9 * max(1.0, abs(cost_bound))
+                plan.cost(alpha) > cost_bound + slack(cost_bound)
     stats["images"] = trans.images
     stats.update(m.be.statistics())
     return Outcome(plan, stats)
