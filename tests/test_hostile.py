@@ -772,9 +772,12 @@ def test_max_memory_holds_while_drawing(tmp_path):
 
 
 def animated_spec(tmp_path) -> Path:
-    """A robot round a 20x20 grid: solved in a second, a GIF of 153 frames."""
-    return spec(tmp_path, "workspace:\n  grid: {rows: 20, cols: 20}\nrobots:\n"
-                "  r0: {start: 1}\ntask: G F r0@400 & G F r0@1\n")
+    """Three robots between the corners of a 50x50 grid: solved in about 3 s,
+    a GIF of 196 steps that takes some 7 s more to draw on an idle machine."""
+    return spec(tmp_path, "workspace:\n  grid: {rows: 50, cols: 50}\nrobots:\n"
+                "  r0: {start: 1}\n  r1: {start: 50}\n  r2: {start: 2451}\n"
+                "task: G F r0@2500 & G F r0@1 & G F r1@2451 & G F r1@50\n"
+                "  & G F r2@50 & G F r2@2451\n")
 
 
 def test_timeout_holds_while_animating(tmp_path):

@@ -97,7 +97,7 @@ PHASES_EXPLICIT = ("load", "objective", "translate", "solve", "product build",
 
 
 @pytest.mark.parametrize("args, phases", [
-    ((), PHASES_PRUNED),
+    (("--engine", "symbolic"), PHASES_PRUNED),
     (("--no-prune", "--engine", "explicit"), PHASES_EXPLICIT)])
 def test_verbose_logs_a_line_per_phase(args, phases):
     run = run_child(ltlsym_argv("plan", PAPER, "-v", *args), timeout=120)
