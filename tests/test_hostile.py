@@ -772,24 +772,22 @@ def test_max_memory_holds_while_drawing(tmp_path):
 
 
 def animated_spec(tmp_path) -> Path:
-    """Three robots between the corners of a 50x50 grid: solved in about 3 s,
-    a GIF of 196 steps that takes some 7 s more to draw on an idle machine."""
+    """A robot between the corners of a 50x50 grid: solved in about a second,
+    a GIF of 393 frames that takes some 5 s more to draw."""
     return spec(tmp_path, "workspace:\n  grid: {rows: 50, cols: 50}\nrobots:\n"
-                "  r0: {start: 1}\n  r1: {start: 50}\n  r2: {start: 2451}\n"
-                "task: G F r0@2500 & G F r0@1 & G F r1@2451 & G F r1@50\n"
-                "  & G F r2@50 & G F r2@2451\n")
+                "  r0: {start: 1}\ntask: G F r0@2500 & G F r0@1\n")
 
 
 def test_timeout_holds_while_animating(tmp_path):
     gif = tmp_path / "x.gif"
     run = run_cli(["plan", animated_spec(tmp_path), "--animate", gif,
-                   "--timeout", "6"], tmp_path)
+                   "--timeout", "3"], tmp_path)
     assert run.code == 3, run.text
     assert run.err.strip().splitlines()[-1] == (
-        f"ltlsym: resource limit reached: time limit of 6 s while drawing "
+        f"ltlsym: resource limit reached: time limit of 3 s while drawing "
         f"--animate {gif} (the plan is above; no picture written)")
     assert "cost" in run.out  # the plan was printed before drawing
-    assert run.seconds < 6 + 1 + 1, run.seconds
+    assert run.seconds < 3 + 1 + 1, run.seconds
     assert not gif.exists()
 
 
