@@ -37,8 +37,6 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import breadth_first_order, dijkstra
 
 from .limits import Limits, Ticker, out_of_memory
 from .ltl import syntax as S
@@ -47,6 +45,15 @@ from .ltl.syntax import Formula
 from .model.wts import WTS, Problem, Region, split_ap
 from .plan import Outcome
 from .progress import Progress, count_text, phase
+
+
+def _sparse():
+    """``scipy.sparse`` with ``csgraph``, imported on the first shortest path:
+    0.1-0.45 s that a refused input or ``ltlsym translate`` need not pay."""
+    import scipy.sparse
+    import scipy.sparse.csgraph  # noqa: F401  (scipy.sparse.csgraph below)
+
+    return scipy.sparse
 
 log = logging.getLogger(__name__)
 
@@ -311,7 +318,8 @@ class Graph:
         if m is None:
             src, dst, cost = self._moves
             ok = ~np.isin(dst, np.fromiter(avoid, np.int64, len(avoid)))
-            m = csr_matrix((cost[ok], (src[ok], dst[ok])), shape=(self.n, self.n))
+            m = _sparse().csr_matrix((cost[ok], (src[ok], dst[ok])),
+                                     shape=(self.n, self.n))
             if len(self._masked) >= 16:
                 self._masked.pop(next(iter(self._masked)))
             self._masked[avoid] = m
@@ -322,7 +330,7 @@ class Graph:
         those not cached."""
         todo = list(dict.fromkeys(s for s in sources if (avoid, s) not in self._rows))
         if todo:
-            found = dijkstra(self.matrix(avoid), indices=todo)
+            found = _sparse().csgraph.dijkstra(self.matrix(avoid), indices=todo)
             for s, row in zip(todo, np.atleast_2d(found), strict=True):
                 self._keep((avoid, s), row)
         out = []
@@ -344,7 +352,8 @@ class Graph:
         if len(sources) == 1 and next(iter(sources.values())) == 0:
             return self.rows(list(sources), avoid)[0]
         if all(c == 0 for c in sources.values()):
-            return dijkstra(self.matrix(avoid), indices=list(sources), min_only=True)
+            return _sparse().csgraph.dijkstra(self.matrix(avoid),
+                                              indices=list(sources), min_only=True)
         # initial costs: one more region, ahead of the sources, that moves to
         # each at its cost (the sums are those of a search seeded with them)
         m = self.matrix(avoid).tocoo()
@@ -352,8 +361,8 @@ class Graph:
         rows = np.concatenate([m.row, np.full(len(extra), self.n)])
         cols = np.concatenate([m.col, np.array(extra, dtype=np.int64)])
         data = np.concatenate([m.data, np.array([float(sources[q]) for q in extra])])
-        big = csr_matrix((data, (rows, cols)), shape=(self.n + 1, self.n + 1))
-        return dijkstra(big, indices=[self.n])[0, :self.n]
+        big = _sparse().csr_matrix((data, (rows, cols)), shape=(self.n + 1, self.n + 1))
+        return _sparse().csgraph.dijkstra(big, indices=[self.n])[0, :self.n]
 
 
 _GRAPHS: OrderedDict[tuple[int, int], tuple[WTS, Graph]] = OrderedDict()
@@ -518,20 +527,22 @@ def _corridor_arrays(g: Graph, dist: np.ndarray, seeds: Mapping[int, float],
         return None
     ts, td = src[tight], dst[tight]
     hub = np.array([n] * len(tied), dtype=np.int64)
-    back = csr_matrix((np.ones(len(ts) + len(tied)),
+    back = _sparse().csr_matrix((np.ones(len(ts) + len(tied)),
                        (np.concatenate([td, hub]), np.concatenate([ts, tied]))),
                       shape=(n + 1, n + 1))
     inside = np.zeros(n + 1, dtype=bool)
-    inside[breadth_first_order(back, n, return_predecessors=False)] = True
+    reached = _sparse().csgraph.breadth_first_order(back, n,
+                                                    return_predecessors=False)
+    inside[reached] = True
     keep = inside[td]
     ts, td = ts[keep], td[keep]
     fresh = np.ones(n, dtype=np.float64)
     fresh[list(kept)] = 0
     starts = np.flatnonzero(own & inside[:n])
-    step = csr_matrix((np.concatenate([fresh[td], fresh[starts]]),
+    step = _sparse().csr_matrix((np.concatenate([fresh[td], fresh[starts]]),
                        (np.concatenate([ts, np.full(len(starts), n)]),
                         np.concatenate([td, starts]))), shape=(n + 1, n + 1))
-    new = dijkstra(step, indices=[n])[0, :n]
+    new = _sparse().csgraph.dijkstra(step, indices=[n])[0, :n]
     ok = new[ts] + fresh[td] == new[td]
     ts, td = ts[ok], td[ok]
     order = np.lexsort((ts, dist[ts], td))  # by region, then (cost, index) of parent
