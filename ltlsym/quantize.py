@@ -22,6 +22,7 @@ the largest.
 from __future__ import annotations
 
 import dataclasses
+import logging
 import math
 import time
 from collections.abc import Iterable
@@ -29,7 +30,9 @@ from collections.abc import Iterable
 from .limits import Limits, ResourceLimit
 from .model.wts import WTS, Problem
 from .options import check_cost_resolution
-from .plan import Outcome, canonical_plan
+from .plan import Outcome, canonical_plan, optimality_gap
+
+log = logging.getLogger(__name__)
 
 EXACT_CLASSES = 6
 """At most this many distinct move costs (all robots): costs kept exact."""
@@ -126,8 +129,8 @@ class CostGrid:
             delta, rounds = grid_step(costs, START_LEVELS), MAX_ROUNDS
         else:
             delta, rounds = float(self.resolution), 1
-        return self._refine(problem, objective, alpha, limits, options, delta,
-                            rounds)
+        return self._refine(problem, objective, alpha, limits, options, costs,
+                            delta, rounds)
 
     def _walks_layers(self, problem, objective) -> bool:
         """Does the engine (for this problem, if it chooses per problem) search
@@ -137,49 +140,46 @@ class CostGrid:
             return bool(per_problem(problem, objective))
         return bool(getattr(self.engine, "COST_LAYERS", False))
 
-    def _refine(self, problem, objective, alpha, limits, options, delta, rounds):
+    def _refine(self, problem, objective, alpha, limits, options, costs, delta,
+                rounds):
+        """The best plan of the floored models from ``delta`` on, refined while
+        the gap is above :data:`TARGET_GAP`; the highest floored optimum is
+        its bound, ``None`` when the grid holds every cost (exact)."""
         started = time.perf_counter()
-        best, bound, stats, done = None, 0.0, {}, 0
+        best, bound, stats, stopped = None, 0.0, {}, None
+        done, solved, exact = 0, delta, False
         for k in range(rounds):
-            inner = limits if k == 0 else _round_limits(limits)
+            log.info("cost grid: round %d, step %g", k + 1, delta)
             try:
                 out = self.engine.solve(floored(problem, delta), objective,
-                                        alpha=alpha, limits=inner, **options)
+                                        alpha=alpha,
+                                        limits=limits if k == 0 else
+                                        _round_limits(limits), **options)
             except ResourceLimit:
                 if best is None:
                     raise
-                stats["cost_grid_stopped"] = "limit"
+                stopped = "limit"
                 break
-            done += 1
-            stats = {**out.stats, **_grid_stats(stats)}
+            done, solved, stats = k + 1, delta, dict(out.stats)
             if out.plan is None:  # emptiness does not depend on costs
-                return Outcome(None, {**out.stats, "cost_resolution": delta})
+                return Outcome(None, {**stats, "cost_resolution": delta})
             plan = canonical_plan(problem, list(out.plan.prefix),
                                   list(out.plan.suffix))
-            low = out.plan.cost(alpha) if out.lower_bound is None else \
-                out.lower_bound
-            bound = max(bound, low)
+            bound = max(bound, out.plan.cost(alpha) if out.lower_bound is None
+                        else out.lower_bound)
             if best is None or plan.cost(alpha) < best.cost(alpha):
                 best = plan
-            stats["cost_resolution"] = delta
-            if _gap(best.cost(alpha), bound) <= TARGET_GAP or \
-                    on_grid(move_costs(problem), delta):
+            exact = on_grid(costs, delta)
+            if exact or optimality_gap(best.cost(alpha), bound) <= TARGET_GAP:
                 break
             delta /= REFINE
-        stats.update(cost_grid_rounds=done,
-                     seconds_cost_grid=time.perf_counter() - started)
         assert best is not None
-        exact = on_grid(move_costs(problem), stats["cost_resolution"])
+        stats.update(cost_resolution=solved, cost_grid_rounds=done,
+                     seconds_cost_grid=time.perf_counter() - started)
+        if stopped:
+            stats["cost_grid_stopped"] = stopped
         lower = None if exact or bound >= best.cost(alpha) else bound
         return Outcome(best, stats, lower)
-
-
-def _gap(cost: float, bound: float) -> float:
-    return 0.0 if cost <= bound or cost == 0 else (cost - bound) / cost
-
-
-def _grid_stats(stats: dict) -> dict:
-    return {k: v for k, v in stats.items() if k.startswith("cost_grid")}
 
 
 def _round_limits(limits: Limits) -> Limits:

@@ -140,8 +140,7 @@ def test_a_limit_in_a_refinement_round_returns_the_plan_in_hand():
                                 recurrence=True), 9)
     obj = ltlsym.api.objective(p)
     exact = explicit.solve(p, obj, alpha=1, limits=Limits())
-    if exact.plan is None:
-        pytest.skip("this seed has no plan")
+    assert exact.plan is not None  # the seed is chosen to have one
     out = CostGrid(_Flaky()).solve(p, obj, alpha=1, limits=Limits())
     assert out.stats["cost_grid_stopped"] == "limit"
     verify(p, out.plan)
