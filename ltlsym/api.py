@@ -14,7 +14,7 @@ from .errors import ResourceLimit
 from .lazy import LazyCollisions
 from .limits import Limits, out_of_memory
 from .ltl.parser import parse as _parse
-from .ltl.syntax import Formula, atoms
+from .ltl.syntax import Formula
 from .model.spec import load_spec as _load_spec
 from .model.waypoints import world_steps
 from .options import (
@@ -63,14 +63,9 @@ def objective(problem, nba=None, limits: Limits | None = None):
     invariants and recurrence marks split off, the rest translated (within
     ``limits``); or, with ``nba`` (an automaton for the whole of ``phi``), that
     automaton alone."""
-    from .objective import objective as _objective
+    from .objective import problem_objective
 
-    def translated(f):
-        with phase(log, "translate", f"{len(atoms(f))} propositions"):
-            return translate(f, limits=limits)
-
-    with phase(log, "objective", "invariants and recurrence marks split off"):
-        return _objective(problem.formula, translated, nba=nba)
+    return problem_objective(problem, nba, limits)
 
 
 def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,

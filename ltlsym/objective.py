@@ -25,6 +25,7 @@ accepts the lasso's word. A user's automaton for the whole of ``phi``
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 
 from .automata.nba import NBA
@@ -34,6 +35,9 @@ from .ltl import syntax as S
 from .ltl.nnf import negate, nnf
 from .ltl.syntax import Formula
 from .model.wts import Problem
+from .progress import phase
+
+log = logging.getLogger(__name__)
 
 Term = tuple[int, int]  # (marks that must be set, marks that must stay clear)
 Literal = tuple[Formula, bool]  # (state formula t, whether t must be visited)
@@ -116,8 +120,15 @@ def problem_objective(problem: Problem, nba: NBA | None = None,
     """``phi`` of ``problem`` as the engines check it: invariants and
     recurrence marks split off, the rest translated (within ``limits``); or,
     with ``nba`` (an automaton for the whole of ``phi``), that automaton alone.
-    ``ltlsym.api`` and ``ltlsym.explain`` both build their objective here."""
-    return objective(problem.formula, lambda f: _translate(f, limits=limits), nba=nba)
+    ``ltlsym.api`` and ``ltlsym.explain`` both build their objective here;
+    both phases are logged (``ltlsym -v``)."""
+
+    def translated(f):
+        with phase(log, "translate", f"{len(S.atoms(f))} propositions"):
+            return _translate(f, limits=limits)
+
+    with phase(log, "objective", "invariants and recurrence marks split off"):
+        return objective(problem.formula, translated, nba=nba)
 
 
 def split(formula: Formula) -> tuple[list[Formula], list[list[frozenset]], list]:
