@@ -4,11 +4,12 @@ A guard is held exactly, never as a DNF: as a truth table (a Python int, bit
 ``l`` set when letter ``l`` satisfies it; letter ``l`` makes proposition ``i``
 true iff bit ``i`` of ``l`` is set) when there are at most :data:`TABLE_VARS`
 propositions, and as a BDD (``dd.cudd`` when importable, else ``dd.autoref``;
-variable ``i`` at level ``i``, the order in which the formula names them)
-above. Both are canonical, so equal guards are equal values, inclusion is one
-operation, and the size of a guard follows the formula it comes from (a
-conjunction of 200 small clauses is a BDD of a few hundred nodes, where its DNF
-has ``2^200`` cubes). Values of either kind support ``&`` and ``|``; every
+variable ``i`` at level ``i``, in :func:`guard_order`: robot propositions by
+region, then robot, whatever order the formula names them in) above. Both
+are canonical, so equal guards are equal values, inclusion is one operation,
+and the size of a guard follows the formula it comes from (a conjunction of
+200 small clauses is a BDD of a few hundred nodes, where its DNF has
+``2^200`` cubes). Values of either kind support ``&`` and ``|``; every
 other operation goes through the algebra (:class:`Tables` or :class:`Bdds`),
 which :func:`algebra` picks from the propositions.
 
@@ -22,6 +23,7 @@ split exists.
 
 from __future__ import annotations
 
+import re
 import threading
 from functools import lru_cache
 
@@ -35,6 +37,7 @@ TABLE_VARS = 12  # up to this many propositions, guards are truth tables
 SOP_VARS = 8  # parts over at most this many propositions may print as a DNF
 SOP_CUBES = 8  # ... when it has at most this many cubes
 FACTOR_DEPTH = 200  # deeper factorings fall back to a plain Shannon DAG
+ORDER = "region"  # the guards' BDD variable order (see guard_order)
 
 try:  # the CUDD backend ships compiled in dd's wheels
     import dd.cudd as _cudd  # type: ignore[import-not-found, unused-ignore]
@@ -45,12 +48,49 @@ Cube = tuple[int, int]  # (pos, neg) bitmasks over proposition indices
 
 
 def algebra(aps: tuple[str, ...], tables: bool | None = None):
-    """The guard algebra for propositions ``aps`` (``aps[i]`` is variable
-    ``i``): truth tables for few propositions, BDDs otherwise (``tables``
-    forces the choice)."""
+    """The guard algebra for propositions ``aps``: truth tables for few
+    propositions (``aps[i]`` is variable ``i``), BDDs otherwise, their
+    variables in :func:`guard_order` (``tables`` forces the choice)."""
     if tables is None:
         tables = len(aps) <= TABLE_VARS
-    return Tables(aps) if tables else Bdds(aps)
+    return Tables(aps) if tables else Bdds(guard_order(aps, ORDER))
+
+
+def _natural(name: str) -> tuple:
+    """Sort key of a name with its digit runs compared as numbers
+    (``c2 < c10``); ties between ``01`` and ``1`` broken by the text."""
+    parts = re.split(r"(\d+)", name)
+    return tuple((0, int(x), x) if k % 2 else (1, 0, x)
+                 for k, x in enumerate(parts) if x), name
+
+
+def ap_key(name: str, major: str = "region") -> tuple:
+    """Where proposition ``name`` goes in the guards' variable order: robot
+    propositions ``robot@region`` grouped by region then robot (``major=
+    "robot"``: by robot then region), after the plain names; digit runs
+    compare as numbers."""
+    robot, sep, place = name.partition("@")
+    if sep and robot and place:
+        a, b = (place, robot) if major == "region" else (robot, place)
+        return (1, _natural(a), _natural(b))
+    return (0, _natural(name), ())
+
+
+def guard_order(aps, major: str = "region") -> tuple[str, ...]:
+    """The BDD variable order of the guards over ``aps``: a function of the
+    set of propositions alone, never of where a formula names them
+    (``major="formula"`` keeps ``aps`` as given, for comparison).
+
+    Region-major, so that what the tasks say most, "no two robots in one
+    cell" and "these robots meet here", relates neighbouring variables: the
+    conjunction of ``!(ri@k & rj@k)`` over all pairs and cells is a BDD linear
+    in the cells. Taken in order of first appearance, the same conjunction
+    written pair by pair interleaves the cells and grows as ``2^cells``."""
+    if major == "formula":
+        return tuple(aps)
+    if major not in ("region", "robot"):
+        raise ValueError(f"unknown variable order: {major!r}")
+    return tuple(sorted(set(aps), key=lambda a: ap_key(a, major)))
 
 
 # --- truth tables -------------------------------------------------------------
@@ -222,7 +262,8 @@ def _manager():
 
 
 class Bdds:
-    """Guards as BDDs over ``len(aps)`` propositions, variable ``i`` at level ``i``."""
+    """Guards as BDDs over ``len(aps)`` propositions, variable ``i`` (``aps[i]``)
+    at level ``i``: ``aps`` is the variable order (see :func:`guard_order`)."""
 
     kind = "bdds"
 

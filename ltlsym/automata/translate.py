@@ -78,8 +78,9 @@ WDBA_LIMIT = 40  # try the minimal weak deterministic automaton up to this size
 def translate_ba(formula: Formula, aps: tuple[str, ...], simplify: bool,
                  alg=None) -> TA:
     """The reduced state-based Büchi automaton of ``formula`` (before any
-    determinization), with proposition ``aps[i]`` as variable ``i`` of the
-    guard algebra ``alg`` (by default :func:`._guards.algebra`'s)."""
+    determinization) over the propositions ``aps``, its guards in the algebra
+    ``alg`` (by default :func:`._guards.algebra`'s, whose variable order is
+    its own: propositions are looked up by name, ``alg.bit``)."""
     alg = algebra(aps) if alg is None else alg
     f = formula
     if simplify:
