@@ -7,6 +7,7 @@ from __future__ import annotations
 import itertools
 import random
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from profiles import examples
@@ -45,6 +46,8 @@ def test_order_is_region_major_and_ignores_the_given_order():
     assert guard_order(aps, "robot")[2:] == ("r1@c2", "r1@c10", "r2@c2", "r2@c10",
                                              "r10@c2")
     assert guard_order(aps, "formula") == aps
+    with pytest.raises(ValueError, match="unknown variable order"):
+        guard_order(aps, "alphabetical")
     assert ap_key("r1@") == ap_key("r1@")  # no region: a plain name
     assert ap_key("@c1")[0] == 0 == ap_key("r1@")[0]
 

@@ -37,7 +37,7 @@ TABLE_VARS = 12  # up to this many propositions, guards are truth tables
 SOP_VARS = 8  # parts over at most this many propositions may print as a DNF
 SOP_CUBES = 8  # ... when it has at most this many cubes
 FACTOR_DEPTH = 200  # deeper factorings fall back to a plain Shannon DAG
-ORDER = "region"  # the guards' BDD variable order (see guard_order)
+ORDER = "region"  # the guards' BDD variable order: "region", "robot", "formula"
 
 try:  # the CUDD backend ships compiled in dd's wheels
     import dd.cudd as _cudd  # type: ignore[import-not-found, unused-ignore]
