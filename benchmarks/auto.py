@@ -34,7 +34,8 @@ from problems import random_problem  # noqa: E402
 import ltlsym  # noqa: E402
 from ltlsym.ltl.syntax import And, F, G, ap  # noqa: E402
 from ltlsym.model.builders import grid_wts, with_initial  # noqa: E402
-from ltlsym.model.wts import Collisions, Group, Problem  # noqa: E402
+from ltlsym.model.collisions import Collisions  # noqa: E402
+from ltlsym.model.wts import Group, Problem  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results" / "auto.json"
 ENGINES = ("auto", "explicit", "symbolic")

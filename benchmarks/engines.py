@@ -97,7 +97,12 @@ def family_problem(robots: int, n: int):
     """The scaling family's ``Problem`` (task written out for reference)."""
     from ltlsym.ltl.syntax import And, F, G, Or, ap
     from ltlsym.model.builders import grid_wts
-    from ltlsym.model.wts import Collisions, Problem
+    from ltlsym.model.wts import Problem
+
+    try:
+        from ltlsym.model.collisions import Collisions
+    except ImportError:  # a --previous revision, before model/collisions.py
+        from ltlsym.model.wts import Collisions  # type: ignore[attr-defined,no-redef]
 
     starts, targets, meet = family_cells(robots, n)
     names = tuple(f"r{i + 1}" for i in range(robots))

@@ -15,5 +15,6 @@ from .api import (  # noqa: E402,F401
     solve,
     translate,
 )
-from .model.wts import WTS, Collisions, Expect, Group, Problem  # noqa: E402,F401
+from .model.collisions import Collisions  # noqa: E402,F401
+from .model.wts import WTS, Expect, Group, Problem  # noqa: E402,F401
 from .plan import Plan, Result, verify  # noqa: E402,F401

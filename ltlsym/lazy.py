@@ -5,7 +5,7 @@ of the rules its plans break (docs/optimality.md, "Collision rules on
 demand").
 
 A conflict is two robots in one region, or two robots trading the regions of
-an edge; its rule (:func:`~ltlsym.model.wts.first_conflicts`) forbids just
+an edge; its rule (:func:`~ltlsym.model.collisions.first_conflicts`) forbids just
 that region, or that edge's regions, to just those two robots. A problem
 with a subset of the rules' conflicts forbidden is a relaxation: each plan of
 the full problem is one of the relaxation, so the relaxation's optimum is
@@ -28,7 +28,8 @@ from __future__ import annotations
 import dataclasses
 import time
 
-from .model.wts import Problem, first_conflicts, merge_rules
+from .model.collisions import first_conflicts, merge_rules
+from .model.wts import Problem
 from .plan import Outcome
 
 

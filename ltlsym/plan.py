@@ -16,8 +16,9 @@ from itertools import pairwise
 
 from .errors import VerificationError
 from .ltl.semantics import holds
+from .model.collisions import collision
 from .model.costs import close
-from .model.wts import Joint, collision
+from .model.wts import Joint
 
 FULL_MODEL = "full model"
 PRUNED_MODEL = "pruned model"

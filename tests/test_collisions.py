@@ -21,7 +21,7 @@ from ltlsym.api import objective
 from ltlsym.explicit import engine as explicit
 from ltlsym.limits import Limits
 from ltlsym.ltl.syntax import And, G, Not, X, ap
-from ltlsym.model.wts import Collisions, vertex_invariant
+from ltlsym.model.collisions import Collisions, vertex_invariant
 from ltlsym.plan import Plan, VerificationError, verify
 from ltlsym.symbolic import engine as symbolic
 

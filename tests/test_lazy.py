@@ -21,14 +21,14 @@ from ltlsym.lazy import LazyCollisions
 from ltlsym.limits import Limits
 from ltlsym.ltl.syntax import And, F, G, ap
 from ltlsym.model.builders import graph_wts, grid_wts
-from ltlsym.model.wts import (
+from ltlsym.model.collisions import (
     Collisions,
-    Problem,
     collision,
     first_conflicts,
     merge_rules,
     pair_rules,
 )
+from ltlsym.model.wts import Problem
 from ltlsym.plan import verify
 from ltlsym.symbolic import engine as symbolic
 

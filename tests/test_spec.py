@@ -13,8 +13,9 @@ from ltlsym.limits import Limits
 from ltlsym.ltl.parser import parse
 from ltlsym.ltl.semantics import holds
 from ltlsym.model import Group, load_spec, problem_from_dict
+from ltlsym.model.collisions import Collisions, collision
 from ltlsym.model.spec import CAPS, Caps, problem_to_dict, validate_problem
-from ltlsym.model.wts import Collisions, Problem, collision
+from ltlsym.model.wts import Problem
 
 SPECS = Path(__file__).resolve().parent.parent / "specs"
 SPEC_FILES = sorted(SPECS.glob("*.yaml"))

@@ -19,7 +19,8 @@ import numpy as np
 from ..engine import check_alpha
 from ..limits import NO_LIMITS, Limits
 from ..ltl.syntax import And, atoms
-from ..model.wts import Problem, vertex_invariant
+from ..model.collisions import vertex_invariant
+from ..model.wts import Problem
 from ..objective import Objective, as_objective
 from ..plan import Outcome, canonical_plan
 from ..transfer import Profiles

@@ -22,7 +22,8 @@ import numpy as np
 from ..errors import ResourceLimit
 from ..limits import NO_LIMITS, Limits
 from ..ltl import syntax as S
-from ..model.wts import Joint, Problem, split_ap, swap_pairs
+from ..model.collisions import swap_pairs
+from ..model.wts import Joint, Problem, split_ap
 from ..progress import Progress
 
 log = logging.getLogger(__name__)

@@ -35,7 +35,8 @@ from ..limits import NO_LIMITS, Limits, Ticker, out_of_memory
 from ..ltl.parser import parse
 from ..ltl.syntax import Formula, atoms, true
 from .builders import graph_wts, grid_wts, with_initial
-from .wts import WTS, Collisions, Expect, Group, Problem, Region
+from .collisions import Collisions
+from .wts import WTS, Expect, Group, Problem, Region
 
 NAME = re.compile(r"[a-z_][A-Za-z0-9_]*\Z")
 PLACE = re.compile(r"[A-Za-z0-9_]+\Z")

@@ -26,7 +26,8 @@ from typing import Any
 from ..automata.nba import NBA
 from ..ltl import syntax as S
 from ..ltl.syntax import AND, atoms
-from ..model.wts import Problem, pair_rules, split_ap
+from ..model.collisions import pair_rules
+from ..model.wts import Problem, split_ap
 
 CUR, NXT, FRZ = 0, 1, 2
 PHASE = "joined"

@@ -18,8 +18,8 @@ import time
 from ..engine import check_alpha
 from ..limits import NO_LIMITS, memory_room, out_of_memory
 from ..ltl.syntax import And
+from ..model.collisions import vertex_invariant
 from ..model.costs import slack
-from ..model.wts import vertex_invariant
 from ..objective import Objective, as_objective
 from ..plan import Outcome, canonical_plan
 from .bdd import make_backend

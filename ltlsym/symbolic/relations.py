@@ -15,7 +15,7 @@ import logging
 from dataclasses import dataclass, field
 
 from ..limits import NO_LIMITS, Limits, Ticker
-from ..model.wts import swap_pairs
+from ..model.collisions import swap_pairs
 from ..progress import Progress
 from .encoding import CUR, NXT, Encoding
 
