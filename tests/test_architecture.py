@@ -43,12 +43,15 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 # translator and BDDs (dd: 0.15 s), loaded on first use, so that `import
 # ltlsym` costs 0.14 s of CPU, not 0.4 s; and the command line's subcommands,
 # each loading its own machinery when it runs (pictures, waypoints, batches:
-# numpy, multiprocessing), so that a refused input costs the start-up alone
+# numpy, multiprocessing), so that a refused input costs the start-up alone;
+# the map workspace kind (map files and their abstraction, 25-30 ms of CPU),
+# loaded for a spec that gives a map
 OPTIONAL = ("matplotlib", "PIL", "dask", "distributed", "yaml._yaml")
 DEFERRED = {("ltlsym.symbolic.encoding", "numpy"),
             ("ltlsym.symbolic.encoding", "scipy.sparse"),
             ("ltlsym.symbolic.encoding", "scipy.sparse.csgraph"),
             ("ltlsym.model.maps", "scipy.ndimage"),
+            ("ltlsym.model.spec.kinds", "ltlsym.model.spec.map"),
             ("ltlsym.prune", "scipy.sparse"),
             ("ltlsym.prune", "scipy.sparse.csgraph"),
             ("ltlsym.cli", "ltlsym.viz"),
@@ -60,11 +63,6 @@ DEFERRED = {("ltlsym.symbolic.encoding", "numpy"),
             ("ltlsym.api", "ltlsym.automata.hoa"),
             ("ltlsym.api", "ltlsym.objective"),
             ("ltlsym.api", "ltlsym.explain")}  # --version: package metadata, 0.2 s
-
-# the circle that the split of model/spec.py into a package removes (the map
-# workspace's checker borrows the spec checker's private helpers)
-KNOWN_CIRCLES = {frozenset({"ltlsym.model.spec", "ltlsym.model.mapspec"})}
-
 
 def module_name(path: Path, root: Path = PACKAGE) -> str:
     """``ltlsym/model/wts.py`` -> ``ltlsym.model.wts`` (a package: its name)."""
@@ -227,14 +225,7 @@ def test_every_unit_has_a_layer():
 
 
 def test_no_import_circles():
-    found = [sorted(c) for c in circles(ARROWS) if c not in KNOWN_CIRCLES]
-    assert found == []
-
-
-def test_known_circles_are_still_there():
-    """Drop an entry of KNOWN_CIRCLES once its circle is gone."""
-    found = set(circles(ARROWS))
-    assert KNOWN_CIRCLES <= found
+    assert [sorted(c) for c in circles(ARROWS)] == []
 
 
 def test_no_arrow_back_up_the_layers():
@@ -244,7 +235,7 @@ def test_no_arrow_back_up_the_layers():
 def test_imports_inside_functions_are_optional_extras():
     def allowed(m: str, name: str) -> bool:
         return (name.split(".")[0] in OPTIONAL or name.startswith(OPTIONAL)
-                or (m, name) in DEFERRED or frozenset({m, name}) in KNOWN_CIRCLES)
+                or (m, name) in DEFERRED)
 
     assert [(m, name) for m, name in INNER if not allowed(m, name)] == []
 

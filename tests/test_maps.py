@@ -479,9 +479,9 @@ def test_bad_map_options_exit_2_naming_the_spec_key(tmp_path, capsys):
 
 
 def test_too_many_regions_are_refused(tmp_path, monkeypatch):
-    from ltlsym.model import mapspec
+    from ltlsym.model.spec import map as map_kind
 
-    monkeypatch.setattr(mapspec, "MAX_REGIONS", 50)
+    monkeypatch.setattr(map_kind, "MAX_REGIONS", 50)
     text = "\n".join(spec_errors(tmp_path, rooms_spec(tmp_path)))
     assert "workspace.cell: cell 1.0 m gives 72 free regions; at most 50" in text
 

@@ -807,9 +807,9 @@ def test_a_rule_no_spec_can_state_is_refused_by_validate_problem(tmp_path):
 
 
 def test_the_pure_python_yaml_reader_has_the_same_caps(tmp_path, monkeypatch):
-    import ltlsym.model.spec as spec
+    from ltlsym.model.spec import load
 
-    monkeypatch.setattr(spec, "_Loader", spec._PyLoader)
+    monkeypatch.setattr(load, "LOADER", load.PyLoader)
     (tmp_path / "ok.yaml").write_text(BASE)
     assert load_spec(tmp_path / "ok.yaml").robots == ("r", "g")
     bomb = "a: &a [x, x, x, x]\n" + "".join(

@@ -12,20 +12,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import SpecErrors
-from ..files import UnreadableFile, check_readable
-from . import maps
-from .spec import (
-    PLACE,
-    _check_costs,
-    _check_labels,
-    _Checker,
-    _show,
-    _Workspace,
-    by_label,
-    join,
-)
-from .wts import WTS, Region
+from ...errors import SpecErrors
+from ...files import UnreadableFile, check_readable
+from .. import maps
+from ..wts import WTS, Region
+from .check import PLACE, Checker, Workspace, by_label, check_costs, check_labels
+from .text import join, show
 
 MAP_WORKSPACE_KEYS = ("map", "cell", "inflate", "moves", "unknown", "labels",
                       "places", "move_cost", "stay", "stay_cost")
@@ -38,7 +30,7 @@ def _point(value) -> bool:
 
 
 @dataclass
-class MapWorkspace(_Workspace):
+class MapWorkspace(Workspace):
     """A checked map workspace: region ids are grid ids, and a point ``[x, y]``
     in metres stands for the free region that holds it."""
 
@@ -63,38 +55,38 @@ class MapWorkspace(_Workspace):
         return f"{value!r} is {self.grid.why_blocked(value)}"
 
 
-def map_path(chk: _Checker, raw, path: str) -> Path | None:
+def map_path(chk: Checker, raw, path: str) -> Path | None:
     """The map file, relative to the folder of the spec file."""
     if not isinstance(raw, str) or not raw:
         chk.error(join(path, "map"), f"map must be the path of a map YAML file, "
-                  f"got {_show(raw)}")
+                  f"got {show(raw)}")
         return None
     base = Path(chk.file).parent if chk.file else Path(".")
     return base / raw
 
 
-def _options(chk: _Checker, ws, path: str):
+def _options(chk: Checker, ws, path: str):
     """``(cell, inflate, moves, unknown)`` checked."""
     cell, inflate = ws.get("cell"), ws.get("inflate", 0)
     if "cell" not in ws:
         chk.error(path, "missing key 'cell' (the side of a region, in metres)")
     elif not (maps._number(cell) and cell > 0):
         chk.error(join(path, "cell"), f"cell must be a number > 0 (metres), "
-                  f"got {_show(cell)}")
+                  f"got {show(cell)}")
     if not (maps._number(inflate) and inflate >= 0):
         chk.error(join(path, "inflate"), f"inflate must be a number >= 0 (metres), "
-                  f"got {_show(inflate)}")
+                  f"got {show(inflate)}")
     moves = ws.get("moves", 4)
     if isinstance(moves, bool) or moves not in (4, 8):
-        chk.error(join(path, "moves"), f"moves must be 4 or 8, got {_show(moves)}")
+        chk.error(join(path, "moves"), f"moves must be 4 or 8, got {show(moves)}")
     unknown = ws.get("unknown", "obstacle")
     if unknown not in maps.UNKNOWN_AS:
         chk.error(join(path, "unknown"), "unknown must be obstacle or free, got "
-                  f"{_show(unknown)}")
+                  f"{show(unknown)}")
     return cell, inflate, moves, unknown
 
 
-def _grid(chk: _Checker, ws, path: str, options) -> maps.MapGrid | None:
+def _grid(chk: Checker, ws, path: str, options) -> maps.MapGrid | None:
     """Read and abstract the map; its errors join the spec's."""
     file = map_path(chk, ws["map"], path)
     cell, inflate, _, unknown = options
@@ -125,7 +117,7 @@ def _grid(chk: _Checker, ws, path: str, options) -> maps.MapGrid | None:
         return None
 
 
-def _cells_fit(chk: _Checker, path: str, meta: maps.MapMeta, cell: float) -> bool:
+def _cells_fit(chk: Checker, path: str, meta: maps.MapMeta, cell: float) -> bool:
     """Whether the cell grid of the map is within ``maps.MAX_CELLS`` cells, from
     the image's header (before any pixel is decoded); else an error at
     ``cell``."""
@@ -143,7 +135,7 @@ def _cells_fit(chk: _Checker, path: str, meta: maps.MapMeta, cell: float) -> boo
     return False
 
 
-def _places(chk: _Checker, ws, path: str, grid: maps.MapGrid,
+def _places(chk: Checker, ws, path: str, grid: maps.MapGrid,
             regions: dict[str, Region]) -> dict[Region | None, set[str]]:
     """``{region: {place names}}`` of ``places:`` (points and boxes in metres).
     A place in error is still known as a name (``{None: names}``), so the task
@@ -157,7 +149,7 @@ def _places(chk: _Checker, ws, path: str, grid: maps.MapGrid,
         npath = join(ppath, name)
         if not isinstance(name, str) or not PLACE.match(name):
             chk.error(npath, "a place name is letters, digits and _, got "
-                      f"{_show(name)}")
+                      f"{show(name)}")
             continue
         if name in regions:
             chk.error(npath, f"place {name!r} shadows the region id {name!r}")
@@ -169,7 +161,7 @@ def _places(chk: _Checker, ws, path: str, grid: maps.MapGrid,
             found, why = grid.box_regions(*where)
         else:
             chk.error(npath, "a place is a point [x, y] or a box [[x0, y0], [x1, y1]] "
-                      f"in metres, got {_show(where)}")
+                      f"in metres, got {show(where)}")
             continue
         if not found:
             chk.error(npath, f"place {name!r} at {where!r} {why}")
@@ -179,12 +171,12 @@ def _places(chk: _Checker, ws, path: str, grid: maps.MapGrid,
     return out
 
 
-def check_map_workspace(chk: _Checker, ws, path: str) -> MapWorkspace:
+def check_map_workspace(chk: Checker, ws, path: str) -> MapWorkspace:
     """A map workspace checked; ``build`` is ``None`` when it has errors."""
     before = len(chk.errors)
     chk.keys(ws, path, MAP_WORKSPACE_KEYS)
     options = _options(chk, ws, path)
-    costs = _check_costs(chk, ws, path, grid=True, default="euclidean")
+    costs = check_costs(chk, ws, path, grid=True, default="euclidean")
     broken = MapWorkspace(path, {}, None)
     if len(chk.errors) > before:
         return broken
@@ -202,7 +194,7 @@ def check_map_workspace(chk: _Checker, ws, path: str) -> MapWorkspace:
         return broken
     blocked = frozenset(str(q) for q in range(1, grid.rows * grid.cols + 1)
                         if str(q) not in regions)
-    labels = {q: set(ls) for q, ls in _check_labels(chk, ws, path, regions,
+    labels = {q: set(ls) for q, ls in check_labels(chk, ws, path, regions,
                                                     blocked).items()}
     places = _places(chk, ws, path, grid, regions)
     names = frozenset().union(*places.values(), *labels.values())
