@@ -23,9 +23,10 @@ The modules, bottom first: ``text`` (key paths, values shown short),
 data) and ``problem`` (the whole spec).
 """
 
+from .kinds import register_kind
 from .load import CAPS, Caps
 from .problem import load_spec, problem_from_dict, validate_problem
 from .write import problem_to_dict
 
 __all__ = ["CAPS", "Caps", "load_spec", "problem_from_dict", "problem_to_dict",
-           "validate_problem"]
+           "register_kind", "validate_problem"]

@@ -174,6 +174,16 @@ class Workspace:
     def has_place(self, place: str) -> bool:
         return self.has_id(place) or place in self.labels
 
+    def why_not_region(self, value) -> str:
+        """Why ``value`` (a robot's start) is no region here, as said after
+        ``start``."""
+        if str(value) in self.obstacles:
+            return f"{value!r} is an obstacle"
+        if self.cells:
+            return (f"{short(value)} is outside the grid (regions 1..{self.cells})"
+                    f"{id_hint(value)}")
+        return f"{short(value)} is not a region of {self.path}{id_hint(value)}"
+
     def regions_labelled(self, label: str) -> list[Region]:
         """The regions carrying ``label``, in the workspace's region order."""
         found = self.labelled.get(label, frozenset())
@@ -218,12 +228,10 @@ def by_label(labels: Mapping) -> dict[str, frozenset[Region]]:
     return {name: frozenset(qs) for name, qs in out.items()}
 
 
-def check_labels(chk: Checker, ws: Mapping, path: str, space, obstacles=None):
-    """``{region: frozenset(labels)}`` of a workspace's ``labels:``; ``space``
-    is the :class:`Workspace` (or its ``{id text: region}`` and
-    ``obstacles``)."""
-    if not isinstance(space, Workspace):
-        space = Workspace(path, space, None, frozenset(obstacles or ()))
+def check_labels(chk: Checker, ws: Mapping, path: str, space: Workspace
+                 ) -> dict[Region, frozenset[str]]:
+    """``{region: frozenset(labels)}`` of a workspace's ``labels:``, over the
+    regions of ``space``."""
     out: dict[Region, frozenset[str]] = {}
     raw = ws.get("labels", {})
     lpath = join(path, "labels")

@@ -7,11 +7,22 @@ from collections.abc import Mapping
 
 from ..builders import graph_wts
 from ..wts import WTS, Region
-from .check import Checker, Workspace, by_label, check_costs, check_labels, region_id
+from .check import (
+    WORKSPACE_KEYS,
+    Checker,
+    Workspace,
+    by_label,
+    check_costs,
+    check_labels,
+    region_id,
+)
 from .text import id_hint, index, join, short, show
 
 
 def check_graph(chk: Checker, ws: Mapping, path: str) -> Workspace:
+    """Regions named by ids and the edges between them (undirected unless
+    ``directed``), with their costs and coordinates."""
+    chk.keys(ws, path, WORKSPACE_KEYS)
     rpath = join(path, "regions")
     broken = Workspace(path, {}, None)
     if "regions" not in ws:

@@ -3,16 +3,27 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import cast
 
 from ..builders import grid_wts
 from ..wts import WTS
-from .check import Checker, Workspace, by_label, check_costs, check_labels
+from .check import (
+    WORKSPACE_KEYS,
+    Checker,
+    Workspace,
+    by_label,
+    check_costs,
+    check_labels,
+)
 from .text import count, id_hint, index, join, short, show
 
 GRID_KEYS = ("rows", "cols", "moves", "obstacles")
 
 
 def check_grid(chk: Checker, ws: Mapping, path: str) -> Workspace:
+    """A grid of ``rows x cols`` cells numbered row by row from 1, less the
+    obstacles, with 4 or 8 moves."""
+    chk.keys(ws, path, WORKSPACE_KEYS)
     gpath = join(path, "grid")
     grid = ws["grid"]
     broken = Workspace(path, {}, None)
@@ -47,11 +58,12 @@ def check_grid(chk: Checker, ws: Mapping, path: str) -> Workspace:
     space.labels = frozenset().union(*labels.values())
     space.labelled = by_label(labels)
     limits = chk.limits
+    cell_labels = cast(Mapping[int, frozenset[str]], labels)  # region() gives ints
 
-    def make(start) -> WTS:  # an int: region() of a grid gives ints
+    def make(start) -> WTS:  # an int, as region() of a grid gives
         return grid_wts(rows, cols, start, moves=moves, obstacles=obstacles,
                         move_cost=move_cost, stay=stay, stay_cost=stay_cost,
-                        labels=labels, limits=limits)
+                        labels=cell_labels, limits=limits)
 
     space.build = make
     return space

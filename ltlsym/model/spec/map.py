@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import cast
 
 from ...errors import SpecErrors
 from ...files import UnreadableFile, check_readable
@@ -172,7 +173,8 @@ def _places(chk: Checker, ws, path: str, grid: maps.MapGrid,
 
 
 def check_map_workspace(chk: Checker, ws, path: str) -> MapWorkspace:
-    """A map workspace checked; ``build`` is ``None`` when it has errors."""
+    """A map workspace checked (:func:`~ltlsym.model.spec.kinds.check_workspace`
+    sets ``build`` to ``None`` when it has errors)."""
     before = len(chk.errors)
     chk.keys(ws, path, MAP_WORKSPACE_KEYS)
     options = _options(chk, ws, path)
@@ -194,22 +196,21 @@ def check_map_workspace(chk: Checker, ws, path: str) -> MapWorkspace:
         return broken
     blocked = frozenset(str(q) for q in range(1, grid.rows * grid.cols + 1)
                         if str(q) not in regions)
-    labels = {q: set(ls) for q, ls in check_labels(chk, ws, path, regions,
-                                                    blocked).items()}
+    space = Workspace(path, regions, None, blocked)
+    labels = {q: set(ls) for q, ls in check_labels(chk, ws, path, space).items()}
     places = _places(chk, ws, path, grid, regions)
     names = frozenset().union(*places.values(), *labels.values())
     for q, found in places.items():
         if q is not None:
             labels.setdefault(q, set()).update(found)
     moves, (move_cost, stay, stay_cost) = options[2], costs
+    cell_labels = cast(dict[int, set[str]], labels)  # the regions are grid ids
 
     def build(start: Region) -> WTS:
         return maps.map_wts(grid, start, moves=moves, move_cost=move_cost, stay=stay,
-                            stay_cost=stay_cost, labels=labels)
+                            stay_cost=stay_cost, labels=cell_labels)
 
     out = MapWorkspace(path, regions, build, blocked, names, grid.rows * grid.cols,
                        grid=grid)
     out.labelled = by_label(labels)
-    if len(chk.errors) > before:
-        out.build = None
     return out

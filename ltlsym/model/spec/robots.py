@@ -7,7 +7,7 @@ from collections.abc import Mapping
 from ..wts import Region
 from .check import NAME, Checker, Workspace
 from .kinds import check_workspace
-from .text import id_hint, join, short, show
+from .text import join, show
 
 ROBOT_KEYS = ("start", "workspace")
 
@@ -66,18 +66,7 @@ def _check_start(chk: Checker, body: Mapping, path: str, ws: Workspace):
     spath = join(path, "start")
     q = ws.region(start)
     if q is None:
-        hint = id_hint(start)
-        why = getattr(ws, "why_not_region", None)  # map workspaces
-        if why is not None:
-            chk.error(spath, f"start {why(start)}")
-        elif str(start) in ws.obstacles:
-            chk.error(spath, f"start {start!r} is an obstacle")
-        elif ws.cells:
-            chk.error(spath, f"start {short(start)} is outside the grid "
-                      f"(regions 1..{ws.cells}){hint}")
-        else:
-            chk.error(spath, f"start {short(start)} is not a region of "
-                      f"{ws.path}{hint}")
+        chk.error(spath, f"start {ws.why_not_region(start)}")
     return q
 
 
