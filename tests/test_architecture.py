@@ -38,6 +38,20 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("__main__", "__init__"),             # entry points
 )
 
+# inside ltlsym.model.spec, bottom first, the same rule: a module imports only
+# modules of lower layers (docs/internals.md, ltlsym.model)
+SPEC_LAYERS: tuple[tuple[str, ...], ...] = (
+    ("text",),                            # key paths, values shown short
+    ("load",),                            # files, YAML under the caps, Caps
+    ("check",),                           # the Checker, the checked Workspace
+    ("grid", "graph", "map"),             # one module per workspace kind
+    ("kinds",),                           # the table: kind name -> checker
+    ("robots", "rules", "task", "write"),  # robots; collision rules; task; writing
+    ("groups",),                          # groups, with their collision rules
+    ("problem",),                         # the whole spec
+    ("__init__",),                        # the package's names
+)
+
 # import inside a function: optional extras; scipy where it is rare and costly
 # (0.1-0.45 s to import, against 0.5 s for all of ltlsym); the public calls'
 # translator and BDDs (dd: 0.15 s), loaded on first use, so that `import
@@ -230,6 +244,22 @@ def test_no_import_circles():
 
 def test_no_arrow_back_up_the_layers():
     assert upward_arrows(ARROWS) == []
+
+
+def spec_layer(module: str) -> int:
+    """The layer of a module of ltlsym.model.spec in SPEC_LAYERS."""
+    name = module.removeprefix("ltlsym.model.spec").lstrip(".") or "__init__"
+    return next(k for k, names in enumerate(SPEC_LAYERS) if name in names)
+
+
+def test_the_spec_package_is_layered_too():
+    inside = sorted(m for m in ARROWS if m.startswith("ltlsym.model.spec"))
+    listed = {n for names in SPEC_LAYERS for n in names}
+    assert {m.removeprefix("ltlsym.model.spec").lstrip(".") or "__init__"
+            for m in inside} == listed
+    up = [f"{a} -> {b}" for a in inside for b in sorted(ARROWS[a])
+          if b.startswith("ltlsym.model.spec.") and spec_layer(b) >= spec_layer(a)]
+    assert up == []
 
 
 def test_imports_inside_functions_are_optional_extras():
