@@ -44,7 +44,9 @@ def problem_from_dict(data, source: str | None = None, info: Source | None = Non
                       *, limits: Limits | None = None, caps: Caps = CAPS) -> Problem:
     """A validated :class:`Problem` from spec data (as ``yaml.safe_load`` gives it).
 
-    ``source`` names the file in error messages and gives the default name.
+    ``source`` names the file in error messages and gives the default name;
+    ``info`` is what the YAML reader knew (:func:`read_yaml`: lines, duplicate
+    keys).
     Raises :class:`SpecErrors` listing every problem found, or
     :class:`~ltlsym.errors.ResourceLimit` when ``limits`` are reached while
     the workspaces are built.

@@ -47,6 +47,8 @@ def magnitude(value) -> str:
 
 
 def show(value) -> str:
+    """What ``value`` is (``a string 'x'``, ``a list``), for "must be ...,
+    got ..." messages."""
     kinds = {bool: "a boolean", int: "an integer", float: "a number", str: "a string",
              list: "a list", dict: "a mapping", type(None): "nothing (null)"}
     kind = kinds.get(type(value), type(value).__name__)
@@ -86,10 +88,12 @@ def id_hint(value) -> str:
 
 
 def name_list(robots, most: int = 20) -> str:
+    """The first ``most`` robot names, and how many robots there are beyond."""
     names = list(map(str, robots))
     more = f", ... ({len(names):,} robots)" if len(names) > most else ""
     return ", ".join(names[:most]) + more
 
 
 def region_list(regions) -> str:
+    """Region ids in the order of their text."""
     return ", ".join(sorted(map(str, regions)))
