@@ -38,17 +38,34 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("__main__", "__init__"),             # entry points
 )
 
+# inside ltlsym.model.spec, bottom first, the same rule: a module imports only
+# modules of lower layers (docs/internals.md, ltlsym.model)
+SPEC_LAYERS: tuple[tuple[str, ...], ...] = (
+    ("text",),                            # key paths, values shown short
+    ("load",),                            # files, YAML under the caps, Caps
+    ("check",),                           # the Checker, the checked Workspace
+    ("grid", "graph", "map"),             # one module per workspace kind
+    ("kinds",),                           # the table: kind name -> checker
+    ("robots", "rules", "task", "write"),  # robots; collision rules; task; writing
+    ("groups",),                          # groups, with their collision rules
+    ("problem",),                         # the whole spec
+    ("__init__",),                        # the package's names
+)
+
 # import inside a function: optional extras; scipy where it is rare and costly
 # (0.1-0.45 s to import, against 0.5 s for all of ltlsym); the public calls'
 # translator and BDDs (dd: 0.15 s), loaded on first use, so that `import
 # ltlsym` costs 0.14 s of CPU, not 0.4 s; and the command line's subcommands,
 # each loading its own machinery when it runs (pictures, waypoints, batches:
-# numpy, multiprocessing), so that a refused input costs the start-up alone
+# numpy, multiprocessing), so that a refused input costs the start-up alone;
+# the map workspace kind (map files and their abstraction, 25-30 ms of CPU),
+# loaded for a spec that gives a map
 OPTIONAL = ("matplotlib", "PIL", "dask", "distributed", "yaml._yaml")
 DEFERRED = {("ltlsym.symbolic.encoding", "numpy"),
             ("ltlsym.symbolic.encoding", "scipy.sparse"),
             ("ltlsym.symbolic.encoding", "scipy.sparse.csgraph"),
             ("ltlsym.model.maps", "scipy.ndimage"),
+            ("ltlsym.model.spec.kinds", "ltlsym.model.spec.map"),
             ("ltlsym.prune", "scipy.sparse"),
             ("ltlsym.prune", "scipy.sparse.csgraph"),
             ("ltlsym.cli", "ltlsym.viz"),
@@ -60,11 +77,6 @@ DEFERRED = {("ltlsym.symbolic.encoding", "numpy"),
             ("ltlsym.api", "ltlsym.automata.hoa"),
             ("ltlsym.api", "ltlsym.objective"),
             ("ltlsym.api", "ltlsym.explain")}  # --version: package metadata, 0.2 s
-
-# the circle that the split of model/spec.py into a package removes (the map
-# workspace's checker borrows the spec checker's private helpers)
-KNOWN_CIRCLES = {frozenset({"ltlsym.model.spec", "ltlsym.model.mapspec"})}
-
 
 def module_name(path: Path, root: Path = PACKAGE) -> str:
     """``ltlsym/model/wts.py`` -> ``ltlsym.model.wts`` (a package: its name)."""
@@ -227,24 +239,33 @@ def test_every_unit_has_a_layer():
 
 
 def test_no_import_circles():
-    found = [sorted(c) for c in circles(ARROWS) if c not in KNOWN_CIRCLES]
-    assert found == []
-
-
-def test_known_circles_are_still_there():
-    """Drop an entry of KNOWN_CIRCLES once its circle is gone."""
-    found = set(circles(ARROWS))
-    assert KNOWN_CIRCLES <= found
+    assert [sorted(c) for c in circles(ARROWS)] == []
 
 
 def test_no_arrow_back_up_the_layers():
     assert upward_arrows(ARROWS) == []
 
 
+def spec_layer(module: str) -> int:
+    """The layer of a module of ltlsym.model.spec in SPEC_LAYERS."""
+    name = module.removeprefix("ltlsym.model.spec").lstrip(".") or "__init__"
+    return next(k for k, names in enumerate(SPEC_LAYERS) if name in names)
+
+
+def test_the_spec_package_is_layered_too():
+    inside = sorted(m for m in ARROWS if m.startswith("ltlsym.model.spec"))
+    listed = {n for names in SPEC_LAYERS for n in names}
+    assert {m.removeprefix("ltlsym.model.spec").lstrip(".") or "__init__"
+            for m in inside} == listed
+    up = [f"{a} -> {b}" for a in inside for b in sorted(ARROWS[a])
+          if b.startswith("ltlsym.model.spec.") and spec_layer(b) >= spec_layer(a)]
+    assert up == []
+
+
 def test_imports_inside_functions_are_optional_extras():
     def allowed(m: str, name: str) -> bool:
         return (name.split(".")[0] in OPTIONAL or name.startswith(OPTIONAL)
-                or (m, name) in DEFERRED or frozenset({m, name}) in KNOWN_CIRCLES)
+                or (m, name) in DEFERRED)
 
     assert [(m, name) for m, name in INNER if not allowed(m, name)] == []
 
