@@ -13,6 +13,15 @@ and must agree on every problem: the optimal plan for an
 :class:`~ltlsym.objective.Objective` over the problem's wTSs as given (full or
 reduced by pruning), and its emptiness.
 
+The step-constraint hook: an engine applies the problem's collision rules
+through :func:`ltlsym.model.collisions.constraints` alone, keeping its
+``invariant`` (with the objective's) on every joint state and only the joint
+steps that :func:`~ltlsym.model.collisions.step_allowed` allows under its
+``swaps`` (each engine in its own form: the explicit one on arrays of steps,
+the symbolic one as a BDD per swap pair, both evaluating
+:func:`~ltlsym.model.collisions.trade`). A new kind of rule changes that
+module, not the engines.
+
 The registry (:data:`ENGINES`, :func:`register`, :func:`engine_module`) names
 the engines by module, so that this layer, below the engines, never imports
 one; tests/engine_contract.py checks every engine registered.

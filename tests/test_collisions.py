@@ -7,9 +7,11 @@ region or swaps them along an edge."""
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import random
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -19,9 +21,16 @@ from profiles import examples
 import ltlsym
 from ltlsym.api import objective
 from ltlsym.explicit import engine as explicit
+from ltlsym.explicit.product import ap_bits, robot_moves, swap_filter
 from ltlsym.limits import Limits
 from ltlsym.ltl.syntax import And, G, Not, X, ap
-from ltlsym.model.collisions import Collisions, vertex_invariant
+from ltlsym.model.collisions import (
+    Collisions,
+    collision,
+    constraints,
+    step_allowed,
+    vertex_invariant,
+)
 from ltlsym.plan import Plan, VerificationError, verify
 from ltlsym.symbolic import engine as symbolic
 
@@ -145,6 +154,39 @@ def test_swap_rules_kept_by_the_engines_equal_the_rules_in_the_task(seed):
     by_hand = And(problem.task, G(vertex_invariant(ruled)), swaps_by_hand(problem))
     kept_equals_written(ruled, dataclasses.replace(problem, task=by_hand),
                         with_rule(problem))
+
+
+@settings(max_examples=examples(30))
+@given(seed=st.integers(0, 10**6))
+def test_the_hook_the_verifier_and_the_explicit_filter_judge_steps_alike(seed):
+    """Every joint step of a random team under a swap rule with random exempt
+    regions: ``step_allowed`` over the hook's swap pairs, the verifier's
+    ``collision`` and the explicit engine's array filter give one answer."""
+    rng = random.Random(seed)
+    problem = random_problem(rng, min_robots=2, max_robots=3, max_regions=4,
+                             max_product=64)
+    regions = sorted({q for w in problem.wts.values() for q in w.regions}, key=repr)
+    exempt = frozenset(q for q in regions if rng.random() < 0.3)
+    ruled = dataclasses.replace(problem, collisions=(
+        Collisions(problem.robots, False, True, exempt),))
+    swaps = constraints(ruled).swaps
+    bit, words = ap_bits(ruled.aps)
+    moves = tuple(robot_moves(ruled, r, bit, words) for r in ruled.robots)
+    ok = swap_filter(swaps, ruled.robots, moves)
+    wts = [ruled.wts[r] for r in ruled.robots]
+    steps = [(a, b) for a in itertools.product(*(w.regions for w in wts))
+             for b in itertools.product(*([p for p, _ in w.post(q)]
+                                          for w, q in zip(wts, a, strict=True)))]
+    index = [w.index for w in wts]
+
+    def as_arrays(joints):
+        return np.array([[ix[q] for ix, q in zip(index, j, strict=True)]
+                         for j in joints], dtype=np.int64).T
+
+    arrays = ok(as_arrays([a for a, _ in steps]), as_arrays([b for _, b in steps]))
+    for (a, b), by_arrays in zip(steps, arrays, strict=True):
+        allowed = step_allowed(swaps, ruled.robots, a, b)
+        assert allowed == (collision(ruled, a, b) is None) == bool(by_arrays), (a, b)
 
 
 CORRIDOR = """

@@ -19,7 +19,7 @@ import numpy as np
 from ..engine import check_alpha
 from ..limits import NO_LIMITS, Limits
 from ..ltl.syntax import And, atoms
-from ..model.collisions import vertex_invariant
+from ..model.collisions import constraints
 from ..model.wts import Problem
 from ..objective import Objective, as_objective
 from ..plan import Outcome, canonical_plan
@@ -103,12 +103,13 @@ def product(problem: Problem, objective: Objective,
     """The reachable product of the team with the objective's automaton, over
     letters of every proposition the objective names; joint states that violate
     the invariant are not part of it."""
-    invariant = And(objective.invariant, vertex_invariant(problem))
+    rules = constraints(problem)
+    invariant = And(objective.invariant, rules.invariant)
     aps = list(dict.fromkeys((*objective.nba.aps, *problem.aps, *atoms(invariant))))
     bit, words = ap_bits(aps)
     test = compile_state(invariant, bit, words)
     return build_product(problem, objective.nba, limits, aps,
-                         lambda _regs, masks: test(masks)), bit, words
+                         lambda _regs, masks: test(masks), rules.swaps), bit, words
 
 
 def accepting_mark(prod: Product, fair: Fair, marks: np.ndarray,

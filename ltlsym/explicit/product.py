@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,7 +22,7 @@ import numpy as np
 from ..errors import ResourceLimit
 from ..limits import NO_LIMITS, Limits
 from ..ltl import syntax as S
-from ..model.collisions import swap_pairs
+from ..model.collisions import SwapPair, swap_pairs, trade
 from ..model.wts import Joint, Problem, split_ap
 from ..progress import Progress
 
@@ -212,28 +212,29 @@ def joint_post(moves: tuple[RobotMoves, ...], regs: np.ndarray, step_ok=None
     return row, dst, cost
 
 
-def swap_filter(problem: Problem, moves: tuple[RobotMoves, ...]) -> Callable | None:
+def swap_filter(swaps: Sequence[SwapPair], robots: Sequence[str],
+                moves: tuple[RobotMoves, ...]) -> Callable | None:
     """``ok(src, dst) -> bool array``: the joint steps (robots x m region
-    indices each) in which no two robots of a swap rule trade regions along
-    an edge (both regions exempt excepted); ``None`` without swap rules."""
-    pairs = swap_pairs(problem)
-    if not pairs:
+    indices each) that :func:`~ltlsym.model.collisions.step_allowed` allows
+    under ``swaps``, :func:`~ltlsym.model.collisions.trade` evaluated on
+    arrays (robot ``i``'s regions read as robot ``j``'s indices, ``-1`` for
+    one ``j`` lacks); ``None`` without swap pairs."""
+    if not swaps:
         return None
-    pos = {r: k for k, r in enumerate(problem.robots)}
+    pos = {r: k for k, r in enumerate(robots)}
     tables = []
-    for i, j, exempt in pairs:
+    for i, j, exempt in swaps:
         there = {q: k for k, q in enumerate(moves[pos[j]].regions)}
         mine = moves[pos[i]].regions
-        to_j = np.array([there.get(q, -1) for q in mine], dtype=np.int64)
+        as_j = np.array([there.get(q, -1) for q in mine], dtype=np.int64)
         free = np.array([q in exempt for q in mine], dtype=bool)
-        tables.append((pos[i], pos[j], to_j, free))
+        tables.append((pos[i], pos[j], as_j, free))
 
     def ok(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
         good = np.ones(src.shape[1], dtype=bool)
-        for i, j, to_j, free in tables:
+        for i, j, as_j, free in tables:
             a, b = src[i], dst[i]
-            good &= ~((to_j[a] == dst[j]) & (to_j[b] == src[j]) & (to_j[a] != src[j])
-                      & ~(free[a] & free[b]))
+            good &= ~trade(as_j[a], src[j], as_j[b], dst[j], ~(free[a] & free[b]))
         return good
 
     return ok
@@ -286,14 +287,14 @@ class _KeyIndex:
 
 
 def build_product(problem: Problem, nba, limits: Limits = NO_LIMITS, aps=None,
-                  keep=None) -> Product:
+                  keep=None, swaps: Sequence[SwapPair] | None = None) -> Product:
     """The part of the product reachable from its initial states (BFS).
 
     Letters are bitmasks over ``aps`` (default: the nba's; they must include
     them); ``keep(regs, masks) -> bool array`` (robots x m regions, m letters)
     drops the joint states it refuses (an invariant), the initial one included;
-    the steps that break a swap rule of ``problem.collisions`` are not part of
-    it (:func:`swap_filter`).
+    the steps that break a swap pair of ``swaps`` (default: those of
+    ``problem.collisions``) are not part of it (:func:`swap_filter`).
     """
     log.info("product build: start, %d robots, %d automaton states",
              len(problem.robots), nba.num_states)
@@ -304,7 +305,8 @@ def build_product(problem: Problem, nba, limits: Limits = NO_LIMITS, aps=None,
         limits.check()
         built.append(robot_moves(problem, r, bit, words))
     moves = tuple(built)
-    step_ok = swap_filter(problem, moves)
+    step_ok = swap_filter(swap_pairs(problem) if swaps is None else swaps,
+                          problem.robots, moves)
     cnba = compile_nba(nba, bit, words)
     nq = cnba.num_states
     sizes = [len(m.regions) for m in moves]

@@ -3,11 +3,13 @@ constraints the engines apply (docs/spec-format.md, ``collisions``).
 
 A rule (:class:`Collisions`) forbids joint states (vertex: two robots in one
 region) and joint steps (swap: two robots trading regions along an edge).
-:func:`collision` is their meaning, state by state and step by step;
-:func:`constraints` is the same as the engines apply it (the step-constraint
-hook of :mod:`ltlsym.engine`): a state formula every joint state satisfies and
-the robot pairs that never swap. :func:`pair_rules`, :func:`first_conflicts`
-and :func:`merge_rules` serve the rules on demand of :mod:`ltlsym.lazy`.
+:func:`constraints` is the step-constraint hook of the engine contract
+(:mod:`ltlsym.engine`): the state formula every joint state satisfies and the
+robot pairs that never swap, with :func:`step_allowed` the meaning of one
+joint step under them and :func:`trade` the one statement of a swap, which
+:func:`collision` (the verifier's check) and both engines' step constraints
+evaluate. :func:`pair_rules`, :func:`first_conflicts` and :func:`merge_rules`
+serve the rules on demand of :mod:`ltlsym.lazy`.
 """
 
 from __future__ import annotations
@@ -72,21 +74,50 @@ def swap_pairs(problem: Problem) -> list[SwapPair]:
     return out
 
 
+def trade(at_i, at_j, to_i, to_j, forbidden):
+    """Whether robots ``i`` and ``j``, stepping ``at_i -> to_i`` and ``at_j ->
+    to_j``, trade two distinct regions along an edge that their rule does not
+    exempt (``forbidden``: not both regions exempt). Written with ``&`` so that
+    it reads Python values and numpy arrays (elementwise) alike: the explicit
+    engine evaluates it on arrays of steps, the symbolic one edge by edge."""
+    return (at_i != at_j) & (to_i == at_j) & (to_j == at_i) & forbidden
+
+
+def swap_forbidden(exempt: frozenset, a: Region, b: Region) -> bool:
+    """Whether a swap rule exempting ``exempt`` forbids trading ``a`` and ``b``
+    (it allows it only when both are exempt)."""
+    return not (a in exempt and b in exempt)
+
+
 @dataclass(frozen=True)
 class Constraints:
     """What ``problem.collisions`` forbid, as data for the engines: every joint
     state satisfies ``invariant`` (the vertex rules, a state formula over
-    ``i@q`` propositions) and no joint step is a swap of a pair of ``swaps``.
-    A state or step is allowed exactly when :func:`collision` finds nothing."""
+    ``i@q`` propositions) and no joint step is a swap of a pair of ``swaps``
+    (:func:`step_allowed`). A state or step is allowed exactly when
+    :func:`collision` finds nothing."""
 
     invariant: Formula
     swaps: tuple[SwapPair, ...]
 
 
 def constraints(problem: Problem) -> Constraints:
-    """The state and step constraints of ``problem.collisions`` (the hook that
-    each engine applies in one function, :mod:`ltlsym.engine`)."""
+    """The state and step constraints of ``problem.collisions``: the
+    step-constraint hook of the engine contract (:mod:`ltlsym.engine`), which
+    every engine applies to its product."""
     return Constraints(vertex_invariant(problem), tuple(swap_pairs(problem)))
+
+
+def step_allowed(swaps: Iterable[SwapPair], robots: Sequence[str], src: Joint,
+                 dst: Joint) -> bool:
+    """Whether the joint step ``src -> dst`` (regions in ``robots`` order)
+    keeps every swap pair of ``swaps``: no pair :func:`trade` regions."""
+    pos = {r: k for k, r in enumerate(robots)}
+    for i, j, exempt in swaps:
+        a, b = src[pos[i]], src[pos[j]]
+        if trade(a, b, dst[pos[i]], dst[pos[j]], swap_forbidden(exempt, a, b)):
+            return False
+    return True
 
 
 def collision(problem: Problem, a: Joint, b: Joint | None) -> str | None:
@@ -108,9 +139,9 @@ def _broken(rule: Collisions, pos: Mapping, nxt: Mapping | None) -> str | None:
         for j in rule.robots[k + 1:]:
             if rule.vertex and pos[i] == pos[j] and pos[i] not in rule.exempt:
                 return f"{i} and {j} are both in {pos[i]!r}"
-            if rule.swap and nxt is not None and pos[i] != pos[j] and \
-                    nxt[i] == pos[j] and nxt[j] == pos[i] and \
-                    not {pos[i], pos[j]} <= rule.exempt:
+            if rule.swap and nxt is not None and trade(
+                    pos[i], pos[j], nxt[i], nxt[j],
+                    swap_forbidden(rule.exempt, pos[i], pos[j])):
                 return f"{i} and {j} swap {pos[i]!r} and {pos[j]!r}"
     return None
 

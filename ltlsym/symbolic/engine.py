@@ -18,7 +18,7 @@ import time
 from ..engine import check_alpha
 from ..limits import NO_LIMITS, memory_room, out_of_memory
 from ..ltl.syntax import And
-from ..model.collisions import vertex_invariant
+from ..model.collisions import constraints
 from ..model.costs import slack
 from ..objective import Objective, as_objective
 from ..plan import Outcome, canonical_plan
@@ -76,14 +76,14 @@ class _Model:
             owners.append(frozenset(problem.robots))
         self.enc = Encoding.build(problem, objective.nba, self.be.bdd,
                                   opts["robot_order"], not self.universal, owners)
-        keep = self.enc.formula(And(objective.invariant, vertex_invariant(problem)),
-                                CUR)
+        rules = constraints(problem)
+        keep = self.enc.formula(And(objective.invariant, rules.invariant), CUR)
         if limits is not None:
             limits.check()
         log.info("relation build: start, %d robots", len(problem.robots))
         self.trans = Transitions.build(self.enc, self.be.and_exists, keep,
                                        opts["cluster_nodes"], opts["cluster_classes"],
-                                       limits)
+                                       limits, rules.swaps)
         log.info("relation build: %d clusters, %d nodes", len(self.trans.clusters),
                  self.trans.nodes())
         self.init = initial_states(self.enc, keep)

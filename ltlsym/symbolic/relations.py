@@ -12,10 +12,11 @@ products with early quantification on a schedule fixed at construction: one
 from __future__ import annotations
 
 import logging
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from ..limits import NO_LIMITS, Limits, Ticker
-from ..model.collisions import swap_pairs
+from ..model.collisions import SwapPair, swap_forbidden, swap_pairs, trade
 from ..progress import Progress
 from .encoding import CUR, NXT, Encoding
 
@@ -113,9 +114,11 @@ def cluster_robots(enc: Encoding, max_nodes: int = DEFAULT_CLUSTER_NODES,
     return out
 
 
-def no_swap(enc: Encoding, i: str, j: str, exempt) -> object:
+def no_swap(enc: Encoding, i: str, j: str, exempt: frozenset) -> object:
     """``!swap(x, x')``: robots ``i`` and ``j`` do not trade regions along an
-    edge in one step (unless both regions are ``exempt``)."""
+    edge in one step, unless both regions are ``exempt``: the steps of both
+    robots' moves that :func:`~ltlsym.model.collisions.trade` finds, as one
+    BDD over their current and next bits, negated."""
     bdd = enc.bdd
     wi, wj = enc.problem.wts[i], enc.problem.wts[j]
     vi, vj = enc.robot_vars[i], enc.robot_vars[j]
@@ -124,8 +127,8 @@ def no_swap(enc: Encoding, i: str, j: str, exempt) -> object:
         if q not in wj.index:
             continue
         for p, _ in wi.post(q):
-            if p == q or p not in wj.index or wj.cost(p, q) is None or (
-                    q in exempt and p in exempt):
+            if p not in wj.index or wj.cost(p, q) is None or \
+                    not trade(q, p, p, q, swap_forbidden(exempt, q, p)):
                 continue
             bad |= (enc.code(vi, wi.index[q], CUR) & enc.code(vi, wi.index[p], NXT)
                     & enc.code(vj, wj.index[p], CUR) & enc.code(vj, wj.index[q], NXT))
@@ -167,14 +170,16 @@ class Transitions:
     def build(cls, enc: Encoding, and_exists, keep=None,
               cluster_nodes: int = DEFAULT_CLUSTER_NODES,
               cluster_classes: int = DEFAULT_CLUSTER_CLASSES,
-              limits: Limits | None = None) -> Transitions:
-        """The relation of ``enc``'s product; ``limits`` are checked while it
-        is built and in every image after."""
+              limits: Limits | None = None,
+              swaps: Sequence[SwapPair] | None = None) -> Transitions:
+        """The relation of ``enc``'s product, its steps kept to those no pair
+        of ``swaps`` (default: those of the problem's collision rules) trades
+        in; ``limits`` are checked while it is built and in every image after."""
         limits = NO_LIMITS if limits is None else limits
         clusters = cluster_robots(enc, cluster_nodes, cluster_classes, limits)
         keep = enc.bdd.true if keep is None else keep
         pairs = []
-        for i, j, ex in swap_pairs(enc.problem):
+        for i, j, ex in swap_pairs(enc.problem) if swaps is None else swaps:
             limits.check()
             pairs.append((i, j, no_swap(enc, i, j, ex)))
         limits.check()
