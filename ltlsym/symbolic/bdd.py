@@ -23,6 +23,13 @@ else:
 
 BACKENDS = ("cudd", "autoref")
 
+Node = Any
+"""A BDD node of either backend (dd's ``Function``; dd ships no type
+information)."""
+
+AndExists = Callable[[Node, Node, Any], Node]
+"""``and_exists(u, v, bits)``: ``exists bits. u & v`` in one pass."""
+
 
 def available_backends() -> tuple[str, ...]:
     """The backends importable here, best first."""
@@ -35,7 +42,7 @@ class Backend:
 
     name: str
     bdd: Any
-    and_exists: Callable[[Any, Any, Any], Any]
+    and_exists: AndExists
     reorder: bool = False
 
     def nodes(self) -> int:

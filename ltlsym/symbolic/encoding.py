@@ -97,7 +97,7 @@ def _rules_adjacent(problem: Problem, order: tuple[str, ...]) -> tuple[str, ...]
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import reverse_cuthill_mckee
 
-    rows, cols = zip(*edges, strict=True)
+    rows, cols = (np.array(ends, dtype=np.int64) for ends in zip(*edges, strict=True))
     graph = coo_matrix((np.ones(len(edges)), (rows, cols)), shape=(n, n)).tocsr()
     perm = reverse_cuthill_mckee(graph + graph.T, symmetric_mode=True)
     return tuple(order[k] for k in perm)
@@ -124,9 +124,9 @@ class Encoding:
     problem: Problem
     nba: NBA
     bdd: Any  # a dd BDD manager (dd.cudd.BDD or dd.autoref.BDD)
+    q: Var  # the automaton state's variable
     order: tuple[str, ...] = ()
     robot_vars: dict[str, Var] = field(default_factory=dict)
-    q: Var = None  # the automaton state's variable, declared by build
     profile_bits: tuple[tuple[str, ...], ...] = ()   # per profile: its id's bits
     marks: tuple[str, ...] = ()
     mark_copies: tuple[str, ...] = ()  # per mark a second bit, declared after it
@@ -146,8 +146,8 @@ class Encoding:
         target per robot) then has a BDD linear in the robots, not exponential
         (marks of no robot, or an int, go on top)."""
 
-        enc = cls(problem, nba, bdd, tuple(robot_order_ or robot_order(problem)))
-        enc.q = _make_var("q", nba.num_states)
+        enc = cls(problem, nba, bdd, _make_var("q", nba.num_states),
+                  tuple(robot_order_ or robot_order(problem)))
         for k, r in enumerate(enc.order):
             enc.robot_vars[r] = _make_var(f"r{k}", len(problem.wts[r]))
         enc.profile_bits = tuple(tuple(f"P{k}_{j}" for j in range(ID_BITS))
@@ -224,16 +224,18 @@ class Encoding:
         key = (name, copy)
         u = self._preds.get(key)
         if u is None:
-            try:
-                robot, place = split_ap(name)
-            except ValueError:
-                robot = place = None
-            if robot not in self.robot_vars:
-                u = self.bdd.false
-            else:
-                u = self.regions(robot, self.problem.wts[robot].regions_of(place), copy)
-            self._preds[key] = u
+            u = self._preds[key] = self._region_predicate(name, copy)
         return u
+
+    def _region_predicate(self, name: str, copy: int):
+        """The regions where proposition ``name`` holds, uncached."""
+        try:
+            robot, place = split_ap(name)
+        except ValueError:  # not ``i@l``: no robot's region
+            return self.bdd.false
+        if robot not in self.robot_vars:
+            return self.bdd.false
+        return self.regions(robot, self.problem.wts[robot].regions_of(place), copy)
 
     def formula(self, f, copy: int = CUR):
         """The joint states satisfying the state formula ``f``."""
@@ -291,8 +293,8 @@ class Encoding:
 
 def _make_var(name: str, size: int) -> Var:
     w = bits_for(size)
-    return Var(name, size, tuple(tuple(f"{name}_{j}{s}" for j in range(w))
-                                 for s in ("", "n", "f")))
+    cur, nxt, frz = (tuple(f"{name}_{j}{s}" for j in range(w)) for s in ("", "n", "f"))
+    return Var(name, size, (cur, nxt, frz))
 
 
 def _interleave(v: Var) -> list[str]:

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from ..limits import NO_LIMITS, Limits, Ticker
 from ..model.collisions import SwapPair, swap_forbidden, swap_pairs, trade
 from ..progress import Progress
+from .bdd import AndExists, Node
 from .encoding import CUR, NXT, Encoding
 
 log = logging.getLogger(__name__)
@@ -37,15 +38,15 @@ class Cluster:
     quantifies are scheduled by :meth:`Transitions._schedule`)."""
 
     robots: tuple[str, ...]
-    classes: list[tuple[float, object]]          # (cost, R(x, x'))
-    union: object                                # OR of the classes
+    classes: list[tuple[float, Node]]    # (cost, R(x, x'))
+    union: Node                          # OR of the classes
 
     def nodes(self) -> int:
         return sum(len(r) for _, r in self.classes)
 
 
 def robot_classes(enc: Encoding, robot: str, limits: Limits | None = None
-                  ) -> dict[float, tuple[float, object]]:
+                  ) -> dict[float, tuple[float, Node]]:
     """``{key: (cost, R)}``: robot ``robot``'s moves partitioned by cost."""
     wts = enc.problem.wts[robot]
     var = enc.robot_vars[robot]
@@ -114,7 +115,7 @@ def cluster_robots(enc: Encoding, max_nodes: int = DEFAULT_CLUSTER_NODES,
     return out
 
 
-def no_swap(enc: Encoding, i: str, j: str, exempt: frozenset) -> object:
+def no_swap(enc: Encoding, i: str, j: str, exempt: frozenset) -> Node:
     """``!swap(x, x')``: robots ``i`` and ``j`` do not trade regions along an
     edge in one step, unless both regions are ``exempt``: the steps of both
     robots' moves that :func:`~ltlsym.model.collisions.trade` finds, as one
@@ -153,9 +154,9 @@ class Transitions:
 
     enc: Encoding
     clusters: list[Cluster]
-    nba_rel: object
-    and_exists: object
-    keep: object = None
+    nba_rel: Node
+    and_exists: AndExists
+    keep: Node = None
     pairs: list = field(default_factory=list)  # (i, j, !swap_ij) per swap rule pair
     images: int = 0
     limits: Limits = field(default_factory=lambda: NO_LIMITS)
@@ -216,7 +217,7 @@ class Transitions:
             x = self._pairs(self.and_exists(x, c.union, now), after)
         return x & self.keep
 
-    def post_by_cost(self, s, scale=1) -> list[tuple[float, object]]:
+    def post_by_cost(self, s, scale=1) -> list[tuple[float, Node]]:
         """Successors of ``S`` split by step cost: ``[(scale * cost, S_c)]``.
 
         Robots move cluster by cluster (micro-steps); partial results are keyed
@@ -232,7 +233,7 @@ class Transitions:
                     out.append((scale * tot, x))
         return out
 
-    def pre_by_cost(self, s, scale=1) -> list[tuple[float, object]]:
+    def pre_by_cost(self, s, scale=1) -> list[tuple[float, Node]]:
         """Predecessors of ``S`` split by step cost: ``[(scale * cost, S_c)]``."""
         x = self.enc.let(self._to_nxt, s)
         x = self.and_exists(x, self.nba_rel, self._q_nxt)
@@ -245,19 +246,19 @@ class Transitions:
                 out.append((scale * tot, y))
         return out
 
-    def move_robots(self, s) -> list[tuple[float, object]]:
+    def move_robots(self, s) -> list[tuple[float, Node]]:
         """The robots' joint step from ``s`` (current robot bits) into the next
         robot bits, split by cost: ``[(cost, S')]`` (the automaton untouched)."""
         return self._move_robots(s, self.clusters, CUR)
 
-    def move_robots_back(self, s) -> list[tuple[float, object]]:
+    def move_robots_back(self, s) -> list[tuple[float, Node]]:
         """The robots' joint steps into ``s`` (current robot bits), split by
         cost: ``[(cost, S)]``, ``S`` the predecessors' current robot bits (the
         automaton untouched)."""
         x = self.enc.let(self._robots_to_nxt, s)
         return self._move_robots(x, list(reversed(self.clusters)), NXT)
 
-    def _move_robots(self, s, clusters, copy: int) -> list[tuple[float, object]]:
+    def _move_robots(self, s, clusters, copy: int) -> list[tuple[float, Node]]:
         """Conjoin each cluster's classes in turn, quantifying the bits of
         ``copy`` that no pending swap conjunct needs; partial results are
         keyed by the cost accumulated so far."""
