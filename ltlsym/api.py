@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Mapping
 
 from .engine import DEFAULT_ENGINE, ENGINES, check_options, engine_module
 from .errors import ResourceLimit
@@ -160,7 +161,7 @@ def explain_unsat(problem, engine: str = DEFAULT_ENGINE,
 
 
 def _check_options(eng, name: str, prune: bool, options: dict) -> None:
-    extra = PRUNE_OPTIONS if prune else {}
+    extra: Mapping[str, object] = PRUNE_OPTIONS if prune else {}
     where = f"engine {name!r}" + (" with pruning" if prune else "")
     check_options(eng, options, extra, where)
     check_declared(options, {**eng.OPTIONS, **extra})

@@ -35,6 +35,7 @@ import time
 from collections import OrderedDict
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Final, TypedDict
 
 import numpy as np
 
@@ -63,6 +64,25 @@ LABEL_MODES = ("all", "nearest")
 DISJUNCTS = ("choose", "all")
 EXHAUSTIVE_ORDER_BUDGET = 200_000  # permutations * targets * regions tried exactly
 MAX_OPTIONS_ORDERED = 8  # beyond, disjunct options are ranked in the given order
+
+
+class PruneOptions(TypedDict):
+    """The types of pruning's options (their values: :data:`PRUNE_OPTIONS`)."""
+
+    choice: str
+    order: str
+    seed: int
+    labels: str
+    disjuncts: str
+    full_check: bool
+
+
+PRUNE_OPTIONS: Final[PruneOptions] = {
+    "choice": "lowest_degree", "order": "min", "seed": 0, "labels": "all",
+    "disjuncts": "choose", "full_check": True}
+"""Pruning's options (:func:`solve_pruned`) and their defaults, the one place
+they are written: every keyword default of this module reads them from here
+(at definition, so the table is not to be changed at run time)."""
 
 
 # --- propositions of phi (Section IV-B) ------------------------------------
@@ -196,7 +216,8 @@ class RobotProps:
     avoid: frozenset[Region]
 
 
-def robot_props(problem: Problem, f: Formula | None = None, labels: str = "all",
+def robot_props(problem: Problem, f: Formula | None = None,
+                labels: str = PRUNE_OPTIONS["labels"],
                 positive: Iterable[str] | None = None) -> dict[str, RobotProps]:
     """Per robot: Pi_i, Pi-bar_i and never-visit regions of ``phi`` (NNF).
 
@@ -657,7 +678,7 @@ def _cycle_within(wts: WTS, src: Region, dst: Region, keep: frozenset) -> bool:
     return False
 
 
-def initial_domain(wts: WTS, props: RobotProps, order: str = "min",
+def initial_domain(wts: WTS, props: RobotProps, order: str = PRUNE_OPTIONS["order"],
                    limits: Limits | None = None) -> list[Region]:
     """The initial ``Q~_i`` (footnote 2: targets as given, or ordered to minimise it).
 
@@ -901,8 +922,10 @@ class Growth:
 # --- the pruned planner ------------------------------------------------------
 
 
-def initial_domains(problem: Problem, *, order: str = "min", labels: str = "all",
-                    disjuncts: str = "choose", f: Formula | None = None,
+def initial_domains(problem: Problem, *, order: str = PRUNE_OPTIONS["order"],
+                    labels: str = PRUNE_OPTIONS["labels"],
+                    disjuncts: str = PRUNE_OPTIONS["disjuncts"],
+                    f: Formula | None = None,
                     limits: Limits | None = None) -> list[dict[str, list[Region]]]:
     """The initial reduced wTSs to try, in turn, before Algorithm 1 grows them.
 
@@ -967,9 +990,10 @@ Oracle = Callable[[Problem], tuple[bool, "int | None"]]
 
 
 def reduce(problem: Problem, objective, oracle: Oracle, *,
-           choice: str = "lowest_degree",
-           order: str = "min", seed: int = 0, labels: str = "all",
-           disjuncts: str = "choose", limits=None,
+           choice: str = PRUNE_OPTIONS["choice"],
+           order: str = PRUNE_OPTIONS["order"], seed: int = PRUNE_OPTIONS["seed"],
+           labels: str = PRUNE_OPTIONS["labels"],
+           disjuncts: str = PRUNE_OPTIONS["disjuncts"], limits=None,
            full_oracle: Callable[[], bool | None] | None = None) -> Reduction:
     """Algorithm 1: grow the reduced wTSs until ``oracle`` finds the product non-empty.
 
@@ -1044,19 +1068,17 @@ def _describe(domains: Mapping[str, Sequence]) -> str:
             f"{count_text(_nominal(domains))} joint states")
 
 
-PRUNE_OPTIONS = {"choice": "lowest_degree", "order": "min", "seed": 0,
-                 "labels": "all", "disjuncts": "choose", "full_check": True}
-"""Pruning's options (:func:`solve_pruned`) and their defaults."""
-
-
 class EngineDisagreement(AssertionError):
     """An engine's ``nonempty`` and its ``solve`` disagree on one problem: a bug."""
 
 
 def solve_pruned(problem: Problem, objective, engine, *, alpha, limits,
-                 choice: str = "lowest_degree", order: str = "min", seed: int = 0,
-                 labels: str = "all", disjuncts: str = "choose",
-                 full_check: bool = True, **options) -> Outcome:
+                 choice: str = PRUNE_OPTIONS["choice"],
+                 order: str = PRUNE_OPTIONS["order"],
+                 seed: int = PRUNE_OPTIONS["seed"],
+                 labels: str = PRUNE_OPTIONS["labels"],
+                 disjuncts: str = PRUNE_OPTIONS["disjuncts"],
+                 full_check: bool = PRUNE_OPTIONS["full_check"], **options) -> Outcome:
     """Algorithm 1 with ``engine.nonempty``, then ``engine.solve`` once on the
     final reduced problem.
 

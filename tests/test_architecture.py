@@ -308,10 +308,40 @@ def test_an_arrow_up_or_sideways_is_refused(arrow, bad):
 
 # --- one copy of each policy ---------------------------------------------------
 
-def test_pruning_defaults_are_prune_options():
-    """The keyword defaults of pruning's entry points are PRUNE_OPTIONS'."""
-    for fn in (prune.solve_pruned, prune.reduce):
-        params = inspect.signature(fn).parameters
-        for name, default in prune.PRUNE_OPTIONS.items():
-            if name in params:
-                assert params[name].default == default, (fn.__name__, name)
+def option_defaults(source: str, names) -> list[tuple[str, str, str]]:
+    """``(function, parameter, default as written)`` for every parameter named
+    in ``names`` that has a default, in every function of ``source``."""
+    out = []
+    for node in ast.walk(ast.parse(source)):
+        if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            continue
+        args = node.args
+        positional = args.posonlyargs + args.args
+        pairs = list(zip(positional[len(positional) - len(args.defaults):],
+                         args.defaults, strict=True))
+        pairs += [(a, d) for a, d in zip(args.kwonlyargs, args.kw_defaults,
+                                         strict=True) if d is not None]
+        out += [(node.name, a.arg, ast.unparse(d)) for a, d in pairs if a.arg in names]
+    return out
+
+
+def test_pruning_defaults_are_written_once_in_prune_options():
+    """Every default of a pruning option in ltlsym/prune.py is read from
+    PRUNE_OPTIONS (``PRUNE_OPTIONS['order']``), never written again; the entry
+    points take each option with its default."""
+    names = set(prune.PRUNE_OPTIONS)
+    found = option_defaults((PACKAGE / "prune.py").read_text(), names)
+    assert {f for f, _, _ in found} >= {"solve_pruned", "reduce", "initial_domains"}
+    for fn, name, default in found:
+        assert default == f"PRUNE_OPTIONS[{name!r}]", (fn, name, default)
+    params = inspect.signature(prune.solve_pruned).parameters
+    for name, default in prune.PRUNE_OPTIONS.items():
+        assert params[name].default == default, name
+
+
+def test_a_default_written_out_again_is_found():
+    source = ("def f(a, order='min', *, seed=PRUNE_OPTIONS['seed'], labels='all'):\n"
+              "    pass\n")
+    found = option_defaults(source, {"order", "seed", "labels"})
+    assert sorted(found) == [("f", "labels", "'all'"), ("f", "order", "'min'"),
+                             ("f", "seed", "PRUNE_OPTIONS['seed']")]
