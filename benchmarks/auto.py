@@ -32,13 +32,16 @@ sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 from problems import random_problem  # noqa: E402
 
 import ltlsym  # noqa: E402
+from ltlsym.engine import engine_names  # noqa: E402
 from ltlsym.ltl.syntax import And, F, G, ap  # noqa: E402
 from ltlsym.model.builders import grid_wts, with_initial  # noqa: E402
 from ltlsym.model.collisions import Collisions  # noqa: E402
 from ltlsym.model.wts import Group, Problem  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results" / "auto.json"
-ENGINES = ("auto", "explicit", "symbolic")
+ENGINES = engine_names()
+"""Every registered engine: ``auto`` and those it hands problems to."""
+SEARCHING = engine_names(delegates=False)
 
 
 def random_instance(seed: int, max_product: int) -> Problem:
@@ -101,7 +104,7 @@ def agree(runs: list[dict]) -> bool:
 def instance_row(name: str, problem: Problem, prune: bool, timeout: float) -> dict:
     runs = [run(problem, e, prune, timeout) for e in ENGINES]
     by = {r["engine"]: r for r in runs}
-    fastest = min(by["explicit"]["cpu_s"], by["symbolic"]["cpu_s"])
+    fastest = min(by[e]["cpu_s"] for e in SEARCHING)
     return {"instance": name, "robots": len(problem.robots),
             "joint_states": problem.nominal_regions, "pruned": prune,
             "runs": runs, "agree": agree(runs),
@@ -109,8 +112,9 @@ def instance_row(name: str, problem: Problem, prune: bool, timeout: float) -> di
 
 
 def table(rows: list[dict]) -> str:
+    seconds = " ".join(f"{e[:4] + ' s':>7}" for e in ENGINES)
     head = (f"{'instance':<12} {'N':>2} {'states':>7} {'auto ran':<9} "
-            f"{'auto s':>7} {'expl s':>7} {'symb s':>7} {'ratio':>6} agree")
+            f"{seconds} {'ratio':>6} agree")
     lines = [head, "-" * len(head)]
     for row in rows:
         by = {r["engine"]: r for r in row["runs"]}

@@ -167,7 +167,12 @@ def run_one(engine: str, robots: int, n: int, options: dict) -> dict:
     else:
         target = api.objective(problem)
         nba = target.nba
-    mod = __import__(f"ltlsym.{engine}.engine", fromlist=["solve"])
+    try:
+        from ltlsym.engine import engine_module
+    except ImportError:  # a --previous revision before the engine registry
+        mod = __import__(f"ltlsym.{engine}.engine", fromlist=["solve"])
+    else:
+        mod = engine_module(engine)
     if options.pop("lazy_collisions", True) and problem.collisions:
         try:
             from ltlsym.lazy import LazyCollisions
@@ -321,11 +326,23 @@ def previous_checkout(ref: str) -> str:
     return where
 
 
+def searching_engines() -> list[str]:
+    """The default ``--engines``: every engine this source tree registers that
+    searches itself (``ltlsym.engine.engine_names(delegates=False)``)."""
+    if str(ROOT) not in sys.path:
+        sys.path.insert(0, str(ROOT))
+    from ltlsym.engine import engine_names
+
+    return list(engine_names(delegates=False))
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sizes", nargs="*", default=list(DEFAULT_SIZES),
                     help="configurations ROBOTSxGRID (e.g. 16x10)")
-    ap.add_argument("--engines", nargs="*", default=["explicit", "symbolic"])
+    ap.add_argument("--engines", nargs="*", default=None,
+                    help="engines to run (default: every registered engine "
+                         "that searches, the auto engine left out)")
     ap.add_argument("--budget", type=float, default=120.0,
                     help="seconds per run (subprocess killed after)")
     ap.add_argument("--paper", action="store_true", help="only specs/paper.yaml")
@@ -358,10 +375,11 @@ def main(argv=None) -> int:
         return 0
     configs = [(0, 5)] if args.paper else \
         [(0, 5)] + [tuple(int(x) for x in s.split("x")) for s in args.sizes]
-    methods = [(eng, None) for eng in args.engines]
+    engines = searching_engines() if args.engines is None else args.engines
+    methods = [(eng, None) for eng in engines]
     if args.previous:
         where = previous_checkout(args.previous)
-        methods += [(f"{eng}@{args.previous}", where) for eng in args.engines]
+        methods += [(f"{eng}@{args.previous}", where) for eng in engines]
     rows, failed = [], set()
     for robots, n in configs:
         for label, checkout in methods:

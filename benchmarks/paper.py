@@ -32,7 +32,6 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 RESULTS = ROOT / "benchmarks" / "results" / "paper.json"
 SPEC = ROOT / "specs" / "paper.yaml"
-ENGINES = ("explicit", "symbolic")
 PAPER = {"reduced_regions": {"r": 7, "g": 6, "b": 9}, "nba_states": 6,
          "reduced_product_states": 2268, "product_states": 93750,
          "regions": {"r": 25, "g": 25, "b": 25}}
@@ -137,6 +136,14 @@ def comparison(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def engines() -> tuple[str, ...]:
+    """The engines of every row: each registered one that searches itself (the
+    auto engine hands its problems to them)."""
+    from ltlsym.engine import engine_names
+
+    return engine_names(delegates=False)
+
+
 def scaling_rows(sizes, budget: float) -> list[dict]:
     from engines import family_problem
 
@@ -147,7 +154,7 @@ def scaling_rows(sizes, budget: float) -> list[dict]:
         robots, n = (int(x) for x in size.split("x"))
         problem = family_problem(robots, n)
         nominal = problem.nominal_regions * objective(problem).nba.num_states
-        for eng in ENGINES:
+        for eng in engines():
             if (eng, "full") in failed:
                 full = {**SKIPPED, "product_states": nominal}
             else:
@@ -205,7 +212,7 @@ def main(argv=None) -> int:
     problem = ltlsym.load_spec(SPEC)
     rows = []
     for variant, options in VARIANTS.items():
-        for eng in ENGINES:
+        for eng in engines():
             row = run(problem, eng, options, args.budget)
             row["variant"] = variant
             rows.append(row)

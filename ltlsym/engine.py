@@ -22,15 +22,19 @@ the symbolic one as a BDD per swap pair, both evaluating
 :func:`~ltlsym.model.collisions.trade`). A new kind of rule changes that
 module, not the engines.
 
-The registry (:data:`ENGINES`, :func:`register`, :func:`engine_module`) names
-the engines by module, so that this layer, below the engines, never imports
-one; tests/engine_contract.py checks every engine registered.
+The registry (:data:`ENGINES`, :func:`register`, :func:`engine_module`,
+:func:`engine_names`) names the engines by module, so that this layer, below
+the engines, never imports one; tests/engine_contract.py checks every engine
+registered, and a test or benchmark that must leave an engine out (the
+``auto`` engine, which hands each problem to another) selects by a property
+of its :class:`Registration`, never by name.
 """
 
 from __future__ import annotations
 
 import importlib
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Protocol, cast
 
 from .options import (
@@ -44,11 +48,23 @@ if TYPE_CHECKING:  # the contract's types; importing them would load the transla
     from .objective import Objective
     from .plan import Outcome
 
-ENGINES: dict[str, str] = {"auto": "ltlsym.auto",
-                           "explicit": "ltlsym.explicit.engine",
-                           "symbolic": "ltlsym.symbolic.engine"}
-"""The registry: engine name -> the module that implements :class:`Engine`
-(imported on first use, so that a run loads only the engine it asks for)."""
+@dataclass(frozen=True)
+class Registration:
+    """One registered engine: the dotted name of the module that implements
+    :class:`Engine`, and what the registry knows of it without importing it."""
+
+    module: str
+    delegates: bool = False
+    """It searches nothing itself: each problem goes to another registered
+    engine, whose name its result carries (``auto``)."""
+
+
+ENGINES: dict[str, Registration] = {
+    "auto": Registration("ltlsym.auto", delegates=True),
+    "explicit": Registration("ltlsym.explicit.engine"),
+    "symbolic": Registration("ltlsym.symbolic.engine")}
+"""The registry: engine name -> its :class:`Registration` (the module imported
+on first use, so that a run loads only the engine it asks for)."""
 
 DEFAULT_ENGINE = "auto"
 
@@ -66,17 +82,25 @@ class Engine(Protocol):
         """Whether a plan exists, and the reachable product states if known."""
 
 
-def register(name: str, module: str) -> None:
+def register(name: str, module: str, *, delegates: bool = False) -> None:
     """Make the engine module ``module`` (a dotted name) known as ``name``:
     ``solve(..., engine=name)``, the command line's ``--engine`` choices and
     the engine-contract tests all read :data:`ENGINES`."""
-    ENGINES[name] = module
+    ENGINES[name] = Registration(module, delegates)
+
+
+def engine_names(*, delegates: bool | None = None) -> tuple[str, ...]:
+    """The registered names in name order; with ``delegates``, only those whose
+    registration says so (``delegates=False``: the engines that search)."""
+    return tuple(sorted(n for n, r in ENGINES.items()
+                        if delegates is None or r.delegates == delegates))
 
 
 def engine_module(name: str) -> Engine:
     """The engine module registered as ``name`` (an ``OptionError``, naming
     the choices, for any other)."""
-    return cast(Engine, importlib.import_module(ENGINES[check_engine(name, ENGINES)]))
+    entry = ENGINES[check_engine(name, ENGINES)]
+    return cast(Engine, importlib.import_module(entry.module))
 
 
 def check_options(engine: Engine, options: Mapping, extra: Mapping[str, object],

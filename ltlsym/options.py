@@ -134,7 +134,7 @@ def check_jobs(value, option: str = "jobs") -> int:
     return int(value)
 
 
-def check_engine(value, engines: Mapping[str, str], option: str = "engine") -> str:
+def check_engine(value, engines: Mapping[str, object], option: str = "engine") -> str:
     """One of ``engines`` (the registry's names)."""
     if not isinstance(value, str) or value not in engines:
         raise OptionError(option, value, f"unknown engine (choose from "

@@ -14,6 +14,7 @@ from profiles import examples
 import ltlsym
 from ltlsym import auto
 from ltlsym.cli import main
+from ltlsym.engine import engine_names
 from ltlsym.ltl.syntax import And, F, G, ap
 from ltlsym.model.builders import grid_wts, with_initial
 from ltlsym.model.wts import Problem
@@ -51,7 +52,7 @@ def test_many_marks_or_a_large_product_go_to_the_symbolic_engine():
 @given(problems(max_robots=3, max_product=200))
 def test_auto_gives_the_optimum_of_the_engine_it_names(problem):
     got = ltlsym.solve(problem, prune=False)
-    assert got.engine in ("explicit", "symbolic")
+    assert got.engine in engine_names(delegates=False)
     assert got.stats["engine_choice"].startswith(got.engine)
     other = ltlsym.solve(problem, engine="explicit", prune=False)
     assert got.satisfiable == other.satisfiable

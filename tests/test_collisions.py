@@ -20,7 +20,7 @@ from profiles import examples
 
 import ltlsym
 from ltlsym.api import objective
-from ltlsym.explicit import engine as explicit
+from ltlsym.engine import engine_module, engine_names
 from ltlsym.explicit.product import ap_bits, robot_moves, swap_filter
 from ltlsym.limits import Limits
 from ltlsym.ltl.syntax import And, G, Not, X, ap
@@ -32,7 +32,6 @@ from ltlsym.model.collisions import (
     vertex_invariant,
 )
 from ltlsym.plan import Plan, VerificationError, verify
-from ltlsym.symbolic import engine as symbolic
 
 
 def with_rule(problem, exempt=frozenset(), swap=False):
@@ -40,18 +39,21 @@ def with_rule(problem, exempt=frozenset(), swap=False):
     return dataclasses.replace(problem, collisions=(rule,))
 
 
-def solve_both(problem, target=None):
+def solve_all(problem, target=None):
+    """The plan of every registered engine that searches (the collision hook
+    is theirs to apply); they agree, and every plan verifies."""
     target = objective(problem) if target is None else target
-    ex = explicit.solve(problem, target, alpha=problem.alpha, limits=Limits())
-    sy = symbolic.solve(problem, target, alpha=problem.alpha, limits=Limits())
-    assert (ex.plan is None) == (sy.plan is None)
-    for out in (ex, sy):
+    outs = [engine_module(name).solve(problem, target, alpha=problem.alpha,
+                                      limits=Limits())
+            for name in engine_names(delegates=False)]
+    first = outs[0].plan
+    for out in outs:
+        assert (out.plan is None) == (first is None)
         if out.plan is not None:
             verify(problem, out.plan)
-    if ex.plan is not None:
-        assert math.isclose(ex.plan.cost(problem.alpha), sy.plan.cost(problem.alpha),
-                            rel_tol=1e-9, abs_tol=1e-9)
-    return ex.plan
+            assert math.isclose(out.plan.cost(problem.alpha), first.cost(problem.alpha),
+                                rel_tol=1e-9, abs_tol=1e-9)
+    return first
 
 
 @settings(max_examples=examples(40))
@@ -73,9 +75,9 @@ def test_vertex_rules_kept_by_the_engines_equal_the_rules_in_the_task(seed):
 def kept_equals_written(ruled, by_hand, looser):
     """The optimum with the rules kept by the engines equals the optimum with
     them written in the task, and is never below that of ``looser``."""
-    plan, ref = solve_both(ruled), solve_both(by_hand)
+    plan, ref = solve_all(ruled), solve_all(by_hand)
     assert (plan is None) == (ref is None)
-    free = solve_both(looser)
+    free = solve_all(looser)
     alpha = ruled.alpha
     if plan is not None:
         assert math.isclose(plan.cost(alpha), ref.cost(alpha), rel_tol=1e-9,
@@ -101,7 +103,7 @@ def test_the_meeting_region_is_shared_and_no_other(tmp_path):
     path = tmp_path / "coll.yaml"
     path.write_text(SPEC.replace("SWAP", "false"))
     problem = ltlsym.load_spec(path)
-    plan = solve_both(problem)
+    plan = solve_all(problem)
     shared = [j for j in plan.run(2) if j[0] == j[1]]
     assert shared and all(j == (5, 5) for j in shared)
 
@@ -211,7 +213,7 @@ def test_two_robots_in_a_corridor(tmp_path, vertex, swap, cost):
     path = tmp_path / "corridor.yaml"
     path.write_text(CORRIDOR.replace("VERTEX", vertex).replace("SWAP", swap))
     problem = ltlsym.load_spec(path)
-    plan = solve_both(problem)
+    plan = solve_all(problem)
     assert (plan is None) == (cost is None)
     if plan is not None:
         assert plan.cost(1) == cost

@@ -4,7 +4,6 @@ Remark 4.5 read the right way: pruned cost >= full cost)."""
 
 from __future__ import annotations
 
-import importlib
 import math
 import random
 from pathlib import Path
@@ -16,7 +15,7 @@ from problems import problems
 from profiles import examples
 
 from ltlsym import prune as P
-from ltlsym.engine import ENGINES as REGISTRY
+from ltlsym.engine import engine_module, engine_names
 from ltlsym.limits import Limits
 from ltlsym.ltl.nnf import nnf
 from ltlsym.ltl.parser import parse
@@ -28,13 +27,8 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def engine():
-    """The explicit engine (the baseline), or the symbolic one until it lands."""
-    for name in ("ltlsym.explicit.engine", "ltlsym.symbolic.engine"):
-        try:
-            return importlib.import_module(name)
-        except ImportError:
-            continue
-    pytest.skip("no engine available")
+    """The explicit engine, the baseline of these tests."""
+    return engine_module("explicit")
 
 
 def target(f):
@@ -428,12 +422,9 @@ def test_reduce_ends_full_when_the_oracle_never_agrees():
 # --- emptiness and the pruned planner -----------------------------------------
 
 
-ENGINES = tuple(REGISTRY.values())  # the engine modules, as registered
-
-
-@pytest.mark.parametrize("name", ENGINES)
+@pytest.mark.parametrize("name", engine_names())
 def test_engine_nonempty_on_small_cases(name):
-    eng = importlib.import_module(name)
+    eng = engine_module(name)
     w = line(4, stay=False)
     for text, expected in [("G F r@4", True), ("G F r@4 & G !r@3", False),
                            ("G F (r@1 & X r@1)", False), ("F G r@2", False),
@@ -527,10 +518,10 @@ def test_both_engines_give_the_same_reduction(problem, full_check):
     """The two engines' ``nonempty`` agree, so Algorithm 1 takes the same steps
     with either; their final lassos are optima over the same model: equal costs."""
     nba = target(problem.formula)
-    outs = [P.solve_pruned(problem, nba, importlib.import_module(name),
+    outs = [P.solve_pruned(problem, nba, engine_module(name),
                            alpha=problem.alpha, limits=Limits(),
                            full_check=full_check)
-            for name in ENGINES]
+            for name in engine_names()]
     a = outs[0].stats
     for b in (o.stats for o in outs[1:]):  # every registered engine alike
         assert a["reduced_regions"] == b["reduced_regions"]

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from ltlsym.engine import engine_names
 from ltlsym.errors import InputError, ResourceLimit, SpecError, SpecErrors
 from ltlsym.limits import Limits
 from ltlsym.ltl.parser import parse
@@ -938,11 +939,11 @@ def test_an_unknown_meeting_name_is_still_refused(tmp_path):
               "groups[0].meet_at[0]", "meeting region 'window' is not a region")
 
 
-@pytest.mark.parametrize("engine", ["explicit", "symbolic"])
+@pytest.mark.parametrize("engine", engine_names())
 @pytest.mark.parametrize("prune", [False, True])
-def test_both_engines_and_pruning_meet_at_a_label(tmp_path, engine, prune):
+def test_every_engine_and_pruning_meet_at_a_label(tmp_path, engine, prune):
     """The label spec and the spec with its regions by id give one optimum,
-    whichever engine, pruned or not; the plan meets in a labelled region."""
+    whichever registered engine, pruned or not; the plan meets in a labelled region."""
     import ltlsym
 
     labelled = load_spec(hetero(tmp_path, "[door]", "{6: [door], 11: [door]}",

@@ -12,7 +12,7 @@ import pytest
 from engine_contract import CHECKS, check_hand_cases, hand_cases, registered
 
 import ltlsym
-from ltlsym.engine import ENGINES, engine_module, register
+from ltlsym.engine import ENGINES, engine_module, engine_names, register
 from ltlsym.plan import Outcome
 
 
@@ -44,6 +44,19 @@ def test_a_registered_engine_solves_behind_the_api(toy):
     assert result.engine == toy and result.cost == optimum
     with pytest.raises(ValueError, match="'nope': unknown engine"):
         engine_module("nope")
+
+
+def test_the_registry_selects_engines_by_property(toy):
+    """A test that must leave out an engine which hands its problems to others
+    selects by the registration's ``delegates``, so a new engine of either
+    kind joins the right lists by registering it."""
+    register("toy-chooser", "toy_engine", delegates=True)
+    assert set(engine_names()) == set(ENGINES)
+    assert toy in engine_names(delegates=False)
+    assert "toy-chooser" in engine_names(delegates=True)
+    assert "toy-chooser" not in engine_names(delegates=False)
+    assert {"auto", "toy-chooser"} <= set(engine_names(delegates=True))
+    assert engine_module("toy-chooser").NAME == "toy"
 
 
 def test_registration_is_undone_after_the_test():
