@@ -7,9 +7,11 @@ region or swaps them along an edge."""
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import random
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -18,12 +20,18 @@ from profiles import examples
 
 import ltlsym
 from ltlsym.api import objective
-from ltlsym.explicit import engine as explicit
+from ltlsym.engine import engine_module, engine_names
+from ltlsym.explicit.product import ap_bits, robot_moves, swap_filter
 from ltlsym.limits import Limits
 from ltlsym.ltl.syntax import And, G, Not, X, ap
-from ltlsym.model.collisions import Collisions, vertex_invariant
+from ltlsym.model.collisions import (
+    Collisions,
+    collision,
+    constraints,
+    step_allowed,
+    vertex_invariant,
+)
 from ltlsym.plan import Plan, VerificationError, verify
-from ltlsym.symbolic import engine as symbolic
 
 
 def with_rule(problem, exempt=frozenset(), swap=False):
@@ -31,18 +39,21 @@ def with_rule(problem, exempt=frozenset(), swap=False):
     return dataclasses.replace(problem, collisions=(rule,))
 
 
-def solve_both(problem, target=None):
+def solve_all(problem, target=None):
+    """The plan of every registered engine that searches (the collision hook
+    is theirs to apply); they agree, and every plan verifies."""
     target = objective(problem) if target is None else target
-    ex = explicit.solve(problem, target, alpha=problem.alpha, limits=Limits())
-    sy = symbolic.solve(problem, target, alpha=problem.alpha, limits=Limits())
-    assert (ex.plan is None) == (sy.plan is None)
-    for out in (ex, sy):
+    outs = [engine_module(name).solve(problem, target, alpha=problem.alpha,
+                                      limits=Limits())
+            for name in engine_names(delegates=False)]
+    first = outs[0].plan
+    for out in outs:
+        assert (out.plan is None) == (first is None)
         if out.plan is not None:
             verify(problem, out.plan)
-    if ex.plan is not None:
-        assert math.isclose(ex.plan.cost(problem.alpha), sy.plan.cost(problem.alpha),
-                            rel_tol=1e-9, abs_tol=1e-9)
-    return ex.plan
+            assert math.isclose(out.plan.cost(problem.alpha), first.cost(problem.alpha),
+                                rel_tol=1e-9, abs_tol=1e-9)
+    return first
 
 
 @settings(max_examples=examples(40))
@@ -64,9 +75,9 @@ def test_vertex_rules_kept_by_the_engines_equal_the_rules_in_the_task(seed):
 def kept_equals_written(ruled, by_hand, looser):
     """The optimum with the rules kept by the engines equals the optimum with
     them written in the task, and is never below that of ``looser``."""
-    plan, ref = solve_both(ruled), solve_both(by_hand)
+    plan, ref = solve_all(ruled), solve_all(by_hand)
     assert (plan is None) == (ref is None)
-    free = solve_both(looser)
+    free = solve_all(looser)
     alpha = ruled.alpha
     if plan is not None:
         assert math.isclose(plan.cost(alpha), ref.cost(alpha), rel_tol=1e-9,
@@ -92,7 +103,7 @@ def test_the_meeting_region_is_shared_and_no_other(tmp_path):
     path = tmp_path / "coll.yaml"
     path.write_text(SPEC.replace("SWAP", "false"))
     problem = ltlsym.load_spec(path)
-    plan = solve_both(problem)
+    plan = solve_all(problem)
     shared = [j for j in plan.run(2) if j[0] == j[1]]
     assert shared and all(j == (5, 5) for j in shared)
 
@@ -147,6 +158,39 @@ def test_swap_rules_kept_by_the_engines_equal_the_rules_in_the_task(seed):
                         with_rule(problem))
 
 
+@settings(max_examples=examples(30))
+@given(seed=st.integers(0, 10**6))
+def test_the_hook_the_verifier_and_the_explicit_filter_judge_steps_alike(seed):
+    """Every joint step of a random team under a swap rule with random exempt
+    regions: ``step_allowed`` over the hook's swap pairs, the verifier's
+    ``collision`` and the explicit engine's array filter give one answer."""
+    rng = random.Random(seed)
+    problem = random_problem(rng, min_robots=2, max_robots=3, max_regions=4,
+                             max_product=64)
+    regions = sorted({q for w in problem.wts.values() for q in w.regions}, key=repr)
+    exempt = frozenset(q for q in regions if rng.random() < 0.3)
+    ruled = dataclasses.replace(problem, collisions=(
+        Collisions(problem.robots, False, True, exempt),))
+    swaps = constraints(ruled).swaps
+    bit, words = ap_bits(ruled.aps)
+    moves = tuple(robot_moves(ruled, r, bit, words) for r in ruled.robots)
+    ok = swap_filter(swaps, ruled.robots, moves)
+    wts = [ruled.wts[r] for r in ruled.robots]
+    steps = [(a, b) for a in itertools.product(*(w.regions for w in wts))
+             for b in itertools.product(*([p for p, _ in w.post(q)]
+                                          for w, q in zip(wts, a, strict=True)))]
+    index = [w.index for w in wts]
+
+    def as_arrays(joints):
+        return np.array([[ix[q] for ix, q in zip(index, j, strict=True)]
+                         for j in joints], dtype=np.int64).T
+
+    arrays = ok(as_arrays([a for a, _ in steps]), as_arrays([b for _, b in steps]))
+    for (a, b), by_arrays in zip(steps, arrays, strict=True):
+        allowed = step_allowed(swaps, ruled.robots, a, b)
+        assert allowed == (collision(ruled, a, b) is None) == bool(by_arrays), (a, b)
+
+
 CORRIDOR = """
 workspace:
   regions: [a, b, c]
@@ -169,7 +213,7 @@ def test_two_robots_in_a_corridor(tmp_path, vertex, swap, cost):
     path = tmp_path / "corridor.yaml"
     path.write_text(CORRIDOR.replace("VERTEX", vertex).replace("SWAP", swap))
     problem = ltlsym.load_spec(path)
-    plan = solve_both(problem)
+    plan = solve_all(problem)
     assert (plan is None) == (cost is None)
     if plan is not None:
         assert plan.cost(1) == cost

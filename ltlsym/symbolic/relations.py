@@ -12,11 +12,13 @@ products with early quantification on a schedule fixed at construction: one
 from __future__ import annotations
 
 import logging
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from ..limits import NO_LIMITS, Limits, Ticker
-from ..model.collisions import swap_pairs
+from ..model.collisions import SwapPair, swap_forbidden, swap_pairs, trade
 from ..progress import Progress
+from .bdd import AndExists, Node
 from .encoding import CUR, NXT, Encoding
 
 log = logging.getLogger(__name__)
@@ -36,15 +38,15 @@ class Cluster:
     quantifies are scheduled by :meth:`Transitions._schedule`)."""
 
     robots: tuple[str, ...]
-    classes: list[tuple[float, object]]          # (cost, R(x, x'))
-    union: object                                # OR of the classes
+    classes: list[tuple[float, Node]]    # (cost, R(x, x'))
+    union: Node                          # OR of the classes
 
     def nodes(self) -> int:
         return sum(len(r) for _, r in self.classes)
 
 
 def robot_classes(enc: Encoding, robot: str, limits: Limits | None = None
-                  ) -> dict[float, tuple[float, object]]:
+                  ) -> dict[float, tuple[float, Node]]:
     """``{key: (cost, R)}``: robot ``robot``'s moves partitioned by cost."""
     wts = enc.problem.wts[robot]
     var = enc.robot_vars[robot]
@@ -113,9 +115,11 @@ def cluster_robots(enc: Encoding, max_nodes: int = DEFAULT_CLUSTER_NODES,
     return out
 
 
-def no_swap(enc: Encoding, i: str, j: str, exempt) -> object:
+def no_swap(enc: Encoding, i: str, j: str, exempt: frozenset) -> Node:
     """``!swap(x, x')``: robots ``i`` and ``j`` do not trade regions along an
-    edge in one step (unless both regions are ``exempt``)."""
+    edge in one step, unless both regions are ``exempt``: the steps of both
+    robots' moves that :func:`~ltlsym.model.collisions.trade` finds, as one
+    BDD over their current and next bits, negated."""
     bdd = enc.bdd
     wi, wj = enc.problem.wts[i], enc.problem.wts[j]
     vi, vj = enc.robot_vars[i], enc.robot_vars[j]
@@ -124,8 +128,8 @@ def no_swap(enc: Encoding, i: str, j: str, exempt) -> object:
         if q not in wj.index:
             continue
         for p, _ in wi.post(q):
-            if p == q or p not in wj.index or wj.cost(p, q) is None or (
-                    q in exempt and p in exempt):
+            if p not in wj.index or wj.cost(p, q) is None or \
+                    not trade(q, p, p, q, swap_forbidden(exempt, q, p)):
                 continue
             bad |= (enc.code(vi, wi.index[q], CUR) & enc.code(vi, wi.index[p], NXT)
                     & enc.code(vj, wj.index[p], CUR) & enc.code(vj, wj.index[q], NXT))
@@ -150,9 +154,9 @@ class Transitions:
 
     enc: Encoding
     clusters: list[Cluster]
-    nba_rel: object
-    and_exists: object
-    keep: object = None
+    nba_rel: Node
+    and_exists: AndExists
+    keep: Node = None
     pairs: list = field(default_factory=list)  # (i, j, !swap_ij) per swap rule pair
     images: int = 0
     limits: Limits = field(default_factory=lambda: NO_LIMITS)
@@ -167,14 +171,16 @@ class Transitions:
     def build(cls, enc: Encoding, and_exists, keep=None,
               cluster_nodes: int = DEFAULT_CLUSTER_NODES,
               cluster_classes: int = DEFAULT_CLUSTER_CLASSES,
-              limits: Limits | None = None) -> Transitions:
-        """The relation of ``enc``'s product; ``limits`` are checked while it
-        is built and in every image after."""
+              limits: Limits | None = None,
+              swaps: Sequence[SwapPair] | None = None) -> Transitions:
+        """The relation of ``enc``'s product, its steps kept to those no pair
+        of ``swaps`` (default: those of the problem's collision rules) trades
+        in; ``limits`` are checked while it is built and in every image after."""
         limits = NO_LIMITS if limits is None else limits
         clusters = cluster_robots(enc, cluster_nodes, cluster_classes, limits)
         keep = enc.bdd.true if keep is None else keep
         pairs = []
-        for i, j, ex in swap_pairs(enc.problem):
+        for i, j, ex in swap_pairs(enc.problem) if swaps is None else swaps:
             limits.check()
             pairs.append((i, j, no_swap(enc, i, j, ex)))
         limits.check()
@@ -211,7 +217,7 @@ class Transitions:
             x = self._pairs(self.and_exists(x, c.union, now), after)
         return x & self.keep
 
-    def post_by_cost(self, s, scale=1) -> list[tuple[float, object]]:
+    def post_by_cost(self, s, scale=1) -> list[tuple[float, Node]]:
         """Successors of ``S`` split by step cost: ``[(scale * cost, S_c)]``.
 
         Robots move cluster by cluster (micro-steps); partial results are keyed
@@ -227,7 +233,7 @@ class Transitions:
                     out.append((scale * tot, x))
         return out
 
-    def pre_by_cost(self, s, scale=1) -> list[tuple[float, object]]:
+    def pre_by_cost(self, s, scale=1) -> list[tuple[float, Node]]:
         """Predecessors of ``S`` split by step cost: ``[(scale * cost, S_c)]``."""
         x = self.enc.let(self._to_nxt, s)
         x = self.and_exists(x, self.nba_rel, self._q_nxt)
@@ -240,19 +246,19 @@ class Transitions:
                 out.append((scale * tot, y))
         return out
 
-    def move_robots(self, s) -> list[tuple[float, object]]:
+    def move_robots(self, s) -> list[tuple[float, Node]]:
         """The robots' joint step from ``s`` (current robot bits) into the next
         robot bits, split by cost: ``[(cost, S')]`` (the automaton untouched)."""
         return self._move_robots(s, self.clusters, CUR)
 
-    def move_robots_back(self, s) -> list[tuple[float, object]]:
+    def move_robots_back(self, s) -> list[tuple[float, Node]]:
         """The robots' joint steps into ``s`` (current robot bits), split by
         cost: ``[(cost, S)]``, ``S`` the predecessors' current robot bits (the
         automaton untouched)."""
         x = self.enc.let(self._robots_to_nxt, s)
         return self._move_robots(x, list(reversed(self.clusters)), NXT)
 
-    def _move_robots(self, s, clusters, copy: int) -> list[tuple[float, object]]:
+    def _move_robots(self, s, clusters, copy: int) -> list[tuple[float, Node]]:
         """Conjoin each cluster's classes in turn, quantifying the bits of
         ``copy`` that no pending swap conjunct needs; partial results are
         keyed by the cost accumulated so far."""
