@@ -79,7 +79,9 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     automaton ``phi`` becomes (``nba``: a user's automaton for ``phi``). With
     ``prune`` the robots' wTSs are first reduced by Algorithm 1 of the paper
     and the optimum is over the reduced model; otherwise it is the exact
-    optimum of the full model. ``options`` are the engine's (``OPTIONS`` of
+    optimum of the full model (an engine that is not exact, such as
+    ``"events"``, always plans on the full model and bounds its optimum).
+    ``options`` are the engine's (``OPTIONS`` of
     its module) and, with ``prune``, pruning's; any other is refused. With
     ``lazy_collisions`` the engine forbids the collision rules' conflicts
     (two robots in one region, or trading one edge) as its plans meet them
@@ -101,6 +103,10 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     alpha, timeout = checked["alpha"], checked["timeout"]
     memory: int | None = checked["max_memory"]
     eng = engine_module(engine)
+    if not getattr(eng, "EXACT", True):
+        # a plan with a bound on the full model: neither pruning's emptiness
+        # checks nor collision rules on demand ask it anything it can answer
+        prune = lazy_collisions = False
     _check_options(eng, engine, prune, options)
     if lazy_collisions:
         eng = LazyCollisions(eng)

@@ -13,9 +13,12 @@ and must agree on every problem: the optimal plan for an
 :class:`~ltlsym.objective.Objective` over the problem's wTSs as given (full or
 reduced by pruning), and its emptiness.
 
-The registry (:data:`ENGINES`, :func:`register`, :func:`engine_module`) names
-the engines by module, so that this layer, below the engines, never imports
-one; tests/engine_contract.py checks every engine registered.
+An engine with ``EXACT = False`` (the events engine) returns plans with a
+proven ``lower_bound`` and raises :class:`~ltlsym.errors.ResourceLimit` where
+it finds none; the other engines are exact. The registry (:data:`ENGINES`,
+:func:`register`, :func:`engine_module`) names the engines by module, so
+that this layer, below the engines, never imports one;
+tests/engine_contract.py checks every engine registered.
 """
 
 from __future__ import annotations
@@ -36,6 +39,7 @@ if TYPE_CHECKING:  # the contract's types; importing them would load the transla
     from .plan import Outcome
 
 ENGINES: dict[str, str] = {"auto": "ltlsym.auto",
+                           "events": "ltlsym.events",
                            "explicit": "ltlsym.explicit.engine",
                            "symbolic": "ltlsym.symbolic.engine"}
 """The registry: engine name -> the module that implements :class:`Engine`
@@ -68,6 +72,18 @@ def engine_module(name: str) -> Engine:
     """The engine module registered as ``name`` (an ``OptionError``, naming
     the choices, for any other)."""
     return cast(Engine, importlib.import_module(ENGINES[check_engine(name, ENGINES)]))
+
+
+def is_exact(name: str) -> bool:
+    """Does the engine registered as ``name`` answer exactly (optima and
+    emptiness)? An engine with ``EXACT = False`` returns plans with a proven
+    lower bound and never claims that no plan exists."""
+    return getattr(engine_module(name), "EXACT", True)
+
+
+def exact_engines() -> list[str]:
+    """The exact engines of the registry, by name."""
+    return [n for n in sorted(ENGINES) if is_exact(n)]
 
 
 def check_options(engine: Engine, options: Mapping, extra: Mapping[str, object],

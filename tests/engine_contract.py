@@ -70,6 +70,43 @@ def hand_cases():
         yield case_problem(task, r, g, group, alpha), alpha, optimum
 
 
+def exact(name: str) -> bool:
+    """Does the engine claim optima (and emptiness)? One that does not
+    (``EXACT = False``) returns plans with a lower bound, and raises
+    :class:`ResourceLimit` where it finds none."""
+    return getattr(engine_module(name), "EXACT", True)
+
+
+def solved(name: str, call, *args, **kwargs):
+    """``call(*args, **kwargs)``; for an engine that is not exact, ``None``
+    when it raises :class:`ResourceLimit` (it found no plan: no claim)."""
+    if exact(name):
+        return call(*args, **kwargs)
+    try:
+        return call(*args, **kwargs)
+    except ResourceLimit:
+        return None
+
+
+def check_bounded(name: str, problem, out, alpha: float, optimum) -> None:
+    """An exact engine's plan costs ``optimum`` (none when it is ``None``); any
+    other's, when it returns one, is verified, with ``bound <= optimum <=
+    cost``, and exists only if ``optimum`` does."""
+    if out is None or out.plan is None:
+        assert not exact(name) or optimum is None, problem.name
+        assert out is None or optimum is None or exact(name), problem.name
+        return
+    assert optimum is not None, problem.name
+    cost = check_plan(problem, out.plan, alpha)
+    verify_bound(cost, out.lower_bound)
+    if exact(name):
+        assert close(cost, optimum), problem.name
+    else:
+        assert cost >= optimum - slack(optimum), problem.name
+        bound = cost if out.lower_bound is None else out.lower_bound
+        assert bound <= optimum + slack(optimum), problem.name
+
+
 def check_plan(problem: Problem, plan, alpha: float) -> float:
     """``plan`` is a canonical plan of ``problem`` (``verify``); its cost."""
     verify(problem, plan)
@@ -103,17 +140,15 @@ def check_hand_cases(name: str) -> None:
         reference = bf.cheapest_lasso(problem, alpha, 3, 4)
         assert (None if reference is None else reference[0]) == optimum, problem.name
         target = problem_objective(problem)
-        out = eng.solve(problem, target, alpha=alpha, limits=Limits())
-        assert isinstance(out.stats, dict)
-        found, _ = eng.nonempty(problem, target, limits=Limits())
-        assert found is (optimum is not None), problem.name
-        if optimum is None:
-            assert out.plan is None, problem.name
-        else:
-            assert out.plan is not None, problem.name
-            cost = check_plan(problem, out.plan, alpha)
-            verify_bound(cost, out.lower_bound)  # a bound claimed is below the cost
-            assert close(cost, optimum), problem.name
+        out = solved(name, eng.solve, problem, target, alpha=alpha,
+                     limits=Limits())
+        assert out is None or isinstance(out.stats, dict)
+        if not exact(name) and optimum is not None:
+            assert out is not None, problem.name  # these small ones it must plan
+        check_bounded(name, problem, out, alpha, optimum)
+        found = solved(name, eng.nonempty, problem, target, limits=Limits())
+        if found is not None:
+            assert found[0] is (optimum is not None), problem.name
 
 
 def check_user_automaton(name: str) -> None:
@@ -121,10 +156,9 @@ def check_user_automaton(name: str) -> None:
     eng = engine_module(name)
     for problem, alpha, optimum in hand_cases():
         nba = ltlsym.translate(problem.formula)
-        out = eng.solve(problem, as_objective(nba), alpha=alpha, limits=Limits())
-        assert (out.plan is None) == (optimum is None), problem.name
-        if out.plan is not None:
-            assert close(check_plan(problem, out.plan, alpha), optimum), problem.name
+        out = solved(name, eng.solve, problem, as_objective(nba), alpha=alpha,
+                     limits=Limits())
+        check_bounded(name, problem, out, alpha, optimum)
 
 
 def check_through_the_api(name: str) -> None:
@@ -134,11 +168,18 @@ def check_through_the_api(name: str) -> None:
         full = ltlsym.solve(problem, engine=name, prune=False, alpha=alpha)
         # the engine that ran: this one, or the one it chose (auto)
         assert full.engine == name or full.engine in ENGINES
-        assert full.satisfiable is (optimum is not None), problem.name
-        assert optimum is None or close(full.cost, optimum), problem.name
+        if exact(name):
+            assert full.satisfiable is (optimum is not None), problem.name
+            assert optimum is None or close(full.cost, optimum), problem.name
+        elif full.status == "ok":  # otherwise "resource limit": no claim
+            assert full.satisfiable and optimum is not None, problem.name
+            assert full.lower_bound <= optimum + slack(optimum) <= \
+                full.cost + 2 * slack(optimum), problem.name
         pruned = ltlsym.solve(problem, engine=name, alpha=alpha)
-        assert pruned.satisfiable is (optimum is not None), problem.name
-        assert optimum is None or pruned.cost >= optimum - slack(optimum)
+        if exact(name) or pruned.status == "ok":
+            assert pruned.satisfiable is (optimum is not None), problem.name
+        assert optimum is None or not pruned.satisfiable or \
+            pruned.cost >= optimum - slack(optimum)
 
 
 def check_limits(name: str) -> None:
@@ -165,16 +206,24 @@ def check_random_problems(name: str) -> None:
     plan verified and canonical, never dearer than the cheapest short lasso
     (the brute-force reference over lassos of at most 3 + 3 joint states)."""
     eng = engine_module(name)
+    reference = engine_module("explicit")
 
     @settings(max_examples=examples(25))
     @given(tiny_problems(max_robots=2))
     def run(problem):
         alpha = problem.alpha
         target = problem_objective(problem)
+        short = bf.cheapest_lasso(problem, alpha, 3, 3)
+        if not exact(name):  # bound <= the exact optimum <= cost, always
+            best = reference.solve(problem, target, alpha=alpha, limits=Limits())
+            optimum = None if best.plan is None else best.plan.cost(alpha)
+            out = solved(name, eng.solve, problem, target, alpha=alpha,
+                         limits=Limits())
+            check_bounded(name, problem, out, alpha, optimum)
+            return
         out = eng.solve(problem, target, alpha=alpha, limits=Limits())
         found, _ = eng.nonempty(problem, target, limits=Limits())
         assert found is (out.plan is not None)
-        short = bf.cheapest_lasso(problem, alpha, 3, 3)
         if short is not None:
             assert out.plan is not None
         if out.plan is not None:

@@ -30,7 +30,8 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("automata", "model"),                # Büchi automata; wTSs, problems, specs
     ("objective", "transfer", "plan"),    # what the engines search for; plans
     ("engine", "prune", "lazy", "quantize"),  # contract, registry; wrappers
-    ("explicit", "symbolic"),             # the engines
+    ("explicit", "symbolic"),             # the exact engines
+    ("events",),                          # plans with a bound, for large teams
     ("auto", "explain", "report", "mapviz"),  # one engine chosen; "no plan"
     ("api", "viz"),                       # the public calls; pictures
     ("batch",),                           # many specs, in parallel

@@ -16,7 +16,7 @@ from problems import random_problem
 from profiles import examples
 
 from ltlsym.api import objective
-from ltlsym.engine import ENGINES, engine_module
+from ltlsym.engine import engine_module, exact_engines
 from ltlsym.lazy import LazyCollisions
 from ltlsym.limits import Limits
 from ltlsym.ltl.syntax import And, F, G, ap
@@ -129,7 +129,7 @@ def test_rules_on_demand_give_the_optimum_of_all_rules(seed):
     if collision(problem, problem.initial, None) is not None:
         return  # the spec layer refuses a start that breaks a rule
     eager = solve(symbolic, problem, lazy=False)
-    for engine in map(engine_module, sorted(ENGINES)):
+    for engine in map(engine_module, exact_engines()):
         out = solve(engine, problem, lazy=True)
         assert (out.plan is None) == (eager.plan is None)
         if out.plan is None:
@@ -156,7 +156,7 @@ def test_a_rule_met_by_the_first_plan_is_added_and_kept():
     assert solve(symbolic, free, lazy=True).plan.cost(1) == 4
     rule = Collisions(("r1", "r2"), True, True)
     problem = dataclasses.replace(free, collisions=(rule,))
-    for engine in map(engine_module, sorted(ENGINES)):
+    for engine in map(engine_module, exact_engines()):
         out = solve(engine, problem, lazy=True)
         assert out.plan is None
         stats = out.stats

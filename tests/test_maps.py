@@ -22,7 +22,7 @@ from PIL import Image
 
 import ltlsym
 from ltlsym.cli import main
-from ltlsym.engine import ENGINES
+from ltlsym.engine import exact_engines
 from ltlsym.errors import SpecErrors
 from ltlsym.model import grid_wts, maps, validate_problem
 from ltlsym.model.maps import FREE, OCCUPIED, UNKNOWN
@@ -523,7 +523,7 @@ def test_the_floorplan_abstracts_to_its_rooms(patrol):
     assert grid.centre(61) == (3.5, 1.5)
 
 
-@pytest.mark.parametrize("engine", sorted(ENGINES))
+@pytest.mark.parametrize("engine", exact_engines())
 @pytest.mark.parametrize("prune", [True, False])
 def test_the_floorplan_spec_solves_as_expected(patrol, engine, prune):
     result = ltlsym.solve(patrol, engine=engine, prune=prune)
@@ -653,7 +653,7 @@ def test_waypoints_are_written_whole(capsys, tmp_path, monkeypatch):
 
 
 def test_check_runs_the_map_spec_with_both_engines(capsys):
-    for engine in sorted(ENGINES):
+    for engine in exact_engines():
         for extra in ([], ["--no-prune"]):
             code = main(["check", str(MAPS), "--engine", engine, "-q", *extra])
             out = capsys.readouterr().out

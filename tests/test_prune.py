@@ -17,6 +17,7 @@ from profiles import examples
 
 from ltlsym import prune as P
 from ltlsym.engine import ENGINES as REGISTRY
+from ltlsym.engine import exact_engines
 from ltlsym.limits import Limits
 from ltlsym.ltl.nnf import nnf
 from ltlsym.ltl.parser import parse
@@ -428,7 +429,7 @@ def test_reduce_ends_full_when_the_oracle_never_agrees():
 # --- emptiness and the pruned planner -----------------------------------------
 
 
-ENGINES = tuple(REGISTRY.values())  # the engine modules, as registered
+ENGINES = tuple(REGISTRY[n] for n in exact_engines())  # the exact engines' modules
 
 
 @pytest.mark.parametrize("name", ENGINES)

@@ -29,8 +29,10 @@ entries.
 
 from __future__ import annotations
 
+import hashlib
 import heapq
 import math
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -192,13 +194,31 @@ def team_graph(prod: Product, core: np.ndarray, marks: np.ndarray,
 
 def robot_distances(prod: Product, hops: bool = False) -> list[np.ndarray]:
     """Each robot's all-pairs shortest move costs in its own wts (``hops``:
-    fewest moves)."""
-    out = []
-    for mv in prod.moves:
+    fewest moves); robots on one workspace share one table."""
+    return [_all_pairs(mv, hops) for mv in prod.moves]
+
+
+_DISTANCES: OrderedDict[bytes, np.ndarray] = OrderedDict()
+DISTANCE_CACHE = 2  # tables kept (robots on one workspace, solve after solve)
+
+
+def _all_pairs(mv, hops: bool) -> np.ndarray:
+    """The all-pairs table of one robot's moves, remembered by their content."""
+    h = hashlib.blake2b(digest_size=16)
+    for a in (mv.indptr, mv.col, mv.cost):
+        h.update(np.ascontiguousarray(a).tobytes())
+    key = h.digest() + bytes([hops])
+    hit = _DISTANCES.get(key)
+    if hit is None:
         n = len(mv.regions)
         g = csr_matrix((mv.cost, mv.col, mv.indptr), shape=(n, n))
-        out.append(dijkstra(g, directed=True, unweighted=hops))
-    return out
+        hit = dijkstra(g, directed=True, unweighted=hops)
+        hit.setflags(write=False)
+        _DISTANCES[key] = hit
+        while len(_DISTANCES) > DISTANCE_CACHE:
+            _DISTANCES.popitem(last=False)
+    _DISTANCES.move_to_end(key)
+    return hit
 
 
 def closed_walk(mv, dist: np.ndarray) -> np.ndarray:
