@@ -235,9 +235,27 @@ class KeyGraph:
         for (x, y, acc), c in edges.items():
             if acc:
                 np.minimum(walk, dist[:, x] + c + dist[y, :], out=walk)
-        best = float((reach + alpha * walk).min()) if alpha > 0 else \
-            float(reach[np.isfinite(walk)].min(initial=np.inf))
+        best = float((reach + _times(alpha, walk)).min())
+        for (x, y, acc), c in edges.items():
+            best = min(best, _entered_inside(reach[y], c, alpha, dist[y, x]
+                                             if acc else max(dist[y, x], walk[y] - c)))
         return best if np.isfinite(best) else None
+
+
+def _entered_inside(reach: float, c: float, alpha: float, rest: float) -> float:
+    """A bound on a lasso whose cycle is entered inside a key edge ``x -> y``
+    of cost ``c`` (at an unlabelled region), ``reach`` the cheapest way to
+    ``y`` and ``rest`` a bound on the cycle's way from ``y`` back to ``x``: the
+    prefix and the cycle's part up to ``y`` reach ``y`` (so they cost at least
+    ``reach``), and the cycle costs at least ``c + rest``."""
+    if alpha >= 1:
+        return reach + (alpha - 1) * c + alpha * rest
+    return _times(alpha, reach + rest)
+
+
+def _times(alpha: float, x):
+    """``alpha * x`` with ``0 * inf = inf`` (no cycle is still no lasso)."""
+    return np.where(np.isinf(x), np.inf, alpha * np.where(np.isinf(x), 0, x))
 
 
 def lower_bound(problem: Problem, alpha: float, limits: Limits = NO_LIMITS,

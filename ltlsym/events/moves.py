@@ -54,25 +54,41 @@ class Robot:
         self._trees: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._nearest: dict[tuple, tuple[float, int] | None] = {}
         self._atoms: dict[int, frozenset[str]] = {}
+        self._adj: dict[int, list[tuple[float, int]]] = {}
 
     def tree(self, s: int) -> tuple[np.ndarray, np.ndarray]:
         """Cheapest costs and predecessors from region ``s`` over the moves
-        out of ``s`` and out of unlabelled regions, into allowed regions."""
+        out of ``s`` and out of unlabelled regions, into allowed regions; a
+        region no such path reaches, over any moves between allowed regions."""
         hit = self._trees.get(s)
         if hit is None:
-            src, dst, cost = self._moves
+            src, dst, _ = self._moves
             inner = ~self.labelled & self.allowed
             inner[s] = True
-            ok = inner[src] & self.allowed[dst]
-            n = len(self.regions)
-            m = scipy.sparse.csr_matrix((cost[ok], (src[ok], dst[ok])), shape=(n, n))
-            d, pred = scipy.sparse.csgraph.dijkstra(m, indices=[s],
-                                                    return_predecessors=True)
-            hit = self._trees[s] = (d[0], pred[0])
+            d, pred = self._dijkstra(s, inner[src] & self.allowed[dst])
+            far = np.isinf(d)
+            if far.any():  # what unlabelled paths miss, by any path (walked
+                # back, its predecessors join the unlabelled paths' where they can)
+                d2, pred2 = self._dijkstra(s, self.allowed[src] & self.allowed[dst])
+                d[far] = d2[far]
+                pred[far] = pred2[far]
+            hit = self._trees[s] = (d, pred)
         return hit
 
+    def reaches(self, s: int, t: int) -> bool:
+        return not math.isinf(self.tree(s)[0][t])
+
+    def _dijkstra(self, s: int, ok: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        src, dst, cost = self._moves
+        n = len(self.regions)
+        m = scipy.sparse.csr_matrix((cost[ok], (src[ok], dst[ok])), shape=(n, n))
+        d, pred = scipy.sparse.csgraph.dijkstra(m, indices=[s],
+                                                return_predecessors=True)
+        return d[0], pred[0]
+
     def path(self, s: int, t: int) -> list[int]:
-        """The regions (indices) of the cheapest path ``s`` .. ``t``."""
+        """The regions (indices) of the cheapest path ``s`` .. ``t`` (through
+        labelled regions only where no other path is)."""
         pred = self.tree(s)[1]
         out = [t]
         while out[-1] != s:
@@ -99,6 +115,17 @@ class Robot:
             out = None if math.isinf(d[t]) else (float(d[t]), t)
         self._nearest[key] = out
         return out
+
+    def neighbours(self, q: int) -> list[tuple[float, int]]:
+        """``(cost, region)`` of the moves out of ``q`` to other regions,
+        cheapest first."""
+        hit = self._adj.get(q)
+        if hit is None:
+            src, dst, cost = self._moves
+            at = np.flatnonzero((src == q) & self.allowed[dst])
+            hit = self._adj[q] = sorted(zip(cost[at].tolist(), dst[at].tolist(),
+                                            strict=True))
+        return hit
 
     def stay_cost(self, q: int) -> float | None:
         r = self.regions[q]
@@ -197,6 +224,8 @@ class Team:
         still = 0.0
         for k, (a, b) in enumerate(zip(x, y, strict=True)):
             if a != b:
+                if math.isinf(self.robots[k].tree(a)[0][b]):
+                    return None
                 paths[k] = self.robots[k].path(a, b)
         if not paths:
             return []
@@ -230,6 +259,33 @@ class Team:
                     moved.append(k)
             out.append(Step(tuple(z), cost, tuple(moved)))
         return out
+
+    def restless(self, x: tuple[int, ...]) -> list[tuple[int, ...]]:
+        """Where the robots that cannot stay go in one step: each to its
+        cheapest neighbour, and each such robot to each other neighbour."""
+        must = [k for k, (rb, a) in enumerate(zip(self.robots, x, strict=True))
+                if rb.stay_cost(a) is None]
+        if not must or any(not self.robots[k].neighbours(x[k]) for k in must):
+            return []
+        base = list(x)
+        for k in must:
+            base[k] = self.robots[k].neighbours(x[k])[0][1]
+        out = {tuple(base)}
+        for k in must:
+            for _, b in self.robots[k].neighbours(x[k])[1:]:
+                out.add(tuple(base[:k]) + (b,) + tuple(base[k + 1:]))
+        return sorted(out)
+
+    def stay(self, x: tuple[int, ...]) -> list[Step] | None:
+        """One step of every robot staying where it is (``None`` if one has
+        no stay there)."""
+        cost = 0.0
+        for rb, a in zip(self.robots, x, strict=True):
+            c = rb.stay_cost(a)
+            if c is None:
+                return None
+            cost += c
+        return [Step(x, cost, ())]
 
     def atoms(self, k: int, q: int) -> frozenset[str]:
         """Robot ``k``'s propositions true at its region ``q``."""

@@ -113,7 +113,7 @@ class Search:
              ) -> Walk | None:
         """The macro-move ``x -> y`` read from automaton ``states`` (sets
         of states; on a cycle, of ``(state, accepting seen)`` pairs)."""
-        steps = self.team.steps(x, y)
+        steps = self.team.stay(x) if x == y else self.team.steps(x, y)
         if not steps:
             return None
         self.stats["macro_moves"] += 1
@@ -196,7 +196,8 @@ class Search:
             if hit is not None and hit[1] != x and best.get(hit[1], 1e300) > hit[0]:
                 best[hit[1]] = hit[0]
         out = sorted(best, key=best.__getitem__)[: self.budget.branching]
-        return out + [y for y in extra if y != x and y not in best]
+        more = [y for y in list(extra) + self.team.restless(x) if y not in best]
+        return out + list(dict.fromkeys(more)) + [x]  # x: a stay
 
     def to_marks(self, x: Config) -> float:
         """What a cycle from ``x`` costs at least, roughly: every robot out
