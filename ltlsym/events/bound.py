@@ -190,22 +190,23 @@ class KeyGraph:
         return float(out.min() + back.min())
 
     def product(self) -> tuple[list[int], dict]:
-        """Initial nodes and edges ``(x, y) -> (cost, accepting)`` (the
-        cheapest of each kind) of the key graph times the automaton."""
+        """Initial nodes and edges ``(x, y, accepting, through unlabelled
+        regions) -> cost`` (the cheapest of each) of the key graph times the
+        automaton."""
         nq = self.nba.num_states
         slot = {u: k for k, u in enumerate(self.keys)}
         slot[self.DWELL] = len(self.keys)
-        edges: dict[tuple[int, int, bool], float] = {}
+        edges: dict[tuple[int, int, bool, bool], float] = {}
 
-        def add(x, y, c, acc):
-            key = (x, y, acc)
+        def add(x, y, c, acc, inner=False):
+            key = (x, y, acc, inner)
             if c < edges.get(key, np.inf):
                 edges[key] = c
 
         for u, v, c, word, m_any in self.moves():
             for q in range(nq):
                 for d, seen in self.after(q, word, m_any):
-                    add(slot[u] * nq + q, slot[v] * nq + d, c, seen)
+                    add(slot[u] * nq + q, slot[v] * nq + d, c, seen, m_any)
         dwell = slot[self.DWELL] * nq
         for q in range(nq):
             for d in self.nba.post(q, self.empty):
@@ -224,7 +225,7 @@ class KeyGraph:
         if not init:
             return None
         dense = np.full((n, n), np.inf)
-        for (x, y, _), c in edges.items():
+        for (x, y, _, _), c in edges.items():
             dense[x, y] = min(dense[x, y], c)
         dist = csgraph.shortest_path(csgraph.csgraph_from_dense(dense,
                                                                 null_value=np.inf),
@@ -232,13 +233,15 @@ class KeyGraph:
         np.fill_diagonal(dist, 0.0)
         reach = dist[init].min(axis=0)
         walk = np.full(n, np.inf)  # cheapest accepting closed walk through z
-        for (x, y, acc), c in edges.items():
+        for (x, y, acc, _), c in edges.items():
             if acc:
                 np.minimum(walk, dist[:, x] + c + dist[y, :], out=walk)
         best = float((reach + _times(alpha, walk)).min())
-        for (x, y, acc), c in edges.items():
-            best = min(best, _entered_inside(reach[y], c, alpha, dist[y, x]
-                                             if acc else max(dist[y, x], walk[y] - c)))
+        for (x, y, acc, inner), c in edges.items():
+            if inner:
+                best = min(best, _entered_inside(
+                    reach[y], c, alpha,
+                    dist[y, x] if acc else max(dist[y, x], walk[y] - c)))
         return best if np.isfinite(best) else None
 
 

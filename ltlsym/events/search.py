@@ -335,8 +335,8 @@ class Search:
         for q in sorted(states):
             if q not in self.live:
                 continue
-            most = 1e300 if best is None else \
-                (best.prefix_cost + self.alpha * best.cycle_cost - cost) / self.alpha
+            most = 1e300 if best is None or self.alpha == 0 else \
+                (best.cost(self.alpha) - cost) / self.alpha
             found = self.cycle(q, x, most)
             if found is None:
                 continue

@@ -1,0 +1,156 @@
+"""The events engine (ltlsym.events): plans verified, bound <= optimum <= cost.
+
+The exact optimum comes from the explicit engine; the events engine must
+never claim less than a plan can cost (its bound) nor more than a plan costs
+(its plan), and never "no plan".
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import random
+
+import pytest
+from problems import random_problem
+
+import ltlsym
+import ltlsym.events as events
+from ltlsym.errors import ResourceLimit
+from ltlsym.events import bound
+from ltlsym.explicit import engine as explicit
+from ltlsym.limits import Limits
+from ltlsym.ltl.parser import parse
+from ltlsym.model.builders import graph_wts
+from ltlsym.model.costs import slack
+from ltlsym.model.wts import Collisions, Problem
+from ltlsym.objective import problem_objective
+from ltlsym.plan import verify
+
+
+def optimum(problem: Problem) -> float | None:
+    out = explicit.solve(problem, problem_objective(problem), alpha=problem.alpha,
+                         limits=Limits())
+    return None if out.plan is None else out.plan.cost(problem.alpha)
+
+
+def bounded(problem: Problem):
+    """The events engine's outcome (``None``: it found no plan), checked."""
+    try:
+        out = events.solve(problem, problem_objective(problem), alpha=problem.alpha,
+                           limits=Limits())
+    except ResourceLimit:
+        return None
+    verify(problem, out.plan)
+    return out
+
+
+def check(problem: Problem, out, best: float | None) -> None:
+    assert best is not None, "a plan where the exact engine has none"
+    cost = out.plan.cost(problem.alpha)
+    low = cost if out.lower_bound is None else out.lower_bound
+    assert low <= best + slack(best) and best <= cost + slack(cost)
+
+
+def test_random_problems_bound_optimum_and_cost():
+    """On 60 seeded random problems (1-3 robots, integer and real costs):
+    every plan verified, bound <= optimum <= cost, and a plan for at least
+    four in five of those that have one."""
+    feasible = planned = 0
+    for seed in range(60):
+        problem = random_problem(random.Random(seed), max_robots=3, max_product=600)
+        best = optimum(problem)
+        out = bounded(problem)
+        feasible += best is not None
+        if out is not None:
+            check(problem, out, best)
+            planned += 1
+    assert feasible >= 20 and planned >= 0.8 * feasible
+
+
+def test_random_problems_with_collision_rules():
+    """Collision rules hold on the plan (verify checks every state and step,
+    the closing one included) and the bound stays below the optimum."""
+    planned = feasible = 0
+    for seed in range(40):
+        base = random_problem(random.Random(1000 + seed), min_robots=2,
+                              max_robots=3, max_product=600)
+        rule = Collisions(base.robots, True, seed % 2 == 0, frozenset())
+        problem = dataclasses.replace(base, collisions=(rule,))
+        out, best = bounded(problem), optimum(problem)
+        feasible += best is not None
+        if out is not None:
+            check(problem, out, best)
+            planned += 1
+    assert feasible >= 5 and planned >= 0.5 * feasible
+
+
+def corridor(task: str, start=1) -> Problem:
+    """A short way 1 - 2 - 4 (cost 1 + 1) and a long one 1 - 3 - 5 - 4 (cost 3
+    each); region 2 is labelled ``b`` and 4 ``c``."""
+    w = graph_wts([1, 2, 3, 4, 5], [(1, 2, 1), (2, 4, 1), (1, 3, 3), (3, 5, 3),
+                                    (5, 4, 3)], start, labels={2: ["b"], 4: ["c"]})
+    return Problem(("r",), {"r": w}, parse(task), alpha=1, name=task)
+
+
+@pytest.mark.parametrize("task", [
+    "G !r@b & G F r@c",          # the shortest way crosses a forbidden region
+    "!r@b U r@c & G F r@c",      # ... a region where a proposition holds
+    "G (r@b -> G r@b) & F r@c",  # ... a region that would trap it
+])
+def test_a_shortest_path_through_a_labelled_region_is_not_taken(task):
+    problem = corridor(task)
+    out = bounded(problem)
+    assert out is not None
+    best = optimum(problem)
+    check(problem, out, best)
+    assert 2 not in [j[0] for j in out.plan.run()]
+    assert out.plan.cost(1) == best  # the long way, at its cost
+
+
+def test_a_region_on_the_way_that_the_task_needs_is_used():
+    problem = corridor("F (r@b & F r@c) & G F r@c")
+    out = bounded(problem)
+    check(problem, out, optimum(problem))
+    assert out.plan.cost(1) == optimum(problem) == 3  # through b, then stays
+
+
+def test_the_bound_counts_what_only_the_team_forces():
+    """``G F (a & b)`` with ``a`` of one robot, ``b`` of the other: each robot
+    alone must reach its region, so the bound is the sum of both ways."""
+    w = graph_wts([1, 2, 3], [(1, 2, 2), (2, 3, 5)], 1)
+    problem = Problem(("r", "g"), {"r": w, "g": w}, parse("G F (r@3 & g@2)"))
+    assert bound.lower_bound(problem, 1.0) == (7 + 2, 2)
+    out = bounded(problem)
+    check(problem, out, optimum(problem))
+
+
+def test_a_free_proposition_keeps_its_negation():
+    """``p`` stands for the same part wherever it is written, so ``G (p ->
+    X !p)`` with ``G F p`` still forces the robot to leave and come back."""
+    f = parse("G ((r@2 & g@1) -> X !(r@2 & g@1)) & G F (r@2 & g@1)")
+    mine = lambda n: not n.startswith(bound.FREE) and n.startswith("r@")  # noqa: E731
+    free = bound.abstract(f, mine)
+    assert len([a for a in ltlsym.ltl.syntax.atoms(free) if not mine(a)]) == 1
+    w = graph_wts([1, 2, 3], [(1, 2, 2), (2, 3, 5)], 1)
+    problem = Problem(("r", "g"), {"r": w, "g": w}, f, alpha=3)
+    # alone, r's cheapest lasso turns 1 -> 2 -> 1 (4 a turn) from its start;
+    # had p's two places been two propositions, r could sit at 2 forever
+    r_alone = bound.robot_bound(problem, "r", 3.0)
+    assert 2 < r_alone <= 3 * 4
+    check(problem, bounded(problem), optimum(problem))
+
+
+def test_the_api_plans_on_the_full_model_with_a_gap():
+    problem = corridor("G F r@b & G F r@c")
+    res = ltlsym.solve(problem, engine="events")
+    assert res.status == "ok" and res.engine == "events"
+    assert res.optimal_over == "full model"
+    assert res.lower_bound is not None and 0 <= res.gap <= 1
+    assert res.lower_bound <= optimum(problem) <= res.cost
+
+
+def test_a_limit_reached_ends_the_search():
+    problem = corridor("G F r@b & G F r@c")
+    with pytest.raises(ResourceLimit):
+        events.solve(problem, problem_objective(problem), alpha=1,
+                     limits=Limits(timeout=0))
