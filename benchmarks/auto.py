@@ -39,9 +39,9 @@ from ltlsym.model.collisions import Collisions  # noqa: E402
 from ltlsym.model.wts import Group, Problem  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results" / "auto.json"
-ENGINES = engine_names()
-"""Every registered engine: ``auto`` and those it hands problems to."""
-SEARCHING = engine_names(delegates=False)
+ENGINES = engine_names(exact=True)
+"""Every exact registered engine: ``auto`` and those it hands problems to."""
+SEARCHING = engine_names(delegates=False, exact=True)
 
 
 def random_instance(seed: int, max_product: int) -> Problem:

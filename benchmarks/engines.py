@@ -328,12 +328,12 @@ def previous_checkout(ref: str) -> str:
 
 def searching_engines() -> list[str]:
     """The default ``--engines``: every engine this source tree registers that
-    searches itself (``ltlsym.engine.engine_names(delegates=False)``)."""
+    searches itself (``ltlsym.engine.engine_names(delegates=False, exact=True)``)."""
     if str(ROOT) not in sys.path:
         sys.path.insert(0, str(ROOT))
     from ltlsym.engine import engine_names
 
-    return list(engine_names(delegates=False))
+    return list(engine_names(delegates=False, exact=True))
 
 
 def main(argv=None) -> int:

@@ -141,7 +141,7 @@ def engines() -> tuple[str, ...]:
     auto engine hands its problems to them)."""
     from ltlsym.engine import engine_names
 
-    return engine_names(delegates=False)
+    return engine_names(delegates=False, exact=True)
 
 
 def scaling_rows(sizes, budget: float) -> list[dict]:

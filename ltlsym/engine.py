@@ -26,8 +26,13 @@ The registry (:data:`ENGINES`, :func:`register`, :func:`engine_module`,
 :func:`engine_names`) names the engines by module, so that this layer, below
 the engines, never imports one; tests/engine_contract.py checks every engine
 registered, and a test or benchmark that must leave an engine out (the
-``auto`` engine, which hands each problem to another) selects by a property
-of its :class:`Registration`, never by name.
+``auto`` engine, which hands each problem to another; an engine that is not
+exact) selects by a property of its :class:`Registration`, never by name.
+
+An engine registered with ``exact=False`` (the events engine, module
+attribute ``EXACT = False``) returns plans with a proven ``lower_bound`` and
+raises :class:`~ltlsym.errors.ResourceLimit` where it finds none; the others
+are exact: optima, and emptiness.
 """
 
 from __future__ import annotations
@@ -57,10 +62,14 @@ class Registration:
     delegates: bool = False
     """It searches nothing itself: each problem goes to another registered
     engine, whose name its result carries (``auto``)."""
+    exact: bool = True
+    """Its plans are optimal and its "no plan" is a proof (else: plans with a
+    lower bound, and :class:`~ltlsym.errors.ResourceLimit` where none is found)."""
 
 
 ENGINES: dict[str, Registration] = {
     "auto": Registration("ltlsym.auto", delegates=True),
+    "events": Registration("ltlsym.events", exact=False),
     "explicit": Registration("ltlsym.explicit.engine"),
     "symbolic": Registration("ltlsym.symbolic.engine")}
 """The registry: engine name -> its :class:`Registration` (the module imported
@@ -82,18 +91,22 @@ class Engine(Protocol):
         """Whether a plan exists, and the reachable product states if known."""
 
 
-def register(name: str, module: str, *, delegates: bool = False) -> None:
+def register(name: str, module: str, *, delegates: bool = False,
+             exact: bool = True) -> None:
     """Make the engine module ``module`` (a dotted name) known as ``name``:
     ``solve(..., engine=name)``, the command line's ``--engine`` choices and
     the engine-contract tests all read :data:`ENGINES`."""
-    ENGINES[name] = Registration(module, delegates)
+    ENGINES[name] = Registration(module, delegates, exact)
 
 
-def engine_names(*, delegates: bool | None = None) -> tuple[str, ...]:
-    """The registered names in name order; with ``delegates``, only those whose
-    registration says so (``delegates=False``: the engines that search)."""
+def engine_names(*, delegates: bool | None = None,
+                 exact: bool | None = None) -> tuple[str, ...]:
+    """The registered names in name order; with ``delegates`` or ``exact``,
+    only those whose registration says so (``delegates=False``: the engines
+    that search; ``exact=True``: those that claim optima)."""
     return tuple(sorted(n for n, r in ENGINES.items()
-                        if delegates is None or r.delegates == delegates))
+                        if (delegates is None or r.delegates == delegates)
+                        and (exact is None or r.exact == exact)))
 
 
 def engine_module(name: str) -> Engine:
@@ -101,6 +114,18 @@ def engine_module(name: str) -> Engine:
     the choices, for any other)."""
     entry = ENGINES[check_engine(name, ENGINES)]
     return cast(Engine, importlib.import_module(entry.module))
+
+
+def is_exact(name: str) -> bool:
+    """Does the engine registered as ``name`` answer exactly (optima and
+    emptiness)? One that does not returns plans with a proven lower bound and
+    never claims that no plan exists."""
+    return ENGINES[check_engine(name, ENGINES)].exact
+
+
+def exact_engines() -> tuple[str, ...]:
+    """The exact engines of the registry, by name."""
+    return engine_names(exact=True)
 
 
 def check_options(engine: Engine, options: Mapping, extra: Mapping[str, object],

@@ -40,12 +40,12 @@ def with_rule(problem, exempt=frozenset(), swap=False):
 
 
 def solve_all(problem, target=None):
-    """The plan of every registered engine that searches (the collision hook
+    """The plan of every exact registered engine that searches (the collision hook
     is theirs to apply); they agree, and every plan verifies."""
     target = objective(problem) if target is None else target
     outs = [engine_module(name).solve(problem, target, alpha=problem.alpha,
                                       limits=Limits())
-            for name in engine_names(delegates=False)]
+            for name in engine_names(delegates=False, exact=True)]
     first = outs[0].plan
     for out in outs:
         assert (out.plan is None) == (first is None)

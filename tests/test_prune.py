@@ -422,7 +422,7 @@ def test_reduce_ends_full_when_the_oracle_never_agrees():
 # --- emptiness and the pruned planner -----------------------------------------
 
 
-@pytest.mark.parametrize("name", engine_names())
+@pytest.mark.parametrize("name", engine_names(exact=True))
 def test_engine_nonempty_on_small_cases(name):
     eng = engine_module(name)
     w = line(4, stay=False)
@@ -521,7 +521,7 @@ def test_both_engines_give_the_same_reduction(problem, full_check):
     outs = [P.solve_pruned(problem, nba, engine_module(name),
                            alpha=problem.alpha, limits=Limits(),
                            full_check=full_check)
-            for name in engine_names()]
+            for name in engine_names(exact=True)]
     a = outs[0].stats
     for b in (o.stats for o in outs[1:]):  # every registered engine alike
         assert a["reduced_regions"] == b["reduced_regions"]

@@ -939,7 +939,7 @@ def test_an_unknown_meeting_name_is_still_refused(tmp_path):
               "groups[0].meet_at[0]", "meeting region 'window' is not a region")
 
 
-@pytest.mark.parametrize("engine", engine_names())
+@pytest.mark.parametrize("engine", engine_names(exact=True))
 @pytest.mark.parametrize("prune", [False, True])
 def test_every_engine_and_pruning_meet_at_a_label(tmp_path, engine, prune):
     """The label spec and the spec with its regions by id give one optimum,
