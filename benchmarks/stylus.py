@@ -261,6 +261,7 @@ METHODS: dict[str, dict] = {  # label -> ltlsym.solve options, or NuSMV's -dcx
     "ltlsym full": {"engine": "symbolic", "prune": False},
     "explicit pruned": {"engine": "explicit", "prune": True},
     "explicit full": {"engine": "explicit", "prune": False},
+    "ltlsym events": {"engine": "events", "prune": False},
     "NuSMV": {"dcx": False},
     "NuSMV -dcx": {"dcx": True},
 }

@@ -104,6 +104,9 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     alpha, timeout = checked["alpha"], checked["timeout"]
     memory: int | None = checked["max_memory"]
     eng = engine_module(engine)
+    routed = getattr(eng, "whole_problem", lambda _: None)(problem)
+    if routed is not None:  # auto: all of it to one engine, before pruning
+        engine, eng = routed[0], engine_module(routed[0])
     if not getattr(eng, "EXACT", True):
         # a plan with a bound on the full model: neither pruning's emptiness
         # checks nor collision rules on demand ask it anything it can answer
@@ -139,6 +142,8 @@ def solve(problem, engine: str = DEFAULT_ENGINE, prune: bool = True, alpha=None,
     stats = _base_stats(problem, obj, started, translate_s)
     stats.update(outcome.stats)
     stats["seconds"] = time.perf_counter() - started
+    if routed is not None:
+        stats["engine_choice"] = routed[1]
     ran = outcome.stats.get("engine", engine)  # auto: the engine it chose
     result = Result(problem.name, outcome.plan is not None, ran, prune, alpha,
                     outcome.plan, stats,

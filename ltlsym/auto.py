@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from types import ModuleType
 
+from . import events
 from .explicit import engine as explicit
 from .limits import Limits
 from .model.wts import Problem
@@ -37,6 +38,27 @@ EXPLICIT_MARKS = 5
 EXPLICIT_REGIONS = 2_000
 """... and no robot has more regions than this: the explicit search's bounds
 hold each robot's all-pairs distances (``|Q_i|^2`` floats: 32 MB at 2,000)."""
+
+
+EVENTS_ROBOTS = 20
+"""A team of at least this many robots ..."""
+EVENTS_REGIONS = 200
+"""... where a robot has at least this many regions goes, whole and unpruned,
+to the events engine: no exact search reaches such products (the grid
+families the symbolic engine solves exactly have at most 144 regions a robot,
+the STyLuS* family at least 250)."""
+
+
+def whole_problem(problem: Problem) -> tuple[str, str] | None:
+    """The engine for all of ``problem``, chosen before pruning (which asks
+    an exact engine), and why; ``None``: choose per model (:func:`choose`)."""
+    robots = len(problem.robots)
+    regions = max(len(w.regions) for w in problem.wts.values())
+    if robots >= EVENTS_ROBOTS and regions >= EVENTS_REGIONS:
+        return events.NAME, (f"events: {robots} robots >= {EVENTS_ROBOTS} and a "
+                             f"robot with {regions:,} regions >= {EVENTS_REGIONS}: "
+                             f"a plan with a bound on the full model")
+    return None
 
 
 def choose(problem: Problem, objective: Objective) -> tuple[ModuleType, str]:

@@ -154,3 +154,27 @@ def test_a_limit_reached_ends_the_search():
     with pytest.raises(ResourceLimit):
         events.solve(problem, problem_objective(problem), alpha=1,
                      limits=Limits(timeout=0))
+
+
+def ring_team(robots: int, regions: int) -> Problem:
+    ids = list(range(1, regions + 1))
+    edges = [(a, a % regions + 1) for a in ids]
+    wts = {f"r{k}": graph_wts(ids, edges, 1 + k) for k in range(robots)}
+    return Problem(tuple(wts), wts, parse("G F (r0@5 & r1@9) & G !r2@4"),
+                   name="ring")
+
+
+def test_auto_hands_a_large_team_on_a_large_graph_to_events():
+    from ltlsym import auto
+
+    assert auto.whole_problem(ring_team(19, 400)) is None
+    assert auto.whole_problem(ring_team(20, 199)) is None
+    problem = ring_team(20, 200)
+    assert auto.whole_problem(problem)[0] == "events"
+    res = ltlsym.solve(problem)  # the default engine, pruning asked for
+    assert res.engine == "events" and res.optimal_over == "full model"
+    assert "events: 20 robots" in res.stats["engine_choice"]
+    verify(problem, res.plan)
+    # 7 steps until r1 is at 9 and a turn of 1, every robot paying 1 a step,
+    # moving or staying; the bound counts r0's and r1's ways (4 + 7) alone
+    assert res.cost == 20 * (7 + 1) and 4 + 7 <= res.lower_bound <= res.cost
