@@ -21,14 +21,15 @@ from __future__ import annotations
 
 import logging
 import time
+from itertools import pairwise
 
 from ..engine import check_alpha
-from ..errors import ResourceLimit
+from ..errors import ResourceLimit, VerificationError
 from ..limits import NO_LIMITS, Limits
 from ..model.costs import close
 from ..model.wts import Problem
 from ..objective import Objective, as_objective
-from ..plan import Outcome, canonical_plan
+from ..plan import Outcome, Plan, canonical_plan, verify
 from .bound import lower_bound
 from .search import Budget, Search
 
@@ -61,8 +62,10 @@ def solve(problem: Problem, objective: Objective, *, alpha=1,
         raise ResourceLimit("the events search found no plan within its budget "
                             "(this says nothing of whether one exists)")
     team = search.team
-    plan = canonical_plan(problem, [team.joint(x) for x in found.prefix],
-                          [team.joint(x) for x in found.cycle])
+    plan = polish(problem, canonical_plan(problem,
+                                          [team.joint(x) for x in found.prefix],
+                                          [team.joint(x) for x in found.cycle]),
+                  alpha, limits)
     t0 = time.perf_counter()
     bound, robots = lower_bound(problem, alpha, limits, seconds=bound_seconds)
     stats.update(seconds_bound=time.perf_counter() - t0, bound_robots=robots)
@@ -70,6 +73,38 @@ def solve(problem: Problem, objective: Objective, *, alpha=1,
     if bound >= cost or close(bound, cost):
         return Outcome(plan, stats, None)
     return Outcome(plan, stats, bound)
+
+
+def polish(problem: Problem, plan: Plan, alpha: float, limits: Limits) -> Plan:
+    """``plan`` with every robot that need not move on the cycle kept at one
+    of the regions it visits there, one robot at a time, the dearest first,
+    each change kept when the plan still verifies and costs less."""
+    order = sorted(range(len(problem.robots)),
+                   key=lambda k: -_cycle_cost(problem, plan, k))
+    for k in order:
+        if _cycle_cost(problem, plan, k) <= 0:
+            break
+        for here in dict.fromkeys(j[k] for j in plan.suffix):
+            limits.check()
+            cycle = [j[:k] + (here,) + j[k + 1:] for j in plan.suffix]
+            run = list(plan.prefix) + cycle + cycle[:1]
+            if any(problem.joint_cost(a, b) is None for a, b in pairwise(run)):
+                continue
+            try:
+                better = canonical_plan(problem, list(plan.prefix), cycle)
+                verify(problem, better)
+            except VerificationError:
+                continue
+            if better.cost(alpha) < plan.cost(alpha):
+                plan = better
+                break
+    return plan
+
+
+def _cycle_cost(problem: Problem, plan: Plan, k: int) -> float:
+    w = problem.wts[problem.robots[k]]
+    loop = [j[k] for j in plan.suffix] + [plan.suffix[0][k]]
+    return sum((w.cost(a, b) or 0) for a, b in zip(loop, loop[1:], strict=False))
 
 
 def _rounds(search: Search, rounds: int):

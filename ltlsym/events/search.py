@@ -231,6 +231,19 @@ class Search:
             far[k] = max(far.get(k, 0.0), max(float(d[q]) for q in regions))
         return 2 * sum(far.values())
 
+    def steered(self, x: Config) -> list[Config]:
+        """Moves toward the last cycle (:meth:`learn`): every robot that it
+        kept at one region goes there, those not yet there at once, and each
+        of them alone."""
+        todo = {k: next(iter(q)) for k, q in self.learned.items()
+                if len(q) == 1 and x[k] not in q}
+        if not todo:
+            return []
+        out = [tuple(todo.get(k, a) for k, a in enumerate(x))]
+        if len(todo) > 1:
+            out += [x[:k] + (q,) + x[k + 1:] for k, q in todo.items()]
+        return out
+
     def learn(self, lasso: Lasso) -> None:
         """Steer the next prefix search to where ``lasso``'s cycle takes
         each robot: its regions there where a proposition of it holds."""
@@ -317,7 +330,7 @@ class Search:
                         best.prefix_cost + self.alpha * best.cycle_cost <= bound:
                     break
             wants = self.wants(states, range(len(self.marks)))
-            for z in self.successors(x, wants):
+            for z in self.successors(x, wants, extra=self.steered(x)):
                 w = self.walk(x, z, states, cycle=False)
                 if w is None:
                     continue
