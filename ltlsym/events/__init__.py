@@ -40,11 +40,14 @@ EXACT = False
 """Its plans carry a lower bound; it never decides emptiness."""
 OPTIONS: dict = {"branching": Budget.branching, "cycle_nodes": Budget.cycle_nodes,
                  "prefix_nodes": Budget.prefix_nodes,
-                 "cycle_starts": Budget.cycle_starts, "rounds": 3,
+                 "cycle_starts": Budget.cycle_starts,
+                 "search_seconds": Budget.search_seconds, "rounds": 3,
                  "bound_seconds": 30.0}
-"""The search's budget (:class:`~ltlsym.events.search.Budget`), the rounds of
-prefix searches steered by the last cycle, and the seconds the lower bound
-may take (the robots not reached by then count 0: still a bound)."""
+"""The search's budget (:class:`~ltlsym.events.search.Budget`: successors per
+node, nodes per search, cycle starts, and the seconds it goes on once it holds
+a plan), the rounds of prefix searches steered by the last cycle, and the
+seconds the lower bound may take (the robots not reached by then count 0:
+still a bound)."""
 
 
 def solve(problem: Problem, objective: Objective, *, alpha=1,
@@ -113,6 +116,8 @@ def _rounds(search: Search, rounds: int):
     after the first ends the rounds with what was found."""
     best = None
     for k in range(rounds):
+        if search.out_of_time():
+            break
         try:
             found = search.lasso()
         except ResourceLimit:

@@ -20,6 +20,7 @@ from __future__ import annotations
 import heapq
 import itertools
 import logging
+import time
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
@@ -48,6 +49,8 @@ class Budget:
     prefix_nodes: int = 400
     cycle_starts: int = 40
     cubes: int = 4096
+    search_seconds: float = 20.0
+    """Once a lasso is found, the search stops this long after it started."""
 
 
 @dataclass
@@ -98,8 +101,15 @@ class Search:
         self._by_robot: dict[Cube, dict | None] = {}
         self._memo: dict = {}
         self._posts: dict = {}
+        self.started = time.monotonic()
+        self.found = False  # a lasso is in hand: the time budget applies
         self.stats = {"macro_moves": 0, "prefix_nodes": 0, "cycle_nodes": 0,
                       "cycle_searches": 0}
+
+    def out_of_time(self) -> bool:
+        """Is a lasso in hand and the budget's time spent?"""
+        spent = time.monotonic() - self.started
+        return self.found and spent > self.budget.search_seconds
 
     # --- letters and walks ------------------------------------------------
 
@@ -269,7 +279,7 @@ class Search:
         heap = [(0.0, next(tick), start)]
         back: dict = {start: None}
         done: set[tuple] = set()
-        while heap and len(done) < self.budget.cycle_nodes:
+        while heap and len(done) < self.budget.cycle_nodes and not self.out_of_time():
             cost, _, node = heapq.heappop(heap)
             if cost >= most:
                 return None
@@ -313,7 +323,7 @@ class Search:
         done: set[tuple] = set()
         best: Lasso | None = None
         starts = 0
-        while heap and len(done) < self.budget.prefix_nodes:
+        while heap and len(done) < self.budget.prefix_nodes and not self.out_of_time():
             _, _, cost, node = heapq.heappop(heap)
             if best is not None and cost >= best.cost(self.alpha):
                 continue
@@ -358,6 +368,7 @@ class Search:
             prefix = [self.team.start()] + _steps(back, node)
             cycle = [x] + path[:-1]
             best = Lasso(prefix[:-1], cycle, cost, c)
+            self.found = True
         return best
 
 
