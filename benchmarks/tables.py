@@ -325,6 +325,23 @@ def command_output(args: Sequence[str], lines: int, more: str = "  ...") -> str:
     return "\n".join(["```", *shown, "```"])
 
 
+def stylus_events_table(data: dict) -> str:
+    """The STyLuS* family with the events engine: per size and seed, the plan's
+    cost, the proven bound, the gap and the run's CPU seconds and peak memory."""
+    rows = []
+    for r in data["runs"]:
+        size = f"{r['robots']} x {count(r['regions'])}"
+        if r.get("status") != "ok":
+            rows.append([size, r["seed"], r.get("status", "?"), "", "", "",
+                         secs(r["cpu_s"]), ""])
+            continue
+        rows.append([size, r["seed"], "verified", f"{r['cost']:,.0f}",
+                     f"{r['lower_bound']:,.0f}", f"{100 * r['gap']:.1f} %",
+                     secs(r["cpu_s"]), f"{r['peak_rss_mb']:,.0f}"])
+    return table(["robots x regions", "seed", "plan", "cost J", "lower bound",
+                  "gap", "CPU s", "peak MB"], rows)
+
+
 @dataclasses.dataclass(frozen=True)
 class Table:
     """A generated block: the stem of its JSON file in the results folder and
@@ -343,6 +360,7 @@ TABLES: dict[str, Table] = {
     "pruning-sizes": Table("paper", pruning_sizes_text),
     "pruning-scaling": Table("paper", pruning_scaling_table),
     "maps": Table("maps", maps_table),
+    "stylus-events": Table("stylus-events", stylus_events_table),
     "plan-paper": Table(None, lambda _: command_output(["plan", "specs/paper.yaml"],
                                                        8)),
 }

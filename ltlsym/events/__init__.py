@@ -116,8 +116,6 @@ def _rounds(search: Search, rounds: int):
     after the first ends the rounds with what was found."""
     best = None
     for k in range(rounds):
-        if search.out_of_time():
-            break
         try:
             found = search.lasso()
         except ResourceLimit:

@@ -18,6 +18,7 @@ the automaton, the invariant and the collision rules by the search
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -27,6 +28,8 @@ import scipy.sparse.csgraph
 
 from ..model.wts import Joint, Problem, split_ap
 
+TREES = 32
+"""Cheapest-path trees kept per robot (the regions it has been searched from)."""
 TINY = 1e-12
 """Free moves weigh this much in the path search (csgraph drops zero
 weights); the plan's costs are added up exactly from the wTSs."""
@@ -49,9 +52,8 @@ class Robot:
         for m in self.holds.values():
             self.labelled |= m
         self.allowed = ~_mask(self.index, never, n)
-        src, dst, cost = _moves(w)
-        self._moves = (src, dst, np.maximum(cost, TINY))
-        self._trees: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._moves = _moves(w)
+        self._trees: OrderedDict[int, tuple[np.ndarray, np.ndarray]] = OrderedDict()
         self._nearest: dict[tuple, tuple[float, int] | None] = {}
         self._atoms: dict[int, frozenset[str]] = {}
         self._adj: dict[int, list[tuple[float, int]]] = {}
@@ -61,7 +63,9 @@ class Robot:
         out of ``s`` and out of unlabelled regions, into allowed regions; a
         region no such path reaches, over any moves between allowed regions."""
         hit = self._trees.get(s)
-        if hit is None:
+        if hit is not None:
+            self._trees.move_to_end(s)
+        else:
             src, dst, _ = self._moves
             inner = ~self.labelled & self.allowed
             inner[s] = True
@@ -73,6 +77,8 @@ class Robot:
                 d[far] = d2[far]
                 pred[far] = pred2[far]
             hit = self._trees[s] = (d, pred)
+            if len(self._trees) > TREES:
+                self._trees.popitem(last=False)
         return hit
 
     def reaches(self, s: int, t: int) -> bool:
@@ -151,12 +157,25 @@ def _mask(index: Mapping, regions, n: int) -> np.ndarray:
     return m
 
 
+_MOVES: dict[tuple[int, int], tuple] = {}
+
+
 def _moves(w) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The moves between distinct regions of ``w`` as index and cost arrays
+    (free moves at ``TINY``), one copy for the robots that share them."""
+    key = (id(w.regions), id(w.moves))
+    hit = _MOVES.get(key)
+    if hit is not None and hit[0].regions is w.regions and hit[0].moves is w.moves:
+        return hit[1]
     index = w.index
     moves = [(index[s], index[d], c) for s, d, c in w.moves if s != d]
-    return (np.array([m[0] for m in moves], dtype=np.int64),
-            np.array([m[1] for m in moves], dtype=np.int64),
-            np.array([m[2] for m in moves], dtype=np.float64))
+    arrays = (np.array([m[0] for m in moves], dtype=np.int32),
+              np.array([m[1] for m in moves], dtype=np.int32),
+              np.maximum(np.array([m[2] for m in moves], dtype=np.float64), TINY))
+    if len(_MOVES) >= 8:
+        _MOVES.clear()
+    _MOVES[key] = (w, arrays)
+    return arrays
 
 
 class Team:

@@ -49,8 +49,9 @@ class Budget:
     prefix_nodes: int = 400
     cycle_starts: int = 40
     cubes: int = 4096
-    search_seconds: float = 20.0
-    """Once a lasso is found, the search stops this long after it started."""
+    search_seconds: float = 15.0
+    """Once a lasso is in hand, a round of the search stops this long after it
+    started."""
 
 
 @dataclass
@@ -107,7 +108,7 @@ class Search:
                       "cycle_searches": 0}
 
     def out_of_time(self) -> bool:
-        """Is a lasso in hand and the budget's time spent?"""
+        """Is a lasso in hand and this round's time spent?"""
         spent = time.monotonic() - self.started
         return self.found and spent > self.budget.search_seconds
 
@@ -310,8 +311,15 @@ class Search:
     # --- the prefix -----------------------------------------------------------
 
     def lasso(self, bound: float | None = None) -> Lasso | None:
-        """The cheapest lasso found (``None``: none in this abstraction within
-        the budget); stops early once a lasso costs ``bound`` or less."""
+        """A round of the search: the cheapest lasso found (``None``: none in
+        this abstraction within the budget); stops early once a lasso costs
+        ``bound`` or less, and ``search_seconds`` after it starts once it has
+        one."""
+        self.started = time.monotonic()
+        return self._lasso(bound)
+
+    def _lasso(self, bound: float | None = None) -> Lasso | None:
+        """The round of :meth:`lasso`, its clock started."""
         x0 = self.team.start()
         word = frozenset(self.letter(x0))
         if not self.invariant.holds(word):
