@@ -29,9 +29,10 @@ import os
 import random
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
+
+from translate import write_json  # benchmarks/translate.py: whole or not at all
 
 from ltlsym.automata import _guards
 from ltlsym.automata.translate import translate
@@ -184,19 +185,6 @@ def revision() -> str | None:
     except (OSError, subprocess.CalledProcessError):
         return None
     return rev + ("+dirty" if dirty.strip() else "")
-
-
-def write_json(path: Path, data: dict) -> None:
-    """Write ``data`` to ``path`` whole or not at all (a rename)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(json.dumps(data, indent=1) + "\n")
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
