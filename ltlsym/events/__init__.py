@@ -31,6 +31,7 @@ from ..model.wts import Problem
 from ..objective import Objective, as_objective
 from ..plan import Outcome, Plan, canonical_plan, verify
 from .bound import lower_bound
+from .moves import Team
 from .search import Budget, Search
 
 log = logging.getLogger(__name__)
@@ -65,10 +66,10 @@ def solve(problem: Problem, objective: Objective, *, alpha=1,
         raise ResourceLimit("the events search found no plan within its budget "
                             "(this says nothing of whether one exists)")
     team = search.team
-    plan = polish(problem, canonical_plan(problem,
-                                          [team.joint(x) for x in found.prefix],
-                                          [team.joint(x) for x in found.cycle]),
-                  alpha, limits)
+    plan = canonical_plan(problem, [team.joint(x) for x in found.prefix],
+                          [team.joint(x) for x in found.cycle])
+    plan = straighten(problem, polish(problem, plan, alpha, limits), team, alpha,
+                      limits)
     t0 = time.perf_counter()
     bound, robots = lower_bound(problem, alpha, limits, seconds=bound_seconds)
     stats.update(seconds_bound=time.perf_counter() - t0, bound_robots=robots)
@@ -90,18 +91,55 @@ def polish(problem: Problem, plan: Plan, alpha: float, limits: Limits) -> Plan:
         for here in dict.fromkeys(j[k] for j in plan.suffix):
             limits.check()
             cycle = [j[:k] + (here,) + j[k + 1:] for j in plan.suffix]
-            run = list(plan.prefix) + cycle + cycle[:1]
-            if any(problem.joint_cost(a, b) is None for a, b in pairwise(run)):
-                continue
-            try:
-                better = canonical_plan(problem, list(plan.prefix), cycle)
-                verify(problem, better)
-            except VerificationError:
-                continue
-            if better.cost(alpha) < plan.cost(alpha):
+            better = _checked(problem, list(plan.prefix), cycle)
+            if better is not None and better.cost(alpha) < plan.cost(alpha):
                 plan = better
                 break
     return plan
+
+
+def straighten(problem: Problem, plan: Plan, team: Team, alpha: float,
+               limits: Limits) -> Plan:
+    """``plan`` with each robot's prefix replaced by its cheapest path to
+    where the cycle starts (leaving at once or as late as it can), one robot
+    at a time, each change kept when the plan still verifies and costs less."""
+    for k, rb in enumerate(team.robots):
+        run = [j[k] for j in plan.prefix] + [plan.suffix[0][k]]
+        a, b = rb.index[run[0]], rb.index[run[-1]]
+        if a == b or not rb.reaches(a, b):
+            continue
+        path = [rb.regions[q] for q in rb.path(a, b)]
+        pad = len(run) - len(path)
+        if pad < 0 or _moved_cost(problem, k, run) <= _moved_cost(problem, k, path):
+            continue
+        for lane in (path + [path[-1]] * pad, [path[0]] * pad + path):
+            limits.check()
+            prefix = [j[:k] + (q,) + j[k + 1:] for j, q in zip(plan.prefix, lane,
+                                                              strict=False)]
+            better = _checked(problem, prefix, list(plan.suffix))
+            if better is not None and better.cost(alpha) < plan.cost(alpha):
+                plan = better
+                break
+    return plan
+
+
+def _checked(problem: Problem, prefix: list, cycle: list) -> Plan | None:
+    """The canonical plan of ``prefix cycle^omega`` if it is one of the
+    problem's and verifies, else ``None``."""
+    run = prefix + cycle + cycle[:1]
+    if any(problem.joint_cost(a, b) is None for a, b in pairwise(run)):
+        return None
+    try:
+        plan = canonical_plan(problem, prefix, cycle)
+        verify(problem, plan)
+    except VerificationError:
+        return None
+    return plan
+
+
+def _moved_cost(problem: Problem, k: int, regions: list) -> float:
+    w = problem.wts[problem.robots[k]]
+    return sum((w.cost(a, b) or 0) for a, b in pairwise(regions))
 
 
 def _cycle_cost(problem: Problem, plan: Plan, k: int) -> float:
