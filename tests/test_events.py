@@ -178,3 +178,17 @@ def test_auto_hands_a_large_team_on_a_large_graph_to_events():
     # 7 steps until r1 is at 9 and a turn of 1, every robot paying 1 a step,
     # moving or staying; the bound counts r0's and r1's ways (4 + 7) alone
     assert res.cost == 20 * (7 + 1) and 4 + 7 <= res.lower_bound <= res.cost
+
+
+def test_a_limit_reached_while_polishing_keeps_the_plan(monkeypatch):
+    """Once the search holds a plan, a limit reached later returns that plan
+    (verified, with the bound summed so far) instead of nothing."""
+    problem = corridor("G F r@b & G F r@c")
+
+    def stop(*args):
+        raise ResourceLimit("time limit")
+
+    monkeypatch.setattr(events, "straighten", stop)
+    out = bounded(problem)
+    assert out is not None and out.stats["polish"] == "stopped at the limit"
+    check(problem, out, optimum(problem))

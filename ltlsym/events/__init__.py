@@ -68,8 +68,11 @@ def solve(problem: Problem, objective: Objective, *, alpha=1,
     team = search.team
     plan = canonical_plan(problem, [team.joint(x) for x in found.prefix],
                           [team.joint(x) for x in found.cycle])
-    plan = straighten(problem, polish(problem, plan, alpha, limits), team, alpha,
-                      limits)
+    try:  # a limit reached while polishing keeps the plan in hand
+        plan = polish(problem, plan, alpha, limits)
+        plan = straighten(problem, plan, team, alpha, limits)
+    except ResourceLimit:
+        stats["polish"] = "stopped at the limit"
     t0 = time.perf_counter()
     bound, robots = lower_bound(problem, alpha, limits, seconds=bound_seconds)
     stats.update(seconds_bound=time.perf_counter() - t0, bound_robots=robots)
