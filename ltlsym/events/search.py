@@ -50,8 +50,8 @@ class Budget:
     cycle_starts: int = 40
     cubes: int = 4096
     search_seconds: float = 15.0
-    """Once a lasso is in hand, a round of the search stops this long after it
-    started."""
+    """Once a lasso is in hand, a round of the search stops this many CPU
+    seconds after it started (or twice what the first lasso took, if more)."""
 
 
 @dataclass
@@ -102,15 +102,18 @@ class Search:
         self._by_robot: dict[Cube, dict | None] = {}
         self._memo: dict = {}
         self._posts: dict = {}
-        self.started = time.monotonic()
+        self.started = time.process_time()
         self.found = False  # a lasso is in hand: the time budget applies
+        self.first: float | None = None  # CPU seconds the first lasso took
         self.stats = {"macro_moves": 0, "prefix_nodes": 0, "cycle_nodes": 0,
                       "cycle_searches": 0}
 
     def out_of_time(self) -> bool:
-        """Is a lasso in hand and this round's time spent?"""
-        spent = time.monotonic() - self.started
-        return self.found and spent > self.budget.search_seconds
+        """Is a lasso in hand and this round's time spent (CPU seconds, at
+        least twice what the first lasso took)?"""
+        spent = time.process_time() - self.started
+        budget = max(self.budget.search_seconds, 2 * (self.first or 0.0))
+        return self.found and spent > budget
 
     # --- letters and walks ------------------------------------------------
 
@@ -315,7 +318,7 @@ class Search:
         this abstraction within the budget); stops early once a lasso costs
         ``bound`` or less, and ``search_seconds`` after it starts once it has
         one."""
-        self.started = time.monotonic()
+        self.started = time.process_time()
         return self._lasso(bound)
 
     def _lasso(self, bound: float | None = None) -> Lasso | None:
@@ -377,6 +380,8 @@ class Search:
             cycle = [x] + path[:-1]
             best = Lasso(prefix[:-1], cycle, cost, c)
             self.found = True
+            if self.first is None:
+                self.first = time.process_time() - self.started
         return best
 
 
