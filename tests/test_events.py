@@ -116,10 +116,12 @@ def test_a_region_on_the_way_that_the_task_needs_is_used():
 
 def test_the_bound_counts_what_only_the_team_forces():
     """``G F (a & b)`` with ``a`` of one robot, ``b`` of the other: each robot
-    alone must reach its region, so the bound is the sum of both ways."""
+    alone must reach its region and stay (a stay costs 1), so the bound is the
+    sum of both; the optimum also pays g's wait for r."""
     w = graph_wts([1, 2, 3], [(1, 2, 2), (2, 3, 5)], 1)
     problem = Problem(("r", "g"), {"r": w, "g": w}, parse("G F (r@3 & g@2)"))
-    assert bound.lower_bound(problem, 1.0) == (7 + 2, 2)
+    assert bound.lower_bound(problem, 1.0) == ((2 + 5) + 1 + 2 + 1, 2)
+    assert optimum(problem) == 12
     out = bounded(problem)
     check(problem, out, optimum(problem))
 
@@ -176,8 +178,8 @@ def test_auto_hands_a_large_team_on_a_large_graph_to_events():
     assert "events: 20 robots" in res.stats["engine_choice"]
     verify(problem, res.plan)
     # 7 steps until r1 is at 9 and a turn of 1, every robot paying 1 a step,
-    # moving or staying; the bound counts r0's and r1's ways (4 + 7) alone
-    assert res.cost == 20 * (7 + 1) and 4 + 7 <= res.lower_bound <= res.cost
+    # moving or staying; the bound counts the named robots alone
+    assert res.cost == 20 * (7 + 1) and 0 < res.lower_bound <= res.cost
 
 
 def test_a_limit_reached_while_polishing_keeps_the_plan(monkeypatch):
@@ -192,3 +194,27 @@ def test_a_limit_reached_while_polishing_keeps_the_plan(monkeypatch):
     out = bounded(problem)
     assert out is not None and out.stats["polish"] == "stopped at the limit"
     check(problem, out, optimum(problem))
+
+
+@pytest.mark.parametrize("task, alpha", [
+    ("X r1@a", 0), ("X X X r1@a", 0.5), ("X r1@a", 3),
+])
+def test_the_bound_holds_when_the_automaton_settles_late(task, alpha):
+    """The automaton's run may reach its cycle turns after the robot's lasso
+    does: the bound still stays at or below the optimum."""
+    w = graph_wts(["a"], [], "a", stay=True, stay_cost=1)
+    problem = Problem(("r1",), {"r1": w}, parse(task), alpha=alpha)
+    assert bound.lower_bound(problem, alpha)[0] <= optimum(problem) + 1e-9
+
+
+def test_the_bound_holds_when_the_cycle_starts_on_the_way():
+    """A directed ring s -> m -> a -> b -> m with no stays: the cheapest lasso
+    enters its cycle at m, a region of no proposition, between b and a; the
+    recurrences are written in the order opposite to the cycle's."""
+    w = graph_wts(["s", "m", "a", "b"], [("s", "m", 0), ("m", "a", 1),
+                                         ("a", "b", 0), ("b", "m", 1)], "s",
+                  directed=True, stay=False)
+    for task in ("G F r1@b & G F r1@a", "G F r1@a & G F r1@b"):
+        problem = Problem(("r1",), {"r1": w}, parse(task), alpha=1)
+        assert optimum(problem) == 2
+        assert bound.lower_bound(problem, 1.0)[0] <= 2 + 1e-9

@@ -8,8 +8,8 @@ every propositional part that names only other robots becomes a free
 proposition, one per part (:func:`abstract`), the formula is translated, and
 the free propositions are projected away letter by letter (:func:`project`):
 the automaton accepts the robot's own word of every team run that satisfies
-``phi``. Its cheapest lasso over the robot's key regions
-(:class:`KeyGraph`), a graph onto which every run of the robot maps at no
+``phi``. Its exact optimum (the explicit engine's) over the robot's key wTS
+(:func:`key_wts`), onto which every run of the robot maps step by step at no
 more cost, bounds what the robot pays.
 """
 
@@ -20,15 +20,16 @@ import time
 from functools import cache
 
 import numpy as np
-from scipy.sparse import csgraph
 
 from ..automata.nba import NBA, Cube, Edge, Guard
 from ..automata.translate import translate
 from ..errors import ResourceLimit
+from ..explicit import engine as explicit
 from ..limits import NO_LIMITS, Limits
 from ..ltl import syntax as S
 from ..ltl.syntax import Formula, atoms
-from ..model.wts import Problem, split_ap
+from ..model.wts import WTS, Problem, Region, split_ap
+from ..objective import as_objective
 from .moves import Robot
 
 log = logging.getLogger(__name__)
@@ -93,172 +94,67 @@ def robot_nba(problem: Problem, robot: str, limits: Limits = NO_LIMITS) -> NBA:
 
 def robot_bound(problem: Problem, robot: str, alpha: float,
                 limits: Limits = NO_LIMITS) -> float | None:
-    """A lower bound on what ``robot`` pays in any team plan: the cheapest
-    lasso of :func:`robot_nba` over the robot's *key graph*
-    (:class:`KeyGraph`); ``None`` when it has none (no team plan either)."""
+    """A lower bound on what ``robot`` pays in any team plan: the exact
+    optimum of :func:`robot_nba` over the robot's key wTS (:func:`key_wts`),
+    by the explicit engine; ``None`` when it has none (no team plan either)."""
     nba = robot_nba(problem, robot, limits)
     limits.check()
-    return KeyGraph(problem, robot, nba).cheapest(alpha)
+    alone = Problem((robot,), {robot: key_wts(problem, robot, nba.aps)}, S.true,
+                    alpha=alpha, name=f"{problem.name}:{robot}")
+    out = explicit.solve(alone, as_objective(nba), alpha=alpha, limits=limits)
+    return None if out.plan is None else out.plan.cost(alpha)
 
 
-class KeyGraph:
-    """The product of a robot's key regions (its start and the regions where
-    a proposition of it holds) with its automaton, every run of the robot
-    mapped onto it at no more cost.
+def key_wts(problem: Problem, robot: str, props) -> WTS:
+    """The robot's *key* wTS: its start and the regions where one of
+    ``props`` holds (key regions, with their places), and for each key region
+    ``v`` (and for none: staying among the others for good) a region ``> v``
+    where no proposition holds, standing for every region of no proposition
+    from which the robot goes on to ``v``.
 
-    Between two key regions the robot reads ``{}`` (its inner regions are
-    unlabelled) some number of times and then the letter of the region it
-    reaches: a key edge ``u -> v`` reads ``{}^m L(v)`` for any ``m >= 0``
-    (more words than the robot can make, at the cost of its cheapest
-    unlabelled path, which is no dearer than any path it takes). A stay reads
-    ``L(v)`` at the stay's cost; going out and back to ``v`` costs at least its
-    cheapest move out to an unlabelled region and in again; a robot that ends
-    among unlabelled regions reads ``{}`` forever (node ``DWELL``) after the
-    cheapest way out. Every lasso of the robot maps to a lasso here that
-    visits an accepting state as often and costs no more, so the cheapest
-    lasso here (:meth:`cheapest`) is a lower bound.
-    """
-
-    DWELL = -1
-
-    def __init__(self, problem: Problem, robot: str, nba: NBA):
-        props = {p: problem.ap_regions(p)[1] for p in nba.aps}
-        self.rb = Robot(problem, robot, props, frozenset())
-        self.nba = nba
-        rb = self.rb
-        start = rb.index[problem.wts[robot].initial]
-        keys = sorted({start} | set(np.flatnonzero(rb.labelled).tolist()))
-        self.keys = keys
-        self.start = start
-        self.empty: frozenset[str] = frozenset()
-        self._closure: dict = {}
-
-    def after(self, q: int, word: frozenset, m_any: bool) -> set[tuple[int, bool]]:
-        """``(state, accepting seen)`` after reading ``{}^m word`` from ``q``
-        (any ``m >= 0`` when ``m_any``, else ``m = 0``)."""
-        acc = self.nba.accepting
-        starts = self._empties(q) if m_any else {(q, False)}
-        return {(d, seen or d in acc) for p, seen in starts
-                for d in self.nba.post(p, word)}
-
-    def _empties(self, q: int) -> set[tuple[int, bool]]:
-        """``(state, accepting seen)`` after ``{}^m`` from ``q``, any ``m >= 0``."""
-        hit = self._closure.get(q)
-        if hit is None:
-            acc = self.nba.accepting
-            hit, todo = {(q, False)}, [(q, False)]
-            while todo:
-                p, seen = todo.pop()
-                for d in self.nba.post(p, self.empty):
-                    nxt = (d, seen or d in acc)
-                    if nxt not in hit:
-                        hit.add(nxt)
-                        todo.append(nxt)
-            self._closure[q] = hit
-        return hit
-
-    def moves(self):
-        """Key edges ``(u, v, cost, word, m_any)`` (``v`` may be DWELL)."""
-        rb = self.rb
-        for u in self.keys:
-            d = rb.tree(u)[0]
-            for v in self.keys:
-                word = rb.atoms_at(v)
-                if v != u and np.isfinite(d[v]):
-                    yield u, v, float(d[v]), word, True
-            stay = rb.stay_cost(u)
-            if stay is not None:
-                yield u, u, float(stay), rb.atoms_at(u), False
-            out_in = self._out_and_back(u)
-            if out_in is not None:
-                yield u, u, out_in, rb.atoms_at(u), True
-            free = np.where(rb.labelled, np.inf, d)
-            if u == self.start and not rb.labelled[u]:
-                free[u] = 0.0
-            else:
-                free[u] = np.inf
-            if np.isfinite(free.min()):
-                yield u, self.DWELL, float(free.min()), self.empty, True
-
-    def _out_and_back(self, u: int) -> float | None:
-        src, dst, cost = self.rb._moves
-        free = ~self.rb.labelled
-        out = cost[(src == u) & free[dst]]
-        back = cost[(dst == u) & free[src]]
-        if not len(out) or not len(back):
-            return None
-        return float(out.min() + back.min())
-
-    def product(self) -> tuple[list[int], dict]:
-        """Initial nodes and edges ``(x, y, accepting, through unlabelled
-        regions) -> cost`` (the cheapest of each) of the key graph times the
-        automaton."""
-        nq = self.nba.num_states
-        slot = {u: k for k, u in enumerate(self.keys)}
-        slot[self.DWELL] = len(self.keys)
-        edges: dict[tuple[int, int, bool, bool], float] = {}
-
-        def add(x, y, c, acc, inner=False):
-            key = (x, y, acc, inner)
-            if c < edges.get(key, np.inf):
-                edges[key] = c
-
-        for u, v, c, word, m_any in self.moves():
-            for q in range(nq):
-                for d, seen in self.after(q, word, m_any):
-                    add(slot[u] * nq + q, slot[v] * nq + d, c, seen, m_any)
-        dwell = slot[self.DWELL] * nq
-        for q in range(nq):
-            for d in self.nba.post(q, self.empty):
-                add(dwell + q, dwell + d, 0.0, d in self.nba.accepting)
-        first = self.rb.atoms_at(self.start)
-        init = [slot[self.start] * nq + d for q in self.nba.initial
-                for d in self.nba.post(q, first)]
-        return init, edges
-
-    def cheapest(self, alpha: float) -> float | None:
-        """The cheapest lasso's ``prefix + alpha * cycle`` here: over entry
-        nodes ``z``, the way to ``z`` plus ``alpha`` times the cheapest
-        closed walk from ``z`` through an accepting edge; ``None`` if none."""
-        init, edges = self.product()
-        n = (len(self.keys) + 1) * self.nba.num_states
-        if not init:
-            return None
-        dense = np.full((n, n), np.inf)
-        for (x, y, _, _), c in edges.items():
-            dense[x, y] = min(dense[x, y], c)
-        dist = csgraph.shortest_path(csgraph.csgraph_from_dense(dense,
-                                                                null_value=np.inf),
-                                     method="D")
-        np.fill_diagonal(dist, 0.0)
-        reach = dist[init].min(axis=0)
-        walk = np.full(n, np.inf)  # cheapest accepting closed walk through z
-        for (x, y, acc, _), c in edges.items():
-            if acc:
-                np.minimum(walk, dist[:, x] + c + dist[y, :], out=walk)
-        best = float((reach + _times(alpha, walk)).min())
-        for (x, y, acc, inner), c in edges.items():
-            if inner:
-                best = min(best, _entered_inside(
-                    reach[y], c, alpha,
-                    dist[y, x] if acc else max(dist[y, x], walk[y] - c)))
-        return best if np.isfinite(best) else None
-
-
-def _entered_inside(reach: float, c: float, alpha: float, rest: float) -> float:
-    """A bound on a lasso whose cycle is entered inside a key edge ``x -> y``
-    of cost ``c`` (at an unlabelled region), ``reach`` the cheapest way to
-    ``y`` and ``rest`` a bound on the cycle's way from ``y`` back to ``x``: the
-    prefix and the cycle's part up to ``y`` reach ``y`` (so they cost at least
-    ``reach``), and the cycle costs at least ``c + rest``."""
-    if alpha >= 1:
-        return reach + (alpha - 1) * c + alpha * rest
-    return _times(alpha, reach + rest)
-
-
-def _times(alpha: float, x):
-    """``alpha * x`` with ``0 * inf = inf`` (no cycle is still no lasso)."""
-    return np.where(np.isinf(x), np.inf, alpha * np.where(np.isinf(x), 0, x))
+    Every run of the robot maps onto a run here step by step, reading the
+    same letters at no more cost: a move or a stay between key regions is
+    one here; a way from ``u`` through regions of no proposition to ``v``
+    enters ``> v`` (at the cost of ``u``'s cheapest move to such a region),
+    stays there (free) and leaves for ``v`` (at the cost of the cheapest move
+    into ``v`` from one) in as many steps. A region stands for where the run
+    goes next, not where it came from, so a lasso of the robot maps to a
+    lasso here with the same prefix and cycle lengths, even one whose cycle
+    starts on such a way; the optimum here bounds what the robot pays. (What
+    a way costs between its first and its last move is not counted: charged
+    on entering, by where it came from, it would break that mapping.)"""
+    rb = Robot(problem, robot, {p: problem.ap_regions(p)[1] for p in props},
+               frozenset())
+    w = problem.wts[robot]
+    start = rb.index[w.initial]
+    keys = sorted({start} | set(np.flatnonzero(rb.labelled).tolist()))
+    name = {u: f"key:{u}" for u in keys}
+    labels: dict[Region, frozenset[str]] = {name[u]: w.places(rb.regions[u])
+                                            for u in keys}
+    free = ~rb.labelled
+    moves: list[tuple[str, str, float]] = []
+    for u in keys:
+        for c, v in rb.neighbours(u):
+            if v in name:
+                moves.append((name[u], name[v], c))
+        stay = rb.stay_cost(u)
+        if stay is not None:
+            moves.append((name[u], name[u], stay))
+        out = [c for c, x in rb.neighbours(u) if free[x]]
+        if out:
+            moves += [(name[u], f"way:>{v}", min(out)) for v in [*keys, None]]
+    ends: list[int | None] = [*keys, None]
+    for end in ends:
+        via = f"way:>{end}"
+        moves.append((via, via, 0.0))
+        if end is None:
+            continue
+        into = [c for c, x in rb.neighbours_into(end) if free[x]]
+        if into:
+            moves.append((via, name[end], min(into)))
+    regions = tuple(dict.fromkeys([name[start], *name.values(),
+                                   *(m[0] for m in moves), *(m[1] for m in moves)]))
+    return WTS(regions, name[start], tuple(dict.fromkeys(moves)), labels)
 
 
 def lower_bound(problem: Problem, alpha: float, limits: Limits = NO_LIMITS,

@@ -133,6 +133,12 @@ class Robot:
                                             strict=True))
         return hit
 
+    def neighbours_into(self, q: int) -> list[tuple[float, int]]:
+        """``(cost, region)`` of the moves into ``q`` from other regions."""
+        src, dst, cost = self._moves
+        at = np.flatnonzero((dst == q) & self.allowed[src])
+        return sorted(zip(cost[at].tolist(), src[at].tolist(), strict=True))
+
     def stay_cost(self, q: int) -> float | None:
         r = self.regions[q]
         return self.wts.cost(r, r)
