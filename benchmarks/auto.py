@@ -32,7 +32,7 @@ sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 from problems import random_problem  # noqa: E402
 
 import ltlsym  # noqa: E402
-from ltlsym.engine import engine_names  # noqa: E402
+from ltlsym.engines import engine_names  # noqa: E402
 from ltlsym.ltl.syntax import And, F, G, ap  # noqa: E402
 from ltlsym.model.builders import grid_wts, with_initial  # noqa: E402
 from ltlsym.model.collisions import Collisions  # noqa: E402

@@ -168,7 +168,7 @@ def run_one(engine: str, robots: int, n: int, options: dict) -> dict:
         target = api.objective(problem)
         nba = target.nba
     try:
-        from ltlsym.engine import engine_module
+        from ltlsym.engines import engine_module
     except ImportError:  # a --previous revision before the engine registry
         mod = __import__(f"ltlsym.{engine}.engine", fromlist=["solve"])
     else:
@@ -328,10 +328,10 @@ def previous_checkout(ref: str) -> str:
 
 def searching_engines() -> list[str]:
     """The default ``--engines``: every engine this source tree registers that
-    searches itself (``ltlsym.engine.engine_names(delegates=False, exact=True)``)."""
+    searches itself (``ltlsym.engines.engine_names(delegates=False, exact=True)``)."""
     if str(ROOT) not in sys.path:
         sys.path.insert(0, str(ROOT))
-    from ltlsym.engine import engine_names
+    from ltlsym.engines import engine_names
 
     return list(engine_names(delegates=False, exact=True))
 

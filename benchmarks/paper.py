@@ -139,7 +139,7 @@ def comparison(rows: list[dict]) -> str:
 def engines() -> tuple[str, ...]:
     """The engines of every row: each registered one that searches itself (the
     auto engine hands its problems to them)."""
-    from ltlsym.engine import engine_names
+    from ltlsym.engines import engine_names
 
     return engine_names(delegates=False, exact=True)
 

@@ -10,7 +10,7 @@ import logging
 import time
 from collections.abc import Mapping
 
-from .engine import DEFAULT_ENGINE, ENGINES, check_options, engine_module
+from .engines import DEFAULT_ENGINE, ENGINES, check_options, engine_module
 from .errors import ResourceLimit
 from .lazy import LazyCollisions
 from .limits import Limits, out_of_memory

@@ -13,7 +13,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from .engine import DEFAULT_ENGINE, engine_module
+from .engines import DEFAULT_ENGINE, engine_module
 from .limits import Limits
 from .ltl.syntax import AND, And, Formula
 from .model.wts import Group, Problem, phi_com

@@ -19,7 +19,7 @@ robots and regions costs a BDD exponential in them (a node per set of regions
 taken); the conflicts a plan actually meets are usually few.
 
 Each round's optimum is a lower bound of the next: an engine that takes a
-``cost_bound`` (``COST_BOUND``, :mod:`ltlsym.engine`) is given the last
+``cost_bound`` (``COST_BOUND``, :mod:`ltlsym.engines`) is given the last
 optimum, and solves again without it when the bound was too low.
 """
 
@@ -34,7 +34,7 @@ from .plan import Outcome
 
 
 class LazyCollisions:
-    """``engine`` (a module of the engine contract, :mod:`ltlsym.engine`)
+    """``engine`` (a module of the engine contract, :mod:`ltlsym.engines`)
     whose ``solve`` enforces collision rules on demand; ``nonempty`` and the
     rest are the engine's own."""
 

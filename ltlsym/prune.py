@@ -989,7 +989,7 @@ class Reduction:
 Oracle = Callable[[Problem], tuple[bool, "int | None"]]
 
 
-def reduce(problem: Problem, objective, oracle: Oracle, *,
+def grow_domains(problem: Problem, objective, oracle: Oracle, *,
            choice: str = PRUNE_OPTIONS["choice"],
            order: str = PRUNE_OPTIONS["order"], seed: int = PRUNE_OPTIONS["seed"],
            labels: str = PRUNE_OPTIONS["labels"],
@@ -1100,9 +1100,10 @@ def solve_pruned(problem: Problem, objective, engine, *, alpha, limits,
     try:
         with phase(log, "prune", f"{len(problem.robots)} robots, "
                                  f"{sum(map(len, problem.wts.values()))} regions"):
-            red = reduce(problem, objective, oracle, choice=choice, order=order,
-                         seed=seed, labels=labels, disjuncts=disjuncts, limits=limits,
-                         full_oracle=full_oracle if full_check else None)
+            red = grow_domains(problem, objective, oracle, choice=choice, order=order,
+                               seed=seed, labels=labels, disjuncts=disjuncts,
+                               limits=limits,
+                               full_oracle=full_oracle if full_check else None)
             reduced = restrict(problem, red.domains)
     except MemoryError:  # the engines' own are theirs to report
         raise out_of_memory(limits) from None

@@ -1,9 +1,9 @@
-"""The engine contract (ltlsym.engine): the checks every registered engine passes.
+"""The engine contract (ltlsym.engines): the checks every registered engine passes.
 
 As dd's BDD backends share one test module, every engine of
-``ltlsym.engine.ENGINES`` runs these checks: tests/test_engine_contract.py
+``ltlsym.engines.ENGINES`` runs these checks: tests/test_engine_contract.py
 parametrizes :data:`CHECKS` over the registry, so an engine registered with
-``ltlsym.engine.register`` is tested by that alone (tests/test_toy_engine.py
+``ltlsym.engines.register`` is tested by that alone (tests/test_toy_engine.py
 registers a brute-force one). A check takes the engine's registered name.
 
 The hand cases are robots on the line 1 - 2 - 3 (every move and every stay
@@ -23,7 +23,7 @@ from problems import tiny_problems
 from profiles import examples
 
 import ltlsym
-from ltlsym.engine import ENGINES, engine_module
+from ltlsym.engines import ENGINES, engine_module
 from ltlsym.errors import ResourceLimit
 from ltlsym.limits import Limits
 from ltlsym.ltl.parser import parse

@@ -29,7 +29,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("ltl", "files", "options"),          # LTL; input files; option checks
     ("automata", "model"),                # Büchi automata; wTSs, problems, specs
     ("objective", "transfer", "plan"),    # what the engines search for; plans
-    ("engine", "prune", "lazy", "quantize"),  # contract, registry; wrappers
+    ("engines", "prune", "lazy", "quantize"),  # contract, registry; wrappers
     ("explicit", "symbolic"),             # the exact engines
     ("events",),                          # plans with a bound, for large teams
     ("auto", "explain", "report", "mapviz"),  # one engine chosen; "no plan"
@@ -353,7 +353,8 @@ def test_pruning_defaults_are_written_once_in_prune_options():
     points take each option with its default."""
     names = set(prune.PRUNE_OPTIONS)
     found = option_defaults((PACKAGE / "prune.py").read_text(), names)
-    assert {f for f, _, _ in found} >= {"solve_pruned", "reduce", "initial_domains"}
+    assert {f for f, _, _ in found} >= {"solve_pruned", "grow_domains",
+                                        "initial_domains"}
     for fn, name, default in found:
         assert default == f"PRUNE_OPTIONS[{name!r}]", (fn, name, default)
     params = inspect.signature(prune.solve_pruned).parameters

@@ -20,7 +20,7 @@ from profiles import examples
 
 import ltlsym
 from ltlsym.api import objective
-from ltlsym.engine import engine_module, engine_names
+from ltlsym.engines import engine_module, engine_names
 from ltlsym.explicit.product import ap_bits, robot_moves, swap_filter
 from ltlsym.limits import Limits
 from ltlsym.ltl.syntax import And, G, Not, X, ap

@@ -1,4 +1,4 @@
-"""Every registered engine (ltlsym.engine.ENGINES) against the shared checks of
+"""Every registered engine (ltlsym.engines.ENGINES) against the shared checks of
 tests/engine_contract.py."""
 
 from __future__ import annotations

@@ -498,9 +498,9 @@ def test_the_command_and_the_library_refuse_in_the_same_words(paper, capsys, fla
 
 
 def test_engines_check_alpha_with_the_same_check():
-    from ltlsym import engine
+    from ltlsym import engines
 
-    assert engine.check_alpha is options.check_alpha
+    assert engines.check_alpha is options.check_alpha
 
 
 VALUES = st.one_of(st.none(), st.booleans(), st.integers(), st.floats(),

@@ -16,7 +16,7 @@ from problems import random_problem
 from profiles import examples
 
 from ltlsym.api import objective
-from ltlsym.engine import engine_module, exact_engines
+from ltlsym.engines import engine_module, exact_engines
 from ltlsym.lazy import LazyCollisions
 from ltlsym.limits import Limits
 from ltlsym.ltl.syntax import And, F, G, ap

@@ -22,7 +22,7 @@ from PIL import Image
 
 import ltlsym
 from ltlsym.cli import main
-from ltlsym.engine import exact_engines
+from ltlsym.engines import exact_engines
 from ltlsym.errors import SpecErrors
 from ltlsym.model import grid_wts, maps, validate_problem
 from ltlsym.model.maps import FREE, OCCUPIED, UNKNOWN

@@ -15,7 +15,7 @@ from problems import problems
 from profiles import examples
 
 from ltlsym import prune as P
-from ltlsym.engine import engine_module, engine_names
+from ltlsym.engines import engine_module, engine_names
 from ltlsym.limits import Limits
 from ltlsym.ltl.nnf import nnf
 from ltlsym.ltl.parser import parse
@@ -394,7 +394,7 @@ def test_loop_advances_k_then_n():
     assert (g.k, g.n) == (0, 3)
 
 
-def test_reduce_stops_as_soon_as_the_oracle_says_non_empty():
+def test_growth_stops_as_soon_as_the_oracle_says_non_empty():
     w = grid_wts(4, 4, 1)
     prob = Problem(("r",), {"r": w}, parse("G F r@4"))
     seen = []
@@ -404,16 +404,16 @@ def test_reduce_stops_as_soon_as_the_oracle_says_non_empty():
         seen.append(len(regions))
         return 11 in regions, None
 
-    red = P.reduce(prob, None, oracle)
+    red = P.grow_domains(prob, None, oracle)
     assert red.nonempty and 11 in red.domains["r"]
     assert red.initial_sizes == {"r": 4} and red.iterations == len(seen) - 1
     assert seen == list(range(4, 4 + len(seen)))
 
 
-def test_reduce_ends_full_when_the_oracle_never_agrees():
+def test_growth_ends_full_when_the_oracle_never_agrees():
     prob = Problem(("r", "g"), {"r": grid_wts(3, 3, 1), "g": line(5, start=3)},
                    parse("G F r@9 & G F g@5"))
-    red = P.reduce(prob, None, lambda reduced: (False, None))
+    red = P.grow_domains(prob, None, lambda reduced: (False, None))
     assert not red.nonempty
     assert {r: sorted(d) for r, d in red.domains.items()} == {
         "r": list(range(1, 10)), "g": list(range(1, 6))}

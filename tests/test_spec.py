@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from ltlsym.engine import engine_names
+from ltlsym.engines import engine_names
 from ltlsym.errors import InputError, ResourceLimit, SpecError, SpecErrors
 from ltlsym.limits import Limits
 from ltlsym.ltl.parser import parse

@@ -12,7 +12,7 @@ import pytest
 from engine_contract import CHECKS, check_hand_cases, hand_cases, registered
 
 import ltlsym
-from ltlsym.engine import ENGINES, engine_module, engine_names, register
+from ltlsym.engines import ENGINES, engine_module, engine_names, register
 from ltlsym.plan import Outcome
 
 

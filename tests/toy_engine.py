@@ -1,6 +1,6 @@
 """A toy engine: the cheapest bounded lasso by brute force (tests/bruteforce.py).
 
-It follows the engine contract (ltlsym.engine) and nothing else of ltlsym's
+It follows the engine contract (ltlsym.engines) and nothing else of ltlsym's
 engines: no product, no automaton for a split objective (``phi`` is evaluated
 on each lasso word; a user's automaton for the whole of ``phi`` is run on the
 word instead), lassos of at most ``max_prefix`` and ``max_cycle`` joint states.

@@ -190,15 +190,16 @@ def best_ba(tgba: TA) -> TA:
 
 
 @lru_cache(maxsize=1 << 16)
-def is_suspendable(f: Formula) -> bool:
-    """Is ``f`` prefix-independent: ``G F a``, ``F G a`` or and/or of such
-    (it holds at every position or at none)."""
+def is_gf_fg_combination(f: Formula) -> bool:
+    """Is ``f`` an and/or of ``G F a`` and ``F G a`` (under any further ``G``
+    or ``F``): prefix-independent by its shape, it holds at every position or
+    at none."""
     if f.op in (S.AND, S.OR):
-        return all(is_suspendable(a) for a in f.args)
+        return all(is_gf_fg_combination(a) for a in f.args)
     if f.op in (S.GLOBALLY, S.FINALLY):
         inner = f.args[0].op
         return inner == (S.FINALLY if f.op == S.GLOBALLY else S.GLOBALLY) or \
-            is_suspendable(f.args[0])
+            is_gf_fg_combination(f.args[0])
     return False
 
 
@@ -213,7 +214,8 @@ _normal: dict[Formula, Formula] = {}
 
 def normalize(f: Formula) -> Formula:
     """Language-preserving rewrites of an NNF formula that shrink the automaton:
-    ``G (a & b) = G a & G b``; for a suspendable ``s``: ``X s = F s = G s = s``,
+    ``G (a & b) = G a & G b``; for an and/or ``s`` of ``G F``, ``F G``
+    (:func:`is_gf_fg_combination`): ``X s = F s = G s = s``,
     ``F (a & s) = F a & s``, ``G (a | s) = G a | s``, ``F (a | b) = F a | F b``
     (to expose those); ``G F (a & F b) =
     G F a & G F b`` and ``G F X a = G F a``, ``G X F a = G F a``. Memoised;
@@ -225,7 +227,7 @@ def normalize(f: Formula) -> Formula:
         for g in S.subformulas(f):
             if g not in _normal:
                 checkpoint()
-                is_suspendable(g)
+                is_gf_fg_combination(g)
                 _normal[g] = _normalize(g)
         return _normal[f]
     out = _normal[f] = _normalize(f)
@@ -237,7 +239,7 @@ def _normalize(f: Formula) -> Formula:
         return f
     args = tuple(normalize(a) for a in f.args)
     op = f.op
-    if op in (S.NEXT, S.FINALLY, S.GLOBALLY) and is_suspendable(args[0]):
+    if op in (S.NEXT, S.FINALLY, S.GLOBALLY) and is_gf_fg_combination(args[0]):
         return args[0]
     if op == S.GLOBALLY:
         a = args[0]
@@ -245,9 +247,9 @@ def _normalize(f: Formula) -> Formula:
             return normalize(S.And(*(S.G(b) for b in a.args)))
         if a.op == S.NEXT and _strip_next(a).op == S.FINALLY:
             return normalize(S.G(_strip_next(a)))
-        if a.op == S.OR and any(is_suspendable(b) for b in a.args):
-            rest = [b for b in a.args if not is_suspendable(b)]
-            susp = [b for b in a.args if is_suspendable(b)]
+        if a.op == S.OR and any(is_gf_fg_combination(b) for b in a.args):
+            rest = [b for b in a.args if not is_gf_fg_combination(b)]
+            susp = [b for b in a.args if is_gf_fg_combination(b)]
             return normalize(S.Or(S.G(S.Or(*rest)), *susp)) if rest else S.Or(*susp)
         if a.op == S.FINALLY:
             return _gf(a.args[0])
@@ -256,12 +258,12 @@ def _normalize(f: Formula) -> Formula:
         return normalize(S.W(args[0], S.Or(*rest)))  # a U (b | G a) = a W b
     if op == S.FINALLY:
         a = args[0]
-        if a.op == S.OR and any(b.op == S.AND and any(map(is_suspendable, b.args))
+        if a.op == S.OR and any(b.op == S.AND and any(map(is_gf_fg_combination, b.args))
                                 for b in a.args):
             return normalize(S.Or(*(S.F(b) for b in a.args)))
-        if a.op == S.AND and any(is_suspendable(b) for b in a.args):
-            rest = [b for b in a.args if not is_suspendable(b)]
-            susp = [b for b in a.args if is_suspendable(b)]
+        if a.op == S.AND and any(is_gf_fg_combination(b) for b in a.args):
+            rest = [b for b in a.args if not is_gf_fg_combination(b)]
+            susp = [b for b in a.args if is_gf_fg_combination(b)]
             return normalize(S.And(S.F(S.And(*rest)), *susp)) if rest else S.And(*susp)
     if op in (S.AND, S.OR):
         args = _weaken(op, args)
@@ -329,7 +331,7 @@ def _gf(a: Formula) -> Formula:
             core = _strip_next(b)
             if core.op == S.FINALLY:
                 pulled.append(_gf(core.args[0]))
-            elif is_suspendable(b):
+            elif is_gf_fg_combination(b):
                 pulled.append(b)
             else:
                 plain.append(b)

@@ -23,7 +23,7 @@ import logging
 import time
 from itertools import pairwise
 
-from ..engine import check_alpha
+from ..engines import check_alpha
 from ..errors import ResourceLimit, VerificationError
 from ..limits import NO_LIMITS, Limits
 from ..model.costs import close

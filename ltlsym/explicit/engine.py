@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-from ..engine import check_alpha
+from ..engines import check_alpha
 from ..limits import NO_LIMITS, Limits
 from ..ltl.syntax import And, atoms
 from ..model.collisions import constraints
@@ -24,8 +24,8 @@ from ..model.wts import Problem
 from ..objective import Objective, as_objective
 from ..plan import Outcome, canonical_plan
 from ..transfer import Profiles
-from .meet import MeetSearch
-from .meet import applies as meet_applies
+from .halves import MeetSearch
+from .halves import applies as meet_applies
 from .product import Product, ap_bits, build_product, compile_state
 from .search import CycleSearch, Fair, fair_cores, graph, mark_bits, shortest_from
 from .search import team_graph as _team_graph

@@ -126,7 +126,7 @@ def is_universal(f: Formula) -> bool:
     return False
 
 
-def is_suspendable(f: Formula) -> bool:
+def is_eventual_and_universal(f: Formula) -> bool:
     """Both eventual and universal: its truth ignores any finite prefix."""
     return is_eventual(f) and is_universal(f)
 
@@ -246,7 +246,7 @@ def _rewrite_unary(f: Formula) -> Formula:
     if a.op in (S.TRUE, S.FALSE):
         return a
     if op == S.NEXT:
-        return a if is_suspendable(a) else f
+        return a if is_eventual_and_universal(a) else f
     if op == S.FINALLY:
         if is_eventual(a):
             return a  # F e = e (also F F a = F a, F G F a = G F a)

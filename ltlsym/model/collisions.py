@@ -4,7 +4,7 @@ constraints the engines apply (docs/spec-format.md, ``collisions``).
 A rule (:class:`Collisions`) forbids joint states (vertex: two robots in one
 region) and joint steps (swap: two robots trading regions along an edge).
 :func:`constraints` is the step-constraint hook of the engine contract
-(:mod:`ltlsym.engine`): the state formula every joint state satisfies and the
+(:mod:`ltlsym.engines`): the state formula every joint state satisfies and the
 robot pairs that never swap, with :func:`step_allowed` the meaning of one
 joint step under them and :func:`trade` the one statement of a swap, which
 :func:`collision` (the verifier's check) and both engines' step constraints
@@ -103,7 +103,7 @@ class Constraints:
 
 def constraints(problem: Problem) -> Constraints:
     """The state and step constraints of ``problem.collisions``: the
-    step-constraint hook of the engine contract (:mod:`ltlsym.engine`), which
+    step-constraint hook of the engine contract (:mod:`ltlsym.engines`), which
     every engine applies to its product."""
     return Constraints(vertex_invariant(problem), tuple(swap_pairs(problem)))
 

@@ -10,7 +10,7 @@ search adds the ids of two transfer profiles (:mod:`ltlsym.symbolic.profiles`;
 none when the automaton accepts every word), single bits for the phase (has
 the prefix joined?) and the objective's marks, updated in place, each with a
 second copy (the marks of the other half of a cycle split in two,
-:mod:`ltlsym.symbolic.meet`), and tag bits numbering the cost classes of one
+:mod:`ltlsym.symbolic.halves`), and tag bits numbering the cost classes of one
 image. Automaton, phase and profile bits come first; robots follow in an order
 that keeps robots sharing a formula conjunct or a group adjacent, each mark
 right after the last of its robots.

@@ -15,7 +15,7 @@ import functools
 import logging
 import time
 
-from ..engine import check_alpha
+from ..engines import check_alpha
 from ..limits import NO_LIMITS, memory_room, out_of_memory
 from ..ltl.syntax import And
 from ..model.collisions import constraints
@@ -26,18 +26,18 @@ from .bdd import make_backend
 from .cycle import CycleSearch
 from .encoding import CUR, Encoding, mark_robots
 from .fixpoints import FixpointStats, fair_states, reachable
+from .halves import MeetSearch
 from .lasso import dijkstra, walk_back
-from .meet import MeetSearch
 from .relations import DEFAULT_CLUSTER_CLASSES, DEFAULT_CLUSTER_NODES, Transitions
 
 log = logging.getLogger(__name__)
 
 NAME = "symbolic"
 COST_BOUND = True
-"""``solve`` takes ``cost_bound`` (:mod:`ltlsym.engine`)."""
+"""``solve`` takes ``cost_bound`` (:mod:`ltlsym.engines`)."""
 COST_LAYERS = True
 """The searches walk one layer per distinct cost: real-valued costs go through
-:class:`ltlsym.quantize.CostGrid` (:mod:`ltlsym.engine`)."""
+:class:`ltlsym.quantize.CostGrid` (:mod:`ltlsym.engines`)."""
 OPTIONS = {"backend": None, "reorder": False, "robot_order": None,
            "cluster_nodes": DEFAULT_CLUSTER_NODES,
            "cluster_classes": DEFAULT_CLUSTER_CLASSES, "split": True}
@@ -46,7 +46,7 @@ OPTIONS = {"backend": None, "reorder": False, "robot_order": None,
 default :func:`~ltlsym.symbolic.encoding.robot_order`), ``cluster_nodes`` /
 ``cluster_classes`` (threshold clustering of the robots' relations),
 ``split`` (the cycle search split at its frozen state where that applies,
-:mod:`ltlsym.symbolic.meet`; off: the one-way search, for comparison)."""
+:mod:`ltlsym.symbolic.halves`; off: the one-way search, for comparison)."""
 
 
 def initial_states(enc: Encoding, keep):
@@ -209,7 +209,7 @@ def _bound_replaces_fair(m: _Model, objective: Objective, alpha) -> bool:
 def cheapest_cycle(m: _Model, prefix, fair, cores, alpha, limits, stats: dict,
                    clock: _Clock, cost_bound: float | None = None):
     """The entry ``(joint, q0)`` and the cycle of the optimum: the search split
-    at its frozen state where that applies (:mod:`ltlsym.symbolic.meet`, within
+    at its frozen state where that applies (:mod:`ltlsym.symbolic.halves`, within
     ``cost_bound``), else the one-way search (:mod:`ltlsym.symbolic.cycle`);
     ``None`` when a bound is given and neither finds a plan."""
     cycle = CycleSearch(m.enc, m.trans, m.objective, prefix, fair, cores, alpha, limits)

@@ -1,7 +1,7 @@
 """The explicit cycle search split at its frozen state: two halves that meet
 (docs/optimality.md, "Two halves that meet").
 
-The explicit counterpart of :mod:`ltlsym.symbolic.meet`, for few frozen
+The explicit counterpart of :mod:`ltlsym.symbolic.halves`, for few frozen
 states and few marks: per frozen state ``w``, one Dijkstra (scipy) from ``w``
 over the team graph with the marks seen so far (states ``(x, M)``), one
 against the moves, and per ``x`` the cheapest ``d(x) + F(x, M1) + B(x, M2)``
