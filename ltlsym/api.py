@@ -17,12 +17,12 @@ from .limits import Limits, out_of_memory
 from .ltl.parser import parse as _parse
 from .ltl.syntax import Formula
 from .model.spec import load_spec as _load_spec
-from .model.waypoints import world_steps
 from .options import (
     check_declared,
     check_solve_options,
     check_timeout,
 )
+from .outputs.waypoints import world_steps
 from .plan import Outcome, Result, verify, verify_bound
 from .progress import count_text, phase
 from .prune import PRUNE_OPTIONS, solve_pruned

@@ -1,6 +1,6 @@
 """The options of the public calls and of the command, checked in one place.
 
-``ltlsym.solve``, ``ltlsym.explain_unsat``, ``ltlsym.batch.run_batch`` and the
+``ltlsym.solve``, ``ltlsym.explain_unsat``, ``ltlsym.running.batch.run_batch`` and the
 ``ltlsym`` command take the same options; each is checked here, once, so that
 a script and the command refuse a value with the same words. A refusal is an
 :class:`~ltlsym.errors.OptionError` (an ``InputError`` and a ``ValueError``:

@@ -32,10 +32,10 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("engines", "prune", "lazy", "quantize"),  # contract, registry; wrappers
     ("explicit", "symbolic"),             # the exact engines
     ("events",),                          # plans with a bound, for large teams
-    ("auto", "explain", "report", "mapviz"),  # one engine chosen; "no plan"
-    ("api", "viz"),                       # the public calls; pictures
-    ("batch",),                           # many specs, in parallel
-    ("cli",),                             # the command line
+    ("auto", "explain", "outputs"),       # one engine chosen; "no plan";
+                                          # reports, pictures, waypoints
+    ("api",),                             # the public calls
+    ("running",),                         # many specs in parallel; the command line
     ("__main__", "__init__"),             # entry points
 )
 
@@ -69,11 +69,11 @@ DEFERRED = {("ltlsym.symbolic.encoding", "numpy"),
             ("ltlsym.model.spec.kinds", "ltlsym.model.spec.map"),
             ("ltlsym.prune", "scipy.sparse"),
             ("ltlsym.prune", "scipy.sparse.csgraph"),
-            ("ltlsym.cli", "ltlsym.viz"),
-            ("ltlsym.cli", "ltlsym.batch"),
-            ("ltlsym.cli", "ltlsym.model.maps"),
-            ("ltlsym.cli", "ltlsym.model.waypoints"),
-            ("ltlsym.cli", "importlib"),
+            ("ltlsym.running.cli", "ltlsym.outputs.viz"),
+            ("ltlsym.running.cli", "ltlsym.running.batch"),
+            ("ltlsym.running.cli", "ltlsym.model.maps"),
+            ("ltlsym.running.cli", "ltlsym.outputs.waypoints"),
+            ("ltlsym.running.cli", "importlib"),
             ("ltlsym.api", "ltlsym.automata.translate"),
             ("ltlsym.api", "ltlsym.automata.hoa"),
             ("ltlsym.api", "ltlsym.objective"),
@@ -319,7 +319,8 @@ def test_finds_imports_inside_functions(tmp_path):
     assert arrows["pkg.a"] == {"pkg.b"}
 
 
-@pytest.mark.parametrize("arrow, bad", [(("api", "cli"), True), (("cli", "api"), False),
+@pytest.mark.parametrize("arrow, bad", [(("api", "running"), True),
+                                        (("running", "api"), False),
                                         (("model", "automata"), True),
                                         (("prune", "model"), False)])
 def test_an_arrow_up_or_sideways_is_refused(arrow, bad):

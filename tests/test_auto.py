@@ -13,11 +13,11 @@ from profiles import examples
 
 import ltlsym
 from ltlsym import auto
-from ltlsym.cli import main
 from ltlsym.engines import engine_names
 from ltlsym.ltl.syntax import And, F, G, ap
 from ltlsym.model.builders import grid_wts, with_initial
 from ltlsym.model.wts import Problem
+from ltlsym.running.cli import main
 
 
 def visits(n: int, robots: int, grid: int) -> Problem:

@@ -20,8 +20,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from profiles import examples
 
-from ltlsym import batch
-from ltlsym.batch import (
+from ltlsym.errors import InputError
+from ltlsym.limits import Limits, enforced
+from ltlsym.running import batch
+from ltlsym.running.batch import (
     Progress,
     RowWriter,
     batch_exit_code,
@@ -31,8 +33,6 @@ from ltlsym.batch import (
     resolved,
     run_batch,
 )
-from ltlsym.errors import InputError
-from ltlsym.limits import Limits, enforced
 
 ROOT = Path(__file__).resolve().parent.parent
 SPECS = ROOT / "specs"
@@ -274,7 +274,7 @@ def test_progress_live_and_plain(spec_dirs):
 
 
 def cli(*args: str) -> list[str]:
-    return [sys.executable, "-m", "ltlsym.cli", "check", *args]
+    return [sys.executable, "-m", "ltlsym.running.cli", "check", *args]
 
 
 def count_lines(path: Path) -> int:
@@ -498,10 +498,10 @@ def test_verbose_logs_phases_with_seconds(tmp_path):
     run = check_cli(WALLED, str(SPECS / "oneway.yaml"), "-q", "-v", "-j", "2",
                     "--engine", ENGINE)
     assert run.returncode == 0, run.stderr
-    lines = [x for x in run.stderr.splitlines() if "ltlsym.batch: check:" in x]
+    lines = [x for x in run.stderr.splitlines() if "ltlsym.running.batch: check:" in x]
     assert len(lines) == 2 and all(x.rstrip().endswith(" s") for x in lines)
-    assert re.match(r"\s+\d+\.\d{3} s ltlsym\.batch: check: (walled|oneway): exit 0, "
-                    r"\d+\.\d{3} s$", lines[0])
+    assert re.match(r"\s+\d+\.\d{3} s ltlsym\.running\.batch: check: "
+                    r"(walled|oneway): exit 0, \d+\.\d{3} s$", lines[0])
     quiet = check_cli(WALLED, "-q")
     assert quiet.returncode == 0 and quiet.stderr == ""
 

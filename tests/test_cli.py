@@ -15,8 +15,8 @@ from pathlib import Path
 import pytest
 from conftest import cpu_seconds, ltlsym_argv, run_child, tmpfs
 
-from ltlsym import cli
-from ltlsym.cli import main
+from ltlsym.running import cli
+from ltlsym.running.cli import main
 
 SPECS = Path(__file__).resolve().parent.parent / "specs"
 EXPLICIT = ["--engine", "explicit", "--no-prune"]
@@ -552,7 +552,7 @@ def test_version_from_a_child():
     (2, 64, 3, 2), (2, 2, 3, 2), (4, 64, 3, 3), (1, 8, 3, 1)])
 def test_jobs_are_capped_at_the_cpus_with_a_warning(capsys, monkeypatch, cpus, jobs,
                                                     specs, workers):
-    from ltlsym import batch
+    from ltlsym.running import batch
 
     monkeypatch.setattr(batch, "available_cpus", lambda: cpus)
     paths = [PAPER, str(SPECS / "walled.yaml"), str(SPECS / "oneway.yaml")][:specs]
@@ -579,7 +579,7 @@ def _fake_executor(seen):
 
 
 def test_available_cpus_is_the_affinity_mask():
-    from ltlsym import batch
+    from ltlsym.running import batch
 
     assert batch.available_cpus() == len(os.sched_getaffinity(0))
 
@@ -609,6 +609,6 @@ def test_a_huge_bad_choice_is_echoed_short(capsys):
     (1e30, "1e+30"), (1.7976931348623157e308, "1.79769e+308"), (27.0, "27"),
     (2.0**53 - 1, str(2**53 - 1)), (2.5, "2.5"), (10**20, str(10**20))])
 def test_costs_print_without_fake_digits(cost, text):
-    from ltlsym.report import num
+    from ltlsym.outputs.report import num
 
     assert num(cost) == text

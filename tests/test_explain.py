@@ -66,7 +66,7 @@ def test_explain_through_the_api_and_the_json():
 
 
 def test_batch_row_carries_the_explanation(tmp_path):
-    from ltlsym.batch import format_rows, run_batch
+    from ltlsym.running.batch import format_rows, run_batch
 
     spec = tmp_path / "conflict.yaml"
     spec.write_text(textwrap.dedent("""\

@@ -487,7 +487,7 @@ def test_explain_unsat_checks_its_options(paper):
     ("--max-memory", "0", "max_memory", 0), ("--max-memory", "2X", "max_memory", "2X")])
 def test_the_command_and_the_library_refuse_in_the_same_words(paper, capsys, flag,
                                                               text, option, value):
-    from ltlsym.cli import main
+    from ltlsym.running.cli import main
 
     with pytest.raises(OptionError) as exc:
         ltlsym.solve(paper, **{option: value})
@@ -745,7 +745,7 @@ def png_size(path: Path) -> tuple[int, int]:
 
 
 def test_a_large_grid_is_drawn_coarse_within_the_caps(tmp_path):
-    from ltlsym import viz
+    from ltlsym.outputs import viz
 
     png = tmp_path / "x.png"
     run = run_cli(["plan", grid_spec(tmp_path, 100, 100), "--plot", png,

@@ -64,7 +64,7 @@ def run_limited(args: list[str], wall: float = 30.0, memory: int = 2048 * MB):
 
 
 def _cli(*argv: str, **kw):
-    return run_limited(["-m", "ltlsym.cli", *argv], **kw)
+    return run_limited(["-m", "ltlsym.running.cli", *argv], **kw)
 
 
 def _one_error(stderr: str) -> str:

@@ -21,12 +21,12 @@ from hypothesis import strategies as st
 from PIL import Image
 
 import ltlsym
-from ltlsym.cli import main
 from ltlsym.engines import exact_engines
 from ltlsym.errors import SpecErrors
 from ltlsym.model import grid_wts, maps, validate_problem
 from ltlsym.model.maps import FREE, OCCUPIED, UNKNOWN
-from ltlsym.model.waypoints import read_waypoints, world_steps, write_waypoints
+from ltlsym.outputs.waypoints import read_waypoints, world_steps, write_waypoints
+from ltlsym.running.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 MAPS = ROOT / "specs" / "maps"
@@ -610,7 +610,7 @@ def read_only_folder(tmp_path):
 @pytest.mark.parametrize("where", ["missing", "directory", "read-only"])
 def test_waypoints_that_cannot_be_written_are_refused_before_solving(
         capsys, tmp_path, monkeypatch, request, where):
-    from ltlsym import cli
+    from ltlsym.running import cli
 
     monkeypatch.setattr(cli.api, "solve", lambda *a, **k: pytest.fail("solved"))
     if where == "missing":
@@ -664,7 +664,7 @@ def test_check_runs_the_map_spec_with_both_engines(capsys):
 
 
 def test_the_plan_is_drawn_over_the_map_in_metres(patrol, tmp_path):
-    from ltlsym import viz
+    from ltlsym.outputs import viz
 
     result = ltlsym.solve(patrol, engine="explicit", prune=False)
     out = tmp_path / "patrol.png"
@@ -701,7 +701,7 @@ def _to_segment(p, a, b) -> float:
 
 
 def test_the_animation_fades_the_plan_not_the_map(patrol):
-    from ltlsym import viz
+    from ltlsym.outputs import viz
 
     result = ltlsym.solve(patrol, engine="explicit", prune=False)
 
@@ -724,7 +724,7 @@ def test_the_animation_fades_the_plan_not_the_map(patrol):
 
 
 def test_the_meeting_ring_is_the_map_cell(patrol):
-    from ltlsym import viz
+    from ltlsym.outputs import viz
 
     result = ltlsym.solve(patrol, engine="explicit", prune=False)
     film = viz.film(patrol, result)
@@ -743,7 +743,7 @@ def test_the_meeting_ring_is_the_map_cell(patrol):
 
 
 def test_the_map_image_shades_the_inflation():
-    from ltlsym import mapviz
+    from ltlsym.outputs import mapviz
 
     classes = np.zeros((5, 5), np.uint8)
     classes[2, 2] = OCCUPIED

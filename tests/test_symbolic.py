@@ -348,7 +348,7 @@ def test_negative_alpha_is_refused():
     ([], 0), (["--backend", "autoref", "--reorder"], 0),
     (["--timeout", "1e-9"], 3), (["--max-memory", "1K"], 3)])
 def test_cli_engine_flags(tmp_path, flags, code):
-    from ltlsym.cli import main
+    from ltlsym.running.cli import main
 
     spec = tmp_path / "line.yaml"
     spec.write_text("workspace:\n  regions: [a, b, c]\n  edges: [[a, b], [b, c]]\n"

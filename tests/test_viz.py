@@ -16,7 +16,7 @@ import pytest
 pytest.importorskip("matplotlib")
 
 import ltlsym  # noqa: E402
-from ltlsym import viz  # noqa: E402
+from ltlsym.outputs import viz  # noqa: E402
 
 SPECS = Path(__file__).resolve().parent.parent / "specs"
 ENGINE = "explicit"
@@ -461,7 +461,7 @@ def test_animation_gif_shows_every_step_and_rings_the_meetings(paper, tmp_path):
 
 
 def test_cli_plot_and_animate(tmp_path, capsys):
-    from ltlsym.cli import main
+    from ltlsym.running.cli import main
 
     png, gif = tmp_path / "p.png", tmp_path / "p.gif"
     code = main(["plan", str(SPECS / "relay.yaml"), "--engine", ENGINE,
@@ -569,7 +569,7 @@ def test_arrows_and_stays_are_spread_over_a_long_plan():
 
 
 def test_a_figure_over_the_artist_cap_is_refused(monkeypatch, tmp_path, capsys):
-    from ltlsym.cli import main
+    from ltlsym.running.cli import main
 
     monkeypatch.setattr(viz, "MAX_ARTISTS", 10)
     png = tmp_path / "p.png"
@@ -583,7 +583,7 @@ def test_a_figure_over_the_artist_cap_is_refused(monkeypatch, tmp_path, capsys):
 
 
 def test_an_animation_over_the_frame_cap_is_refused(monkeypatch, tmp_path, capsys):
-    from ltlsym.cli import main
+    from ltlsym.running.cli import main
 
     monkeypatch.setattr(viz, "MAX_FRAMES", 5)
     gif = tmp_path / "p.gif"

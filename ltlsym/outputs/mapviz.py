@@ -1,12 +1,12 @@
 """Pictures of map workspaces (docs/maps.md): the plan over the map image.
 
-:func:`draw_map` is the map case of :func:`ltlsym.viz.draw_workspace`: the
+:func:`draw_map` is the map case of :func:`ltlsym.outputs.viz.draw_workspace`: the
 image as map_server reads it (free white, occupied dark, unknown grey), the
 obstacles after inflation shaded, the cells that are not regions hatched
 faintly, the region grid faint, meeting regions, region ids (on small grids)
 and each place's name once. :func:`world_axes`, called at the end of a map
 panel, gives its axes in metres in the map frame; :func:`panel_size` its size.
-Robots' paths are drawn by ltlsym.viz at the region centres (the wTS layout's
+Robots' paths are drawn by ltlsym.outputs.viz at the region centres (the wTS layout's
 ``coords``).
 """
 
@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .model.maps import OCCUPIED, UNKNOWN, MapGrid, map_of
-from .model.wts import WTS, Region
+from ..model.maps import OCCUPIED, UNKNOWN, MapGrid, map_of
+from ..model.wts import WTS, Region
 
 FREE_RGB = (1.0, 1.0, 1.0)
 OCCUPIED_RGB = (0.25, 0.25, 0.25)
@@ -51,7 +51,7 @@ def map_rgb(grid: MapGrid, step: int = 1) -> np.ndarray:
 
 
 def grid_of(wts: WTS) -> MapGrid:
-    """The map of a map workspace (ltlsym.viz calls these for layout kind
+    """The map of a map workspace (ltlsym.outputs.viz calls these for layout kind
     ``"map"`` only)."""
     grid = map_of(wts)
     if grid is None:

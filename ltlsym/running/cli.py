@@ -24,17 +24,25 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import NoReturn
 
-from . import __version__, api, report
-from .errors import InputError, LtlsymError, OptionError, ResourceLimit, clip, clip_repr
-from .files import file_kind
-from .limits import Limits, enforced, out_of_memory, parse_size  # noqa: F401
-from .options import (
+from .. import __version__, api
+from ..errors import (
+    InputError,
+    LtlsymError,
+    OptionError,
+    ResourceLimit,
+    clip,
+    clip_repr,
+)
+from ..files import file_kind
+from ..limits import Limits, enforced, out_of_memory, parse_size  # noqa: F401
+from ..options import (
     check_alpha,
     check_cost_resolution,
     check_jobs,
     check_max_memory,
     check_timeout,
 )
+from ..outputs import report
 
 log = logging.getLogger(__name__)
 
@@ -315,7 +323,7 @@ def _check_pictures(args) -> None:
         return
     if importlib.util.find_spec("matplotlib") is None:
         raise InputError("plan pictures need matplotlib: pip install 'ltlsym[plot]'")
-    from . import viz
+    from ..outputs import viz
 
     viz.preload()
     if args.plot:
@@ -389,7 +397,7 @@ def _phase_seconds(stats: dict) -> str:
 
 def _check_waypoints(problem, path) -> None:
     """``--waypoints`` needs a robot on a map workspace (refused before solving)."""
-    from .model.maps import map_of
+    from ..model.maps import map_of
 
     if path and not any(map_of(problem.wts[r]) for r in problem.robots):
         raise InputError("--waypoints needs a map workspace (docs/maps.md)")
@@ -398,7 +406,7 @@ def _check_waypoints(problem, path) -> None:
 def _waypoints(problem, result, path) -> None:
     """``--waypoints FILE``: the plan's poses in the map frame (docs/maps.md),
     written whole or not at all."""
-    from .model.waypoints import write_waypoints
+    from ..outputs.waypoints import write_waypoints
 
     if result.plan is None:
         print("ltlsym: no plan, no waypoints written", file=sys.stderr)
@@ -411,9 +419,9 @@ def _waypoints(problem, result, path) -> None:
 
 
 def _pictures(problem, result, plot, animate, limits=None) -> None:
-    """``--plot`` / ``--animate``: the plan drawn by :mod:`ltlsym.viz` within
+    """``--plot`` / ``--animate``: the plan drawn by :mod:`ltlsym.outputs.viz` within
     ``limits``, each file written whole or not at all."""
-    from . import viz
+    from ..outputs import viz
 
     limits = limits or Limits()
     try:
@@ -463,7 +471,7 @@ def _limit_in(err: BaseException) -> ResourceLimit | None:
 
 
 def cmd_check(args) -> int:
-    """Every spec through :func:`ltlsym.batch.run_batch` (see docs/batch.md)."""
+    """Every spec through :func:`ltlsym.running.batch.run_batch` (see docs/batch.md)."""
     from .batch import (
         Progress,
         batch_exit_code,

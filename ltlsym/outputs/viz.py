@@ -47,10 +47,10 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ..errors import InputError
+from ..limits import NO_LIMITS, Limits, Ticker
+from ..model.wts import WTS, Problem, Region
 from . import mapviz
-from .errors import InputError
-from .limits import NO_LIMITS, Limits, Ticker
-from .model.wts import WTS, Problem, Region
 
 COLORS = ("#d62728", "#2ca02c", "#1f77b4", "#ff7f0e", "#9467bd", "#8c564b",
           "#e377c2", "#17becf", "#bcbd22", "#7f7f7f")
@@ -285,7 +285,7 @@ def draw_workspace(ax, wts: WTS, meet: set[Region],
     region ids, labels, and the axes' limits; coarse for large workspaces."""
     if _is_grid(wts):
         _draw_grid(ax, wts, meet, limits)
-    elif _is_map(wts):  # an occupancy grid map: ltlsym.mapviz
+    elif _is_map(wts):  # an occupancy grid map: ltlsym.outputs.mapviz
         mapviz.draw_map(ax, wts, meet)
     else:
         _draw_graph(ax, wts, meet, pos, unit, limits)

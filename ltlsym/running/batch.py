@@ -37,15 +37,15 @@ from pathlib import Path
 from types import SimpleNamespace
 from typing import Any, Literal
 
-from .api import DEFAULT_ENGINE, engine_module, solve
-from .errors import InputError, LtlsymError, ResourceLimit, clip
-from .explain import explain_unsat
-from .files import UnreadableFile, not_regular, read_regular, refusal
-from .limits import Limits, alarm, enforced
-from .model.costs import close
-from .model.spec import load_spec
-from .options import check_flag, check_solve_options, check_timeout
-from .report import sizes
+from ..api import DEFAULT_ENGINE, engine_module, solve
+from ..errors import InputError, LtlsymError, ResourceLimit, clip
+from ..explain import explain_unsat
+from ..files import UnreadableFile, not_regular, read_regular, refusal
+from ..limits import Limits, alarm, enforced
+from ..model.costs import close
+from ..model.spec import load_spec
+from ..options import check_flag, check_solve_options, check_timeout
+from ..outputs.report import sizes
 
 log = logging.getLogger(__name__)
 

@@ -1,11 +1,11 @@
 """Text rendering of plans and automata statistics for ``ltlsym plan`` and
-``ltlsym translate`` (``ltlsym check`` tables come from :mod:`ltlsym.batch`), so
-that ``ltlsym.cli`` stays argument parsing and exit codes.
+``ltlsym translate`` (``ltlsym check`` tables come from :mod:`ltlsym.running.batch`), so
+that ``ltlsym.running.cli`` stays argument parsing and exit codes.
 """
 
 from __future__ import annotations
 
-from .plan import Result
+from ..plan import Result
 
 EXACT = 2**53
 """Floats below this that are whole numbers print as the integer they are;

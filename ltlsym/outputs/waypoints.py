@@ -19,10 +19,10 @@ import yaml
 
 from ..errors import SpecError, SpecErrors
 from ..files import UnreadableFile, read_regular
-from .wts import map_of
+from ..model.wts import map_of
 
 if TYPE_CHECKING:  # the maps themselves (and numpy) only where a plan is on one
-    from .maps import MapGrid
+    from ..model.maps import MapGrid
 
 FORMAT = "ltlsym-waypoints/1"
 FRAME = "map"
