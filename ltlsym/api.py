@@ -10,19 +10,19 @@ import logging
 import time
 from collections.abc import Mapping
 
-from .engine import DEFAULT_ENGINE, ENGINES, check_options, engine_module
+from .engines import DEFAULT_ENGINE, ENGINES, check_options, engine_module
 from .errors import ResourceLimit
 from .lazy import LazyCollisions
 from .limits import Limits, out_of_memory
 from .ltl.parser import parse as _parse
 from .ltl.syntax import Formula
 from .model.spec import load_spec as _load_spec
-from .model.waypoints import world_steps
 from .options import (
     check_declared,
     check_solve_options,
     check_timeout,
 )
+from .outputs.waypoints import world_steps
 from .plan import Outcome, Result, verify, verify_bound
 from .progress import count_text, phase
 from .prune import PRUNE_OPTIONS, solve_pruned
