@@ -439,7 +439,7 @@ def paper():
     ({"explain": None}, "explain=None: explain must be True or False"),
     ({"lazy_collisions": 1}, "lazy_collisions=1: lazy_collisions must be True"),
     ({"engine": "fast"}, "engine='fast': unknown engine (choose from auto, "
-     "explicit, symbolic)"),
+     "events, explicit, symbolic)"),
     ({"engine": 3}, "engine=3: unknown engine")])
 def test_solve_refuses_a_bad_option_with_one_message(paper, kwargs, message):
     with pytest.raises(OptionError) as exc:

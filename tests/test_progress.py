@@ -50,7 +50,7 @@ if mode == "full":
     task = parse(f"G F ({team}) & G F r1@{rng.randrange(n)}")
     wts = {r: with_initial(base, i) for i, r in enumerate(names)}
     problem = Problem(tuple(names), wts, task)
-    result = ltlsym.solve(problem, prune=False, timeout=timeout)
+    result = ltlsym.solve(problem, engine="symbolic", prune=False, timeout=timeout)
 else:
     # no stay moves on a bipartite grid: r can never be at 1 twice in a row,
     # so Algorithm 1 grows region by region (the full check is off)
@@ -186,3 +186,12 @@ def test_relation_build_checks_the_limits():
         relations.combine(a, a, enc.bdd, Limits(0))
     with pytest.raises(ResourceLimit):
         relations.cluster_robots(enc, limits=Limits(0))
+
+
+def test_timeout_ends_the_events_search_with_a_plan_or_a_limit():
+    """The same team by default (auto: the events engine): within the limit
+    it returns a verified plan with a bound, or the limit (exit 3)."""
+    run = run_child([sys.executable, "-c", CHILD.replace(
+        'engine="symbolic", ', ''), "full", "8"], timeout=240)
+    assert run.code in (0, 3), run.err[-2000:]
+    assert run.seconds < 8 + SLACK
