@@ -254,8 +254,10 @@ def big_graph_spec(tmp_path, regions: int = 240_000) -> Path:
     # pruned, this one solves in about a second; the full model does not
     ("a 200x200 grid, full model", lambda tmp: grid_spec(tmp, 200, 200), 3,
      ["--no-prune"]),
+    # the symbolic engine (auto hands such a team to the events engine, which
+    # plans it within the 2 s)
     ("1,000 robots, full model", lambda tmp: grid_spec(tmp, 40, 40, robots=1000), 2,
-     ["--no-prune"]),
+     ["--no-prune", "--engine", "symbolic"]),
     ("a 7 MB spec", big_graph_spec, 1, []),
 ])
 def test_timeout_holds_in_every_phase(what, make, timeout, flags, tmp_path):
