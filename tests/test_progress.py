@@ -72,11 +72,13 @@ def started(err: str) -> list[str]:
 
 
 def test_timeout_ends_the_relation_build():
-    run = solve_child("full", 3)
+    # 8 s: the encoding before it takes 1-4 s on a loaded machine; the
+    # relation build, past 900 s
+    run = solve_child("full", 8)
     assert run.code == 3, run.err[-2000:]
-    assert "time limit of 3 s" in run.out
+    assert "time limit of 8 s" in run.out
     assert started(run.err)[-1].endswith("relation build: start, 100 robots")
-    assert run.seconds < 3 + SLACK
+    assert run.seconds < 8 + SLACK
 
 
 def test_timeout_ends_the_growth_loop_of_pruning():
