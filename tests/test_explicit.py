@@ -17,9 +17,9 @@ import ltlsym
 from ltlsym.api import objective
 from ltlsym.automata.nba import NBA, Cube, Edge, Guard
 from ltlsym.explicit import engine
-from ltlsym.ltl.syntax import F, G, ap
-from ltlsym.model.builders import graph_wts
-from ltlsym.model.wts import Problem
+from ltlsym.ltl.syntax import And, F, G, ap
+from ltlsym.model.builders import graph_wts, grid_wts
+from ltlsym.model.wts import Group, Problem
 from ltlsym.plan import verify
 
 SPECS = sorted(Path(__file__).resolve().parent.parent.glob("specs/*.yaml"))
@@ -73,6 +73,19 @@ def test_zero_cost_moves():
     problem = line(costs=(0, 0))
     out = engine.solve(problem, gf_nba("r@3"), alpha=1)
     assert out.plan.cost(1) == 0
+    verify(problem, out.plan)
+
+
+def test_zero_cost_plateau_is_walked_depth_first():
+    # every move and stay is free, so every bound is 0: breadth first the
+    # cycle search popped 18,924 entries of the plateau before closing one
+    wts = grid_wts(6, 6, 2, move_cost=0)
+    problem = Problem(("r1", "r2"), {"r1": wts, "r2": wts},
+                      F(And(ap("r2@10"), F(ap("r2@7")))),
+                      groups=(Group(("r2", "r1"), (6, 7)),), name="plateau")
+    out = ltlsym.solve(problem, engine="explicit", prune=False)
+    assert out.cost == 0 and out.stats["search_frozen"] == "mark 0"
+    assert out.stats["search_pops"] <= 50
     verify(problem, out.plan)
 
 

@@ -22,9 +22,11 @@ Moves cost ``alpha * w``. The search is A* with the robots' own shortest-path
 bounds (each robot's prefix from its start and its return to its region of the
 frozen state, through the regions where the required marks not yet set can be
 set): the first bound that reaches the best closed lasso ends it, ties on
-``J`` going to the cheaper cycle. Only joint states of the product's fair cores
-lie on accepted cycles, and only fair states (those reaching a core) can be
-entries.
+``J`` going to the cheaper cycle. Among entries equal on both, those past
+the join (phase 2) go first, the newest first: on zero-cost moves every bound
+is 0, and breadth first the search would pop the whole plateau before it
+closed a cycle. Only joint states of the product's fair cores lie on accepted
+cycles, and only fair states (those reaching a core) can be entries.
 """
 
 from __future__ import annotations
@@ -376,6 +378,7 @@ class Lasso:
 
 
 NO_Q = -1  # phase 1: the prefix has not joined yet
+PHASE_1 = 1 << 62  # ties: phase-1 entries after every phase-2 one
 
 
 class CycleSearch:
@@ -406,6 +409,7 @@ class CycleSearch:
         self.g_best: dict = {}
         self.parent: dict = {}
         self.heap: list = []
+        self.seq = 0
         self.to_w: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     def _entries(self) -> dict[int, list[tuple[float, int, int]]]:
@@ -504,7 +508,7 @@ class CycleSearch:
                 top = heap[0][:2]
             if not heap:
                 break
-            f, fc, g, c, first, key = heapq.heappop(heap)
+            f, fc, _, g, c, first, key = heapq.heappop(heap)
             if _done(f, fc, self.best):
                 break
             if (g, c) > self.g_best[key]:
@@ -524,8 +528,18 @@ class CycleSearch:
         if (g, c) < self.g_best.get(key, (math.inf, math.inf)):
             self.g_best[key] = (g, c)
             self.parent[key] = up
-            heapq.heappush(self.heap, (f, fc, g, c, True, key))
+            heapq.heappush(self.heap, (f, fc, self._tie(key[2] != NO_Q), g, c, True,
+                                       key))
             self.stats["pushes"] += 1
+
+    def _tie(self, joined: bool) -> int:
+        """The order among open entries of equal ``(f, fc)``: phase 2 first
+        (only it closes a cycle), then the newest, so that a plateau of equal
+        bounds (zero-cost moves, an optimum of 0) is walked depth first to a
+        closing instead of breadth first through all of it. Exact whatever
+        the order: the stop (:func:`_done`) reads ``(f, fc)`` alone."""
+        self.seq += 1
+        return -self.seq if joined else PHASE_1 - self.seq
 
     def _join(self, key, g, c) -> None:
         """Phase 1 -> 2 at ``x``: the prefix joins here, at ``d(x, q0)``."""
@@ -564,7 +578,8 @@ class CycleSearch:
         later = f1[~now]
         later = later[later < cut]
         if len(later):
-            heapq.heappush(self.heap, (float(later.min()), c, g, c, False, key))
+            tie = self._tie(key[2] != NO_Q)
+            heapq.heappush(self.heap, (float(later.min()), c, tie, g, c, False, key))
         sel = np.flatnonzero(now & (f1 < cut))
         f2 = c2
         if alpha == 0 and len(sel):  # J is the prefix's: order ties by the cycle
