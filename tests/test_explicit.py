@@ -17,7 +17,7 @@ import ltlsym
 from ltlsym.api import objective
 from ltlsym.automata.nba import NBA, Cube, Edge, Guard
 from ltlsym.explicit import engine
-from ltlsym.ltl.syntax import And, F, G, ap
+from ltlsym.ltl.syntax import And, F, G, Not, U, ap
 from ltlsym.model.builders import graph_wts, grid_wts
 from ltlsym.model.wts import Group, Problem
 from ltlsym.plan import verify
@@ -86,6 +86,21 @@ def test_zero_cost_plateau_is_walked_depth_first():
     out = ltlsym.solve(problem, engine="explicit", prune=False)
     assert out.cost == 0 and out.stats["search_frozen"] == "mark 0"
     assert out.stats["search_pops"] <= 50
+    verify(problem, out.plan)
+
+
+def test_ties_on_j_are_settled_by_a_bound_on_the_whole_cycle():
+    # every move and stay costs 3, so many lassos tie on J = 21; ordered by the
+    # cycle walked so far alone, the search popped 1,416 entries to prove that
+    # none of them has a cycle cheaper than 30
+    grid = {r: grid_wts(3, 4, s, moves=8, move_cost=3)
+            for r, s in (("r1", 5), ("r2", 8))}
+    task = And(G(Not(ap("r2@10"))), G(Not(ap("r1@8"))), U(Not(ap("r2@11")), ap("r2@1")))
+    problem = Problem(("r1", "r2"), grid, task, groups=(Group(("r2", "r1"), (3,)),),
+                      alpha=0.5, name="ties")
+    out = ltlsym.solve(problem, engine="explicit", prune=False)
+    assert (out.cost, out.plan.suffix_cost) == (21, 30)
+    assert out.stats["search_pops"] <= 1300
     verify(problem, out.plan)
 
 

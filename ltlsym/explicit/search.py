@@ -392,6 +392,11 @@ class CycleSearch:
     open list with the next bound among the rest, so that the many successors
     of a joint state (the product of the robots' moves) that would never be
     popped are never stored.
+
+    Open entries are ordered by ``(f, fc)``: ``f`` a bound on ``J``, ``fc``
+    one on the cost of the whole cycle (the walk so far and a bound on the
+    rest), so that among lassos of equal ``J`` the cheaper cycle wins and the
+    search stops as soon as no open entry can still tie with a cheaper one.
     """
 
     def __init__(self, prod: Product, team: Team, objective: Objective,
@@ -552,7 +557,8 @@ class CycleSearch:
         for dv, q0, p in entries:
             f = g + dv + h
             if f < self.best[0] + slack(self.best[0]):
-                self._push(f, c, g + dv, c, (x, w, q0, p1, self.identity, marks),
+                fc = c + h / self.alpha if self.alpha > 0 else c
+                self._push(f, fc, g + dv, c, (x, w, q0, p1, self.identity, marks),
                            ("join", key, p))
 
     def _expand(self, key, g, c, level, first) -> None:
@@ -581,8 +587,10 @@ class CycleSearch:
             tie = self._tie(key[2] != NO_Q)
             heapq.heappush(self.heap, (float(later.min()), c, tie, g, c, False, key))
         sel = np.flatnonzero(now & (f1 < cut))
-        f2 = c2
-        if alpha == 0 and len(sel):  # J is the prefix's: order ties by the cycle
+        f2 = c2  # ties on J go to the cheaper cycle: bound all of the cycle
+        if len(sel) and joined and alpha > 0:  # h is alpha times the way back
+            f2 = c2 + h / alpha
+        elif len(sel):
             f2 = c2 + self.bounds.rest(team.regs[:, ys], team.regs[:, w],
                                        obj.required & ~m2, scale=1.0)
         step = self._stepper(joined)
