@@ -50,6 +50,7 @@ from .product import Product, compile_state, joint_post
 CHECK_EVERY = 4096
 DETOUR_REGIONS = 2000  # robots with more regions get no detour bounds (n^2 memory)
 TEAM_TABLES = 64  # frozen states up to this many get team-level distance tables
+MOVES_KEPT = 1 << 16  # the moves and bounds of this many (x, w, marks, phase) kept
 
 
 def graph(prod: Product, reverse: bool = False) -> csr_matrix:
@@ -415,6 +416,7 @@ class CycleSearch:
         self.parent: dict = {}
         self.heap: list = []
         self.seq = 0
+        self.moves: dict[tuple, tuple] = {}
         self.to_w: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     def _entries(self) -> dict[int, list[tuple[float, int, int]]]:
@@ -565,19 +567,14 @@ class CycleSearch:
         """Push the successors of ``key`` whose bound is ``level`` (and, on the
         first expansion, close the cycles back to ``w``); re-queue ``key`` at
         the next bound."""
-        team, alpha, obj = self.team, self.alpha, self.obj
+        team, alpha = self.team, self.alpha
         x, w, q0, p1, p2, marks = key
-        lo, hi = team.indptr[x], team.indptr[x + 1]
-        ys, ws = team.succ[lo:hi], team.cost[lo:hi]
-        m2 = marks | team.marks[ys]
-        ok = (m2 & obj.forbidden) == 0
-        ys, ws, m2 = ys[ok], ws[ok], m2[ok]
-        c2, g2 = c + ws, g + alpha * ws
         joined = q0 != NO_Q
+        ys, ws, m2, h, cyc = self._moves(x, w, marks, joined)
+        c2, g2 = c + ws, g + alpha * ws
         if first and joined:
             for k in np.flatnonzero(ys == w).tolist():
                 self._close(key, int(ys[k]), int(m2[k]), g2[k], c2[k])
-        h = self._bound(team.regs[:, ys], ys, w, obj.required & ~m2, joined)
         f1 = g2 + h
         cut = self.best[0] + slack(self.best[0])
         now = f1 <= level + slack(level)
@@ -587,17 +584,40 @@ class CycleSearch:
             tie = self._tie(key[2] != NO_Q)
             heapq.heappush(self.heap, (float(later.min()), c, tie, g, c, False, key))
         sel = np.flatnonzero(now & (f1 < cut))
-        f2 = c2  # ties on J go to the cheaper cycle: bound all of the cycle
-        if len(sel) and joined and alpha > 0:  # h is alpha times the way back
-            f2 = c2 + h / alpha
-        elif len(sel):
-            f2 = c2 + self.bounds.rest(team.regs[:, ys], team.regs[:, w],
-                                       obj.required & ~m2, scale=1.0)
+        f2 = c2 + cyc  # ties on J go to the cheaper cycle: bound all of it
         step = self._stepper(joined)
         for k, a in zip(sel.tolist(), team.letter[ys[sel]].tolist(), strict=True):
             na, nb = step(p1, p2, a)
             k2 = (int(ys[k]), w, q0, na, nb, int(m2[k]))
             self._push(float(f1[k]), float(f2[k]), float(g2[k]), float(c2[k]), k2, key)
+
+    def _moves(self, x: int, w: int, marks: int, joined: bool) -> tuple:
+        """The moves out of ``x`` the marks allow, as ``(ys, costs, marks
+        after, h, cycle bound)``: ``h`` the bound on ``J`` still to pay from
+        each ``y``, the cycle bound one on the cycle's cost from there back to
+        ``w``. They depend on ``(x, w, marks, phase)`` alone, not on the
+        profiles or the join, so they are kept for the keys that share them
+        (at most ``MOVES_KEPT``)."""
+        memo = (x, w, marks, joined)
+        hit = self.moves.get(memo)
+        if hit is not None:
+            return hit
+        team, obj = self.team, self.obj
+        lo, hi = team.indptr[x], team.indptr[x + 1]
+        ys, ws = team.succ[lo:hi], team.cost[lo:hi]
+        m2 = marks | team.marks[ys]
+        ok = (m2 & obj.forbidden) == 0
+        ys, ws, m2 = ys[ok], ws[ok], m2[ok]
+        regs, unmet = team.regs[:, ys], obj.required & ~m2
+        h = self._bound(regs, ys, w, unmet, joined)
+        if joined and self.alpha > 0:  # h is alpha times the way back
+            cyc = h / self.alpha
+        else:
+            cyc = self.bounds.rest(regs, team.regs[:, w], unmet, scale=1.0)
+        if len(self.moves) >= MOVES_KEPT:
+            self.moves.clear()
+        hit = self.moves[memo] = (ys, ws, m2, h, cyc)
+        return hit
 
     def _stepper(self, joined: bool):
         """``(p1, p2, letter) -> (p1', p2')``: the walk's profiles one letter on."""
