@@ -17,6 +17,7 @@ import ltlsym
 import ltlsym.events as events
 from ltlsym.errors import ResourceLimit
 from ltlsym.events import bound
+from ltlsym.events.search import Search
 from ltlsym.explicit import engine as explicit
 from ltlsym.limits import Limits
 from ltlsym.ltl.parser import parse
@@ -124,6 +125,22 @@ def test_the_bound_counts_what_only_the_team_forces():
     assert optimum(problem) == 12
     out = bounded(problem)
     check(problem, out, optimum(problem))
+
+
+def test_the_letter_of_a_configuration_is_computed_once(monkeypatch):
+    """Every macro-move from a node starts from its letter: the robots'
+    propositions are read once per configuration."""
+    w = graph_wts([1, 2, 3], [(1, 2, 2), (2, 3, 5)], 1)
+    problem = Problem(("r", "g"), {"r": w, "g": w}, parse("G F (r@3 & g@2)"))
+    search = Search(problem, problem_objective(problem), 1.0)
+    reads = []
+    atoms = search.team.atoms
+    monkeypatch.setattr(search.team, "atoms",
+                        lambda k, q: reads.append(k) or atoms(k, q))
+    x = (w.index[3], w.index[2])
+    assert search.letter(x) == {"r@3", "g@2"}
+    assert search.letter(x) == {"r@3", "g@2"} and reads == [0, 1]
+    assert search.lasso() is not None
 
 
 def test_a_free_proposition_keeps_its_negation():

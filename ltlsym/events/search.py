@@ -37,6 +37,7 @@ from .moves import Literals, Team
 log = logging.getLogger(__name__)
 
 Config = tuple[int, ...]
+LETTERS_KEPT = 1 << 16  # configurations whose letter is kept
 
 
 @dataclass(frozen=True)
@@ -102,6 +103,7 @@ class Search:
         self._by_robot: dict[Cube, dict | None] = {}
         self._memo: dict = {}
         self._posts: dict = {}
+        self._letters: dict[Config, frozenset[str]] = {}
         self.started = time.process_time()
         self.found = False  # a lasso is in hand: the time budget applies
         self.first: float | None = None  # CPU seconds the first lasso took
@@ -117,12 +119,19 @@ class Search:
 
     # --- letters and walks ------------------------------------------------
 
-    def letter(self, x: Config) -> set[str]:
-        """The propositions true at configuration ``x``."""
-        out: set[str] = set()
-        for k, q in enumerate(x):
-            out |= self.team.atoms(k, q)
-        return out
+    def letter(self, x: Config) -> frozenset[str]:
+        """The propositions true at configuration ``x``, kept per
+        configuration (a node's every macro-move starts from its letter; at
+        most ``LETTERS_KEPT`` of them)."""
+        hit = self._letters.get(x)
+        if hit is None:
+            out: set[str] = set()
+            for k, q in enumerate(x):
+                out |= self.team.atoms(k, q)
+            if len(self._letters) >= LETTERS_KEPT:
+                self._letters.clear()
+            hit = self._letters[x] = frozenset(out)
+        return hit
 
     def walk(self, x: Config, y: Config, states: frozenset, cycle: bool
              ) -> Walk | None:
@@ -133,7 +142,7 @@ class Search:
             return None
         self.stats["macro_moves"] += 1
         problem, team = self.problem, self.team
-        letter = self.letter(x)
+        letter = set(self.letter(x))
         prev, cost, marks = x, 0.0, 0
         for s in steps:
             for k in s.moved:
@@ -324,7 +333,7 @@ class Search:
     def _lasso(self, bound: float | None = None) -> Lasso | None:
         """The round of :meth:`lasso`, its clock started."""
         x0 = self.team.start()
-        word = frozenset(self.letter(x0))
+        word = self.letter(x0)
         if not self.invariant.holds(word):
             return None
         s0 = self.nba.post_set(self.nba.initial, word)
