@@ -12,6 +12,15 @@ engine's, and whether the answers agree (equal costs where both are proven
 optimal; ``lower_bound <= optimum <= cost`` where one carries a gap).
 Prints a table; writes ``benchmarks/results/auto.json``.
 
+An engine whose solve took under ``REPEAT_BELOW`` CPU seconds solves the
+instance ``REPEATS`` times in all, the engines taking turns, and its best time
+is kept (``cpu_runs`` holds them all), the garbage of the solves before
+collected first (untimed): most instances take a few milliseconds, where one
+run's time is mostly noise, and the first engine to solve a problem (``auto``,
+first in the row) also fills the caches the others then find warm (the wTSs'
+tables, the robots' distance tables): 1-5 ms that made ``auto`` look up to 1.6
+times slower than the very engine it ran.
+
     python benchmarks/auto.py                      # 40 random problems, chain 3-4
     python benchmarks/auto.py --seeds 100 --chain 3 4 5 --timeout 60
 """
@@ -19,6 +28,7 @@ Prints a table; writes ``benchmarks/results/auto.json``.
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import math
 import random
@@ -73,8 +83,16 @@ def chain_instance(robots: int, n: int = 12, seed: int = 1) -> Problem:
     return Problem(names, wts, task, groups=groups, name=f"chain-{robots}")
 
 
+REPEAT_BELOW = 1.0
+"""An engine whose first solve took less (CPU seconds) solves again ..."""
+REPEATS = 3
+"""... up to this many times in all, and its best time is kept."""
+
+
 def run(problem: Problem, engine: str, prune: bool, timeout: float) -> dict:
-    """One solve: status, cost, bound, CPU seconds, the engine auto chose."""
+    """One solve, the garbage of the ones before collected first (untimed):
+    status, cost, bound, CPU seconds, the engine auto chose."""
+    gc.collect()
     cpu = time.process_time()
     r = ltlsym.solve(problem, engine=engine, prune=prune, timeout=timeout)
     return {"engine": engine, "ran": r.engine, "status": r.status,
@@ -82,6 +100,20 @@ def run(problem: Problem, engine: str, prune: bool, timeout: float) -> dict:
             "lower_bound": r.lower_bound, "gap": r.gap,
             "cpu_s": time.process_time() - cpu,
             "choice": r.stats.get("engine_choice")}
+
+
+def solve_all(problem: Problem, prune: bool, timeout: float) -> list[dict]:
+    """Every engine's solve, in turns: the engines whose first solve took
+    less than ``REPEAT_BELOW`` solve again, up to ``REPEATS`` turns, and the
+    best time is kept (``cpu_runs``: every time)."""
+    first = [run(problem, e, prune, timeout) for e in ENGINES]
+    times = [[r["cpu_s"]] for r in first]
+    for _ in range(REPEATS - 1):
+        for r, ts in zip(first, times, strict=True):
+            if ts[0] < REPEAT_BELOW:
+                ts.append(run(problem, r["engine"], prune, timeout)["cpu_s"])
+    return [dict(r, cpu_s=min(ts), cpu_runs=ts)
+            for r, ts in zip(first, times, strict=True)]
 
 
 def agree(runs: list[dict]) -> bool:
@@ -102,12 +134,12 @@ def agree(runs: list[dict]) -> bool:
 
 
 def instance_row(name: str, problem: Problem, prune: bool, timeout: float) -> dict:
-    runs = [run(problem, e, prune, timeout) for e in ENGINES]
-    by = {r["engine"]: r for r in runs}
+    done = solve_all(problem, prune, timeout)
+    by = {r["engine"]: r for r in done}
     fastest = min(by[e]["cpu_s"] for e in SEARCHING)
     return {"instance": name, "robots": len(problem.robots),
             "joint_states": problem.nominal_regions, "pruned": prune,
-            "runs": runs, "agree": agree(runs),
+            "runs": done, "agree": agree(done),
             "auto_over_fastest": by["auto"]["cpu_s"] / max(fastest, 1e-3)}
 
 
