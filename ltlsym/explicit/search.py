@@ -584,12 +584,16 @@ class CycleSearch:
             tie = self._tie(key[2] != NO_Q)
             heapq.heappush(self.heap, (float(later.min()), c, tie, g, c, False, key))
         sel = np.flatnonzero(now & (f1 < cut))
+        if not len(sel):
+            return
         f2 = c2 + cyc  # ties on J go to the cheaper cycle: bound all of it
         step = self._stepper(joined)
-        for k, a in zip(sel.tolist(), team.letter[ys[sel]].tolist(), strict=True):
+        for y, m, a, fy, fcy, gy, cy in zip(
+                ys[sel].tolist(), m2[sel].tolist(), team.letter[ys[sel]].tolist(),
+                f1[sel].tolist(), f2[sel].tolist(), g2[sel].tolist(), c2[sel].tolist(),
+                strict=True):
             na, nb = step(p1, p2, a)
-            k2 = (int(ys[k]), w, q0, na, nb, int(m2[k]))
-            self._push(float(f1[k]), float(f2[k]), float(g2[k]), float(c2[k]), k2, key)
+            self._push(fy, fcy, gy, cy, (y, w, q0, na, nb, m), key)
 
     def _moves(self, x: int, w: int, marks: int, joined: bool) -> tuple:
         """The moves out of ``x`` the marks allow, as ``(ys, costs, marks
