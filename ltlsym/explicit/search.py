@@ -50,7 +50,7 @@ from .product import Product, compile_state, joint_post
 CHECK_EVERY = 4096
 DETOUR_REGIONS = 2000  # robots with more regions get no detour bounds (n^2 memory)
 TEAM_TABLES = 64  # frozen states up to this many get team-level distance tables
-MOVES_KEPT = 1 << 16  # the moves and bounds of this many (x, w, marks, phase) kept
+MOVES_KEPT = 1 << 19  # moves kept with their bounds (5 numbers each: 20 MB)
 
 
 def graph(prod: Product, reverse: bool = False) -> csr_matrix:
@@ -417,6 +417,7 @@ class CycleSearch:
         self.heap: list = []
         self.seq = 0
         self.moves: dict[tuple, tuple] = {}
+        self.moves_kept = 0
         self.to_w: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     def _entries(self) -> dict[int, list[tuple[float, int, int]]]:
@@ -601,7 +602,7 @@ class CycleSearch:
         each ``y``, the cycle bound one on the cycle's cost from there back to
         ``w``. They depend on ``(x, w, marks, phase)`` alone, not on the
         profiles or the join, so they are kept for the keys that share them
-        (at most ``MOVES_KEPT``)."""
+        (at most ``MOVES_KEPT`` moves in all)."""
         memo = (x, w, marks, joined)
         hit = self.moves.get(memo)
         if hit is not None:
@@ -618,8 +619,10 @@ class CycleSearch:
             cyc = h / self.alpha
         else:
             cyc = self.bounds.rest(regs, team.regs[:, w], unmet, scale=1.0)
-        if len(self.moves) >= MOVES_KEPT:
+        self.moves_kept += len(ys)
+        if self.moves_kept > MOVES_KEPT:
             self.moves.clear()
+            self.moves_kept = len(ys)
         hit = self.moves[memo] = (ys, ws, m2, h, cyc)
         return hit
 
