@@ -28,9 +28,12 @@ from __future__ import annotations
 import dataclasses
 import time
 
+from .cbs import Repair, conflict_free
+from .errors import ResourceLimit, VerificationError
 from .model.collisions import first_conflicts, merge_rules
+from .model.costs import close
 from .model.wts import Problem
-from .plan import Outcome
+from .plan import Outcome, Plan, verify
 
 
 class LazyCollisions:
@@ -38,8 +41,9 @@ class LazyCollisions:
     whose ``solve`` enforces collision rules on demand; ``nonempty`` and the
     rest are the engine's own."""
 
-    def __init__(self, engine):
+    def __init__(self, engine, search: bool = True):
         self.engine = engine
+        self.search = search
 
     def __getattr__(self, name):
         return getattr(self.engine, name)
@@ -47,31 +51,57 @@ class LazyCollisions:
     def solve(self, problem: Problem, objective, *, alpha, limits, **options
               ) -> Outcome:
         """The engine's optimal plan of ``problem``, the rules' conflicts
-        forbidden round by round; the rounds and conflicts go into the stats."""
+        forbidden round by round, each round's plan first given to
+        conflict-based search (:mod:`ltlsym.cbs`; with ``search``): a plan
+        found at the round's optimum is optimal. When a limit ends the rounds,
+        the cheapest plan the search found is returned with the last round's
+        optimum as its lower bound. The rounds, conflicts and searches go
+        into the stats."""
         if not problem.collisions:
             return self.engine.solve(problem, objective, alpha=alpha, limits=limits,
                                      **options)
-        enforced: list = []
-        started = time.perf_counter()
-        rounds = misses = 0
+        state = _Rounds(problem, time.perf_counter())
+        try:
+            return self._rounds(problem, objective, alpha, limits, options, state)
+        except ResourceLimit:
+            if state.best is None:
+                raise
+            return Outcome(state.best, state.stats(), lower_bound=state.low)
+
+    def _rounds(self, problem, objective, alpha, limits, options, state) -> Outcome:
         bound = None
         while True:
             limits.check()
-            rounds += 1
-            relaxed = dataclasses.replace(problem, collisions=merge_rules(enforced))
+            state.rounds += 1
+            relaxed = dataclasses.replace(problem,
+                                          collisions=merge_rules(state.enforced))
+            began = time.perf_counter()
             out = self._bounded(relaxed, objective, bound, alpha, limits, options)
             if out.stats.get("beyond_bound"):
-                misses += 1
+                state.misses += 1
                 out = self._bounded(relaxed, objective, None, alpha, limits, options)
             plan = out.plan
             found = [] if plan is None else first_conflicts(
                 problem, problem.collisions, plan.run() + plan.suffix[:1])
             if plan is None or not found:
-                out.stats.update(_stats(problem, enforced, rounds, started),
-                                 collision_bound_misses=misses)
+                out.stats.update(state.stats())
                 return out
-            enforced += dict.fromkeys(r for r in found if r not in enforced)
             bound = plan.cost(alpha)
+            state.low = max(state.low, bound if out.lower_bound is None
+                            else out.lower_bound)
+            if self.search and out.lower_bound is None:
+                seconds = max(SEARCH_SECONDS, 2 * (time.perf_counter() - began))
+                for wait in WAITS:
+                    if wait and state.best is not None:
+                        break
+                    state.searched(conflict_free(problem, objective, plan, alpha,
+                                                 limits, seconds, wait=wait), alpha)
+                if state.best is not None and state.best.cost(alpha) <= state.low:
+                    out = Outcome(state.best, dict(out.stats))
+                    out.stats.update(state.stats())
+                    return out
+            state.enforced += dict.fromkeys(r for r in found
+                                            if r not in state.enforced)
 
     def _bounded(self, problem, objective, bound, alpha, limits, options) -> Outcome:
         """The engine's solve, given ``bound`` if it takes one."""
@@ -80,6 +110,60 @@ class LazyCollisions:
             options["cost_bound"] = bound
         return self.engine.solve(problem, objective, alpha=alpha, limits=limits,
                                  **options)
+
+
+SEARCH_SECONDS = 5.0
+"""The least time each round gives conflict-based search (twice the round's
+own time when that is more)."""
+
+
+WAITS = (0, 1, 2)
+"""The searches on a round's plan: its own shape, then (while no plan is
+known) the team waiting one or two steps at the start first, which costs
+more but leaves the robots room to give way."""
+
+
+class _Rounds:
+    """What the rounds have found so far: the conflicts forbidden, the last
+    round's optimum (a lower bound), the cheapest plan the search found."""
+
+    def __init__(self, problem: Problem, started: float):
+        self.problem, self.started = problem, started
+        self.enforced: list = []
+        self.rounds = self.misses = 0
+        self.low: float = 0
+        self.best: Plan | None = None
+        self.search: dict = {"cbs_searches": 0, "cbs_nodes": 0, "seconds_cbs": 0.0}
+
+    def searched(self, repair: Repair, alpha: float) -> None:
+        """Take in one search's plan and statistics."""
+        self.search["cbs_searches"] += 1
+        self.search["cbs_nodes"] += repair.stats["cbs_nodes"]
+        self.search["seconds_cbs"] += repair.stats["seconds_cbs"]
+        self.search["cbs_result"] = repair.stats["cbs_result"]
+        plan = repair.plan
+        if plan is not None and not _valid(self.problem, plan):
+            self.search["cbs_rejected"] = self.search.get("cbs_rejected", 0) + 1
+            plan = None
+        if plan is not None and (self.best is None
+                                 or plan.cost(alpha) < self.best.cost(alpha)):
+            self.best = plan
+        if self.best is not None and close(self.best.cost(alpha), self.low):
+            self.low = self.best.cost(alpha)
+
+    def stats(self) -> dict:
+        return {**_stats(self.problem, self.enforced, self.rounds, self.started),
+                "collision_bound_misses": self.misses, **self.search}
+
+
+def _valid(problem: Problem, plan: Plan) -> bool:
+    """Whether ``plan`` passes the independent check (a search's plan that
+    does not is dropped, and counted)."""
+    try:
+        verify(problem, plan)
+    except VerificationError:
+        return False
+    return True
 
 
 def _stats(problem: Problem, enforced: list, rounds: int, started: float) -> dict:

@@ -29,6 +29,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("ltl", "files", "options"),          # LTL; input files; option checks
     ("automata", "model"),                # Büchi automata; wTSs, problems, specs
     ("objective", "transfer", "plan"),    # what the engines search for; plans
+    ("cbs",),                             # collision-free plans on one word
     ("engines", "prune", "lazy", "quantize"),  # contract, registry; wrappers
     ("explicit", "symbolic"),             # the exact engines
     ("events",),                          # plans with a bound, for large teams

@@ -1,0 +1,526 @@
+"""Collision-free plans by conflict-based search on one word
+(docs/optimality.md, "Collision rules by conflict-based search").
+
+An optimal plan of the relaxation (the problem without its collision rules)
+fixes a lasso shape, ``P`` prefix steps and a cycle of ``L``, and for each
+robot its *observation* at each time: the propositions of ``phi`` about that
+robot that hold there. A team run of the same shape in which every robot
+keeps its observation at every time has the relaxed plan's word, so it
+satisfies ``phi`` as that plan does; each robot's part of it is a path in
+the robot's time-expanded wTS, and the robots meet only through the rules.
+
+Conflict-based search (CBS; Sharon, Stern, Felner and Sturtevant, 2015) looks
+for such a run that keeps the rules. A node of its constraint tree forbids
+robots a region at a time, or a move at a time; each robot of the node takes a
+cheapest path under its constraints, with the fewest conflicts with the other
+robots' paths among the cheapest. The node's first conflict, a vertex or swap
+conflict on the prefix, the cycle or the cycle's closing step, branches into
+two children, one of the two robots giving way; nodes are expanded cheapest
+first. The first node without a conflict is the plan.
+
+Every run of the relaxation's shape costs at least the relaxation's optimum,
+which is a lower bound on the optimum under the rules: a plan found at that
+cost is optimal (:mod:`ltlsym.lazy` decides, and otherwise keeps the plan as
+an upper bound with that lower bound).
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import time
+from collections import deque
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+from .ltl.nnf import nnf
+from .ltl.semantics import holds
+from .ltl.syntax import AP, NOT, Formula, atoms
+from .model.wts import WTS, Problem, Region, split_ap
+from .objective import Objective
+from .plan import Plan, canonical_plan
+
+Vertex = tuple[int, Region]
+"""``(t, q)``: the robot is not in region ``q`` at time ``t``."""
+Move = tuple[int, Region, Region]
+"""``(t, a, b)``: the robot does not move ``a -> b`` on step ``t``."""
+
+
+@dataclass(frozen=True)
+class Shape:
+    """A lasso's times: ``0 .. length - 1``; ``prefix`` of them before the
+    cycle, whose closing step goes from time ``length - 1`` back to time
+    ``prefix``."""
+
+    prefix: int
+    length: int
+
+    def after(self, t: int) -> int:
+        """The time step ``t`` leads to (the closing step wraps to ``prefix``)."""
+        return t + 1 if t + 1 < self.length else self.prefix
+
+    def weight(self, t: int, alpha: float) -> float:
+        """The weight of step ``t`` in the plan's cost: 1 on the prefix,
+        ``alpha`` on the cycle."""
+        return 1 if t < self.prefix else alpha
+
+
+@dataclass(frozen=True)
+class Rule:
+    """What the rules forbid two given robots: sharing a region outside
+    ``vertex_exempt`` (``None``: no vertex rule), swapping along an edge
+    unless both regions are in one of ``swap_exempt``."""
+
+    vertex_exempt: frozenset | None
+    swap_exempt: tuple[frozenset, ...]
+
+    def shares(self, q: Region) -> bool:
+        """Whether two robots in ``q`` break the rule."""
+        return self.vertex_exempt is not None and q not in self.vertex_exempt
+
+    def swaps(self, a: Region, b: Region) -> bool:
+        """Whether two robots trading ``a`` and ``b`` break the rule."""
+        return a != b and any(not (a in e and b in e) for e in self.swap_exempt)
+
+
+def pair_rules(problem: Problem) -> dict[tuple[int, int], Rule]:
+    """The rule of each pair of robot indices ``i < j`` that a collision rule
+    covers: vertex exemptions intersected, swap rules side by side."""
+    slot = {r: k for k, r in enumerate(problem.robots)}
+    vertex: dict[tuple[int, int], frozenset] = {}
+    swap: dict[tuple[int, int], list] = {}
+    for rule in problem.collisions:
+        ids = sorted(slot[r] for r in rule.robots)
+        for i, j in itertools.combinations(ids, 2):
+            if rule.vertex:
+                vertex[i, j] = vertex[i, j] & rule.exempt if (i, j) in vertex \
+                    else rule.exempt
+            if rule.swap:
+                swap.setdefault((i, j), []).append(rule.exempt)
+    return {p: Rule(vertex.get(p), tuple(swap.get(p, ())))
+            for p in set(vertex) | set(swap)}
+
+
+@dataclass(frozen=True)
+class Conflict:
+    """Robots ``i`` and ``j`` break a rule at time ``t``: both in ``a`` (a
+    vertex conflict, ``b`` is ``None``) or trading ``a`` (``i``'s region) and
+    ``b`` on step ``t``."""
+
+    t: int
+    i: int
+    j: int
+    a: Region
+    b: Region | None = None
+
+    def constraints(self) -> tuple[tuple[int, Vertex | Move], ...]:
+        """The two ways out: robot ``i`` gives way, or robot ``j`` does."""
+        if self.b is None:
+            return (self.i, (self.t, self.a)), (self.j, (self.t, self.a))
+        return (self.i, (self.t, self.a, self.b)), (self.j, (self.t, self.b, self.a))
+
+
+def conflicts(tracks: Sequence[Sequence[Region]], shape: Shape,
+              rules: Mapping[tuple[int, int], Rule], first: bool = False
+              ) -> list[Conflict]:
+    """The conflicts of ``tracks`` (one region per robot and time) under
+    ``rules``, earliest first (only the first with ``first``)."""
+    out: list[Conflict] = []
+    for t in range(shape.length):
+        here: dict[Region, list[int]] = {}
+        moves: dict[tuple[Region, Region], list[int]] = {}
+        nxt = shape.after(t)
+        for k, track in enumerate(tracks):
+            here.setdefault(track[t], []).append(k)
+            moves.setdefault((track[t], track[nxt]), []).append(k)
+        for q, ks in here.items():
+            for i, j in itertools.combinations(ks, 2):
+                rule = rules.get((i, j))
+                if rule is not None and rule.shares(q):
+                    out.append(Conflict(t, i, j, q))
+        for (a, b), ks in moves.items():
+            for j in moves.get((b, a), ()) if a != b else ():
+                for i in ks:
+                    rule = rules.get((min(i, j), max(i, j)))
+                    if i < j and rule is not None and rule.swaps(a, b):
+                        out.append(Conflict(t, i, j, a, b))
+        if first and out:
+            return out[:1]
+    return out
+
+
+def _hops_to(wts: WTS, goals) -> dict[Region, int]:
+    """Fewest moves from each region to one of ``goals`` (breadth first on
+    the reversed moves)."""
+    dist = {g: 0 for g in goals}
+    queue = deque(dist)
+    while queue:
+        q = queue.popleft()
+        for p, _ in wts.pre(q):
+            if p not in dist:
+                dist[p] = dist[q] + 1
+                queue.append(p)
+    return dist
+
+
+def _cost_to(wts: WTS, goal: Region) -> dict[Region, float]:
+    """Cheapest cost from each region to ``goal`` (Dijkstra on the reversed moves)."""
+    dist: dict[Region, float] = {goal: 0}
+    heap: list = [(0, 0, goal)]
+    tie = itertools.count(1)
+    while heap:
+        d, _, q = heapq.heappop(heap)
+        if d > dist[q]:
+            continue
+        for p, c in wts.pre(q):
+            if d + c < dist.get(p, float("inf")):
+                dist[p] = d + c
+                heapq.heappush(heap, (d + c, next(tie), p))
+    return dist
+
+
+@dataclass
+class Walker:
+    """One robot's paths over ``shape``: its observation at each time ``t``
+    fits ``want[t]`` (``seen``: its observation in each region), and its
+    cycle enters each region set of ``visits`` at some time.
+
+    An observation fits when it differs only by propositions ``loose``
+    allows: ``loose[0]`` may be added (they occur in ``phi`` only
+    positively), ``loose[1]`` dropped (only negatively); ``phi`` in negation
+    normal form is monotone in each, so the team's word still satisfies it.
+    ``visits`` are the robot's own recurrence marks (a ``G F`` over its
+    propositions alone), which the cycle may meet at any time."""
+
+    wts: WTS
+    seen: Mapping[Region, frozenset]
+    want: tuple[frozenset, ...]
+    shape: Shape
+    alpha: float
+    loose: tuple[frozenset, frozenset] = (frozenset(), frozenset())
+    visits: tuple[frozenset, ...] = ()
+    _tables: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        self.cheapest = min((c for _, _, c in self.wts.moves), default=0)
+        fit: dict[frozenset, frozenset] = {}
+        for w in set(self.want):
+            fit[w] = frozenset(q for q in self.wts.regions
+                               if self._fits(w, self.seen[q]))
+        self.fit = [fit[w] for w in self.want]
+        self.waypoint = self._waypoints()
+        self.full = (1 << len(self.visits)) - 1
+
+    def _fits(self, want: frozenset, seen: frozenset) -> bool:
+        return want - seen <= self.loose[1] and seen - want <= self.loose[0]
+
+    def _waypoints(self) -> list[tuple[int, dict] | None]:
+        """For each time, the next later time whose observation requires a
+        proposition, and the fewest moves to a region that fits it (a
+        reachability cut)."""
+        out: list[tuple[int, dict] | None] = [None] * (self.shape.length + 1)
+        nxt = None
+        hops: dict[frozenset, dict] = {}
+        for t in range(self.shape.length - 1, -1, -1):
+            out[t] = nxt
+            w = self.want[t]
+            if w - self.loose[1]:
+                if w not in hops:
+                    hops[w] = _hops_to(self.wts, self.fit[t])
+                nxt = (t, hops[w])
+        return out
+
+    def mask(self, q: Region) -> int:
+        """The visits ``q`` makes."""
+        return sum(1 << k for k, v in enumerate(self.visits) if q in v)
+
+    def tables(self, entry: Region) -> tuple[dict, dict]:
+        """Fewest moves and cheapest cost from each region to ``entry``."""
+        if entry not in self._tables:
+            self._tables[entry] = (_hops_to(self.wts, [entry]),
+                                   _cost_to(self.wts, entry))
+        return self._tables[entry]
+
+    def best_path(self, banned: frozenset, crowd: Mapping[tuple, int],
+                  tries: int = 64) -> tuple[tuple[Region, ...], float] | None:
+        """A cheapest path over the shape from the start (its cycle back to
+        the region it starts in), avoiding ``banned`` (vertices and moves),
+        with the fewest entries of ``crowd`` (other robots' times and
+        regions, and their moves) among the cheapest; ``None`` if none was
+        found. The cycle's regions are tried in the order of the cheapest
+        prefix to them, at most ``tries`` of them that have a prefix."""
+        s = self.shape
+        start = self.wts.initial
+        if start not in self.fit[0] or (0, start) in banned:
+            return None
+        reached = self._layers({start: ((0, 0), (start,))}, 0, s.prefix, None,
+                               banned, crowd)
+        cycle_low = self.alpha * (s.length - s.prefix) * self.cheapest
+        best: tuple | None = None
+        order = sorted(reached.items(), key=lambda x: (x[1][0], repr(x[0])))
+        for e, (gc, path) in order[:tries]:
+            if best is not None and (gc[0] + cycle_low, gc[1]) >= best[0]:
+                break
+            back = self._layers({e: (gc, path)}, s.prefix, s.length, e, banned, crowd)
+            if e in back and (best is None or back[e][0] < best[0]):
+                best = back[e]
+        if best is None:
+            return None
+        return best[1][:s.length], best[0][0]
+
+    def _layers(self, sources: Mapping, t0: int, t1: int, target: Region | None,
+                banned: frozenset, crowd: Mapping[tuple, int]) -> dict:
+        """Cheapest (then least crowded) ways from ``sources`` (region ->
+        ((cost, crowding), regions so far)) at time ``t0`` to each region at
+        time ``t1``; a way to ``target`` (the cycle: ``t0`` is the prefix's
+        end) ends there after every visit."""
+        if t0 == t1:
+            return dict(sources)
+        cycle = target is not None
+        hops, cost_to = (self.tables(target) if target is not None
+                         else (None, {}))
+        best: dict[Region, tuple] = {}
+        tie = itertools.count()
+        heap = [(g, next(tie), t0, q, self.mask(q) if cycle else 0, g, path)
+                for q, (g, path) in sources.items()]
+        heapq.heapify(heap)
+        done: dict[tuple, tuple] = {}
+        while heap:
+            _, _, t, q, m, g, path = heapq.heappop(heap)
+            if done.get((t, q, m), g) < g:
+                continue
+            if t == t1:
+                if q not in best and (not cycle or m == self.full):
+                    best[q] = (g, path)
+                continue
+            for q2, c in self.wts.post(q):
+                if not self._allowed(t, q, q2, t1, target, banned, hops):
+                    continue
+                t2 = t + 1
+                m2 = m | self.mask(q2) if cycle else 0
+                g2 = (g[0] + c * self.shape.weight(t, self.alpha),
+                      g[1] + crowd.get((t, q2, q), 0)
+                      + (crowd.get((t2, q2), 0) if t2 < self.shape.length else 0))
+                key = (t2, q2, m2)
+                if key in done and done[key] <= g2:
+                    continue
+                done[key] = g2
+                f = (g2[0] + self._h(t2, q2, t1, cost_to), g2[1])
+                heapq.heappush(heap, (f, next(tie), t2, q2, m2, g2, path + (q2,)))
+        return best
+
+    def _allowed(self, t, q, q2, t1, target, banned, hops) -> bool:
+        """Whether the step ``(t, q) -> (t + 1, q2)`` keeps the constraints
+        and the observations, with a way to ``target`` at ``t1`` and to the
+        next waypoint in time."""
+        t2 = t + 1
+        if (t, q, q2) in banned:
+            return False
+        if t2 == self.shape.length:
+            return q2 == target
+        if (t2, q2) in banned or q2 not in self.fit[t2]:
+            return False
+        if hops is not None and hops.get(q2, t1 - t2 + 1) > t1 - t2:
+            return False
+        way = self.waypoint[t2]
+        return way is None or way[1].get(q2, way[0] - t2 + 1) <= way[0] - t2
+
+    def _h(self, t: int, q: Region, t1: int, cost_to) -> float:
+        """A lower bound on the cost from ``(t, q)`` to time ``t1``."""
+        weight = self.shape.weight(t, self.alpha)
+        return weight * max(cost_to.get(q, 0), (t1 - t) * self.cheapest)
+
+
+def polarity(f: Formula) -> tuple[frozenset, frozenset]:
+    """The propositions that occur in ``f``'s negation normal form only
+    positively, and those that occur only negatively."""
+    pos: set[str] = set()
+    neg: set[str] = set()
+    stack = [(nnf(f), False)]
+    while stack:
+        g, under_not = stack.pop()
+        if g.op == AP:
+            (neg if under_not else pos).add(str(g.name))
+        else:
+            stack.extend((a, g.op == NOT) for a in g.args)
+    return frozenset(pos - neg), frozenset(neg - pos)
+
+
+def observations(problem: Problem) -> list[dict[Region, frozenset]]:
+    """Each robot's observation in each of its regions: the propositions of
+    ``phi`` about it that hold there."""
+    out: list[dict[Region, set]] = [{q: set() for q in problem.wts[r].regions}
+                                    for r in problem.robots]
+    for name, k, regions in problem._ap_table:
+        for q in regions:
+            out[k][q].add(name)
+    return [{q: frozenset(v) for q, v in seen.items()} for seen in out]
+
+
+def tracks_of(plan: Plan, wait: int = 0) -> tuple[Shape, list[tuple[Region, ...]]]:
+    """The lasso's shape and each robot's region at each time (after ``wait``
+    steps at the start)."""
+    run = tuple(plan.run()[:1]) * wait + tuple(plan.prefix) + tuple(plan.suffix)
+    return (Shape(len(plan.prefix) + wait, len(run)),
+            [tuple(j[k] for j in run) for k in range(len(plan.robots))])
+
+
+@dataclass(frozen=True)
+class Node:
+    """A node of the constraint tree: the constraints of each robot, its
+    path and cost under them, and the number of conflicts left."""
+
+    cost: float
+    left: int
+    banned: tuple[frozenset, ...]
+    tracks: tuple[tuple[Region, ...], ...]
+    costs: tuple[float, ...]
+
+
+@dataclass
+class Repair:
+    """What the search found: a plan keeping the rules (or ``None``) and its
+    statistics."""
+
+    plan: Plan | None
+    stats: dict
+
+
+def crowd_of(tracks: Sequence[Sequence[Region]], shape: Shape, skip: int
+             ) -> dict[tuple, int]:
+    """How many robots other than ``skip`` are in each region at each time,
+    and make each move at each step."""
+    crowd: dict[tuple, int] = {}
+    for k, track in enumerate(tracks):
+        if k == skip:
+            continue
+        for t in range(shape.length):
+            for key in ((t, track[t]), (t, track[t], track[shape.after(t)])):
+                crowd[key] = crowd.get(key, 0) + 1
+    return crowd
+
+
+def conflict_free(problem: Problem, objective: Objective, plan: Plan, alpha: float,
+                  limits, seconds: float, max_nodes: int = 20_000, wait: int = 0
+                  ) -> Repair:
+    """A plan of ``problem`` with ``plan``'s shape that keeps
+    ``problem.collisions`` and satisfies ``phi`` as ``plan`` does (the
+    module's docstring), by conflict-based search within ``seconds`` (and
+    ``limits``) and ``max_nodes`` expanded nodes; its plan is ``None`` when
+    none was found. With ``wait``, the team first waits that many steps at
+    the start (the word then repeats its first letter: the caller verifies
+    the plan, and its cost is then above the relaxation's)."""
+    started = time.perf_counter()
+    shape, relaxed = tracks_of(plan, wait)
+    rules = pair_rules(problem)
+    walkers = _walkers(problem, objective, plan, shape, relaxed, alpha)
+    stats = {"cbs_nodes": 0,
+             "cbs_conflicts_relaxed": len(conflicts(relaxed, shape, rules))}
+    root = _root(walkers, relaxed, shape, rules)
+    if root is None:
+        return Repair(None, _done(stats, started, "no path"))
+    tie = itertools.count()
+    heap = [(root.cost, root.left, next(tie), root)]
+    while heap:
+        limits.check()
+        node = heapq.heappop(heap)[3]
+        stats["cbs_nodes"] += 1
+        found = conflicts(node.tracks, shape, rules, first=True)
+        if not found:
+            return Repair(_plan(problem, node.tracks, shape),
+                          _done(stats, started, "found"))
+        if stats["cbs_nodes"] >= max_nodes or time.perf_counter() - started > seconds:
+            return Repair(None, _done(stats, started, "budget"))
+        for k, ban in found[0].constraints():
+            child = _child(node, k, ban, walkers, shape, rules)
+            if child is not None:
+                heapq.heappush(heap, (child.cost, child.left, next(tie), child))
+    return Repair(None, _done(stats, started, "exhausted"))
+
+
+def _walkers(problem, objective, plan, shape, relaxed, alpha) -> list[Walker]:
+    """Each robot's :class:`Walker`: its observations along ``plan`` fixed
+    (up to the propositions ``phi`` is monotone in), except those of its own
+    recurrence marks, which its cycle need only visit."""
+    loose = polarity(problem.formula)
+    seen = observations(problem)
+    own = own_marks(problem, objective, plan)
+    out = []
+    for k, r in enumerate(problem.robots):
+        free = own.get(k, ((), frozenset()))
+        sees = {q: v - free[1] for q, v in seen[k].items()}
+        visits = tuple(frozenset(q for q in problem.wts[r].regions
+                                 if holds(f, (), (seen[k][q],))) for f in free[0])
+        out.append(Walker(problem.wts[r], sees, tuple(sees[q] for q in relaxed[k]),
+                          shape, alpha, loose, visits))
+    return out
+
+
+def own_marks(problem: Problem, objective: Objective, plan: Plan
+              ) -> dict[int, tuple[tuple[Formula, ...], frozenset]]:
+    """For each robot, the recurrence marks that ``plan``'s cycle needs and
+    that speak of it alone, with the propositions that occur nowhere else in
+    ``phi`` (they may then hold at any time: the cycle need only meet each
+    mark once)."""
+    letters = [problem.letter(j) for j in plan.suffix]
+    hit = sum(1 << m for m, f in enumerate(objective.marks)
+              if any(holds(f, (), (w,)) for w in letters))
+    term = next(((need, avoid) for need, avoid in objective.acceptance
+                 if need & ~hit == 0 and avoid & hit == 0), None)
+    if term is None:
+        return {}
+    slot = {r: k for k, r in enumerate(problem.robots)}
+    owner: dict[int, list[int]] = {}
+    for m, f in enumerate(objective.marks):
+        robots = {split_ap(a)[0] for a in atoms(f)}
+        if term[0] >> m & 1 and len(robots) == 1 and next(iter(robots)) in slot:
+            owner.setdefault(slot[robots.pop()], []).append(m)
+    mine = {m for ms in owner.values() for m in ms}
+    elsewhere = set(atoms(objective.invariant)) | set(objective.nba.aps) | {
+        a for m, f in enumerate(objective.marks) if m not in mine for a in atoms(f)}
+    out = {}
+    for k, ms in owner.items():
+        free = frozenset(a for m in ms for a in atoms(objective.marks[m])) - elsewhere
+        kept = tuple(objective.marks[m] for m in ms
+                     if set(atoms(objective.marks[m])) <= free)
+        if kept and len(kept) <= 4:
+            out[k] = (kept, frozenset(a for f in kept for a in atoms(f)))
+    return out
+
+
+def _root(walkers, relaxed, shape, rules) -> Node | None:
+    """Each robot's path in turn, the fewest conflicts with those before it
+    and the relaxed paths of those after it among its cheapest."""
+    tracks = list(relaxed)
+    costs = []
+    for k, w in enumerate(walkers):
+        got = w.best_path(frozenset(), crowd_of(tracks, shape, k))
+        if got is None:
+            return None
+        tracks[k], cost = got
+        costs.append(cost)
+    return Node(sum(costs), len(conflicts(tracks, shape, rules)),
+                tuple(frozenset() for _ in walkers), tuple(tracks), tuple(costs))
+
+
+def _child(node: Node, k: int, ban, walkers, shape, rules) -> Node | None:
+    """``node`` with ``ban`` added to robot ``k``'s constraints and its path
+    taken again; ``None`` when it has no path left."""
+    banned = node.banned[k] | {ban}
+    got = walkers[k].best_path(banned, crowd_of(node.tracks, shape, k))
+    if got is None:
+        return None
+    tracks = node.tracks[:k] + (got[0],) + node.tracks[k + 1:]
+    costs = node.costs[:k] + (got[1],) + node.costs[k + 1:]
+    return Node(sum(costs), len(conflicts(tracks, shape, rules)),
+                node.banned[:k] + (banned,) + node.banned[k + 1:], tracks, costs)
+
+
+def _plan(problem: Problem, tracks, shape: Shape) -> Plan:
+    """The plan of the lasso the tracks make, in canonical form."""
+    run = [tuple(track[t] for track in tracks) for t in range(shape.length)]
+    return canonical_plan(problem, run[:shape.prefix], run[shape.prefix:])
+
+
+def _done(stats: dict, started: float, how: str) -> dict:
+    return {**stats, "cbs_result": how, "seconds_cbs": time.perf_counter() - started}

@@ -1,0 +1,178 @@
+"""Conflict-based search on one word (ltlsym.cbs): conflicts on the prefix,
+the cycle and its closing step are found; its plans keep every rule and
+satisfy phi; a plan at the relaxation's optimum is returned as optimal, equal
+to the optimum of the rules enforced from the start (and to a brute-force
+search that enforces the rules itself)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import random
+
+from bruteforce import lassos
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from problems import random_problem
+from profiles import examples
+from test_lazy import ruled
+
+from ltlsym.api import objective
+from ltlsym.cbs import Shape, conflict_free, conflicts, pair_rules, polarity
+from ltlsym.engines import engine_module
+from ltlsym.lazy import LazyCollisions
+from ltlsym.limits import Limits
+from ltlsym.ltl.parser import parse
+from ltlsym.ltl.semantics import holds
+from ltlsym.ltl.syntax import And, F, G, ap
+from ltlsym.model.builders import graph_wts, grid_wts
+from ltlsym.model.collisions import Collisions, collision
+from ltlsym.model.wts import Problem
+from ltlsym.plan import Plan, verify
+
+
+def test_polarity_splits_the_atoms_by_sign_in_negation_normal_form():
+    pos, neg = polarity(parse("G F a & !(b U c) & (d -> X d) & G !e"))
+    assert pos == {"a"}
+    assert neg == {"b", "c", "e"}  # !(b U c) is !b R !c
+
+
+def ring_pair() -> Problem:
+    """Two robots on a directed 3-ring a -> b -> c -> a with stays."""
+    moves = [("a", "b", 1), ("b", "c", 1), ("c", "a", 1)]
+    wts = {"r1": graph_wts(["a", "b", "c"], moves, "a", stay_cost=1),
+           "r2": graph_wts(["a", "b", "c"], moves, "b", stay_cost=1)}
+    rule = Collisions(("r1", "r2"), True, True, frozenset())
+    return Problem(("r1", "r2"), wts, And(G(F(ap("r1@c"))), G(F(ap("r2@a")))),
+                   collisions=(rule,))
+
+
+def test_a_conflict_on_the_closing_step_is_found():
+    """r1 a -> b, r2 b -> a only on the step from the cycle's end back to its
+    start: the closing step is a swap, found as a conflict of that step."""
+    problem = ring_pair()
+    rules = pair_rules(problem)
+    shape = Shape(0, 2)
+    tracks = [("a", "b"), ("b", "a")]  # times 0, 1, and back to time 0
+    found = conflicts(tracks, shape, rules)
+    assert [(c.t, c.i, c.j) for c in found] == [(0, 0, 1), (1, 0, 1)]
+    assert all(c.b is not None for c in found)
+    assert conflicts([("a", "b"), ("b", "c")], shape, rules) == []
+
+
+def test_a_vertex_conflict_at_an_exempt_region_is_none():
+    problem = ring_pair()
+    exempt = dataclasses.replace(problem, collisions=(
+        Collisions(("r1", "r2"), True, False, frozenset({"b"})),))
+    shape = Shape(0, 1)
+    assert conflicts([("b",), ("b",)], shape, pair_rules(exempt)) == []
+    assert len(conflicts([("c",), ("c",)], shape, pair_rules(exempt))) == 1
+
+
+def corridor_family(robots: int) -> Problem:
+    """Robots on a 4x4 grid, each G F its own target, the team meeting at one
+    exempt region; vertex and swap rules."""
+    names = tuple(f"r{k}" for k in range(robots))
+    starts, targets = [1, 4, 13, 16][:robots], [16, 13, 4, 1][:robots]
+    wts = {r: grid_wts(4, 4, s) for r, s in zip(names, starts, strict=True)}
+    task = And(*(G(F(ap(f"{r}@{t}"))) for r, t in zip(names, targets, strict=True)),
+               G(F(And(*(ap(f"{r}@6") for r in names)))))
+    return Problem(names, wts, task, collisions=(
+        Collisions(names, True, True, frozenset({6})),))
+
+
+def test_the_search_finds_the_optimum_of_the_rules_in_the_first_round():
+    """Four robots crossing a 4x4 grid: the relaxed plan collides; the search
+    repairs it at the relaxation's cost, so the first round ends with the
+    optimum (the rules enforced from the start give the same cost)."""
+    problem = corridor_family(4)
+    obj = objective(problem)
+    eng = engine_module("symbolic")
+    out = LazyCollisions(eng).solve(problem, obj, alpha=1, limits=Limits())
+    verify(problem, out.plan)
+    assert out.lower_bound is None
+    assert out.stats["cbs_searches"] >= 1 and "cbs_rejected" not in out.stats
+    eager = eng.solve(problem, obj, alpha=1, limits=Limits())
+    assert math.isclose(out.plan.cost(1), eager.plan.cost(1))
+    without = LazyCollisions(eng, search=False).solve(problem, obj, alpha=1,
+                                                      limits=Limits())
+    assert math.isclose(without.plan.cost(1), out.plan.cost(1))
+
+
+def test_a_search_plan_keeps_every_rule_and_phi():
+    problem = corridor_family(4)
+    relaxed = dataclasses.replace(problem, collisions=())
+    obj = objective(relaxed)
+    plan = engine_module("explicit").solve(relaxed, obj, alpha=1, limits=Limits()).plan
+    run = plan.run() + plan.suffix[:1]
+    assert any(collision(problem, a, b) for a, b in zip(run, run[1:], strict=False))
+    for wait in (0, 1):
+        got = conflict_free(problem, obj, plan, 1, Limits(), 30, wait=wait)
+        assert got.stats["cbs_result"] == "found"
+        assert isinstance(got.plan, Plan)
+        verify(problem, got.plan)
+        assert got.plan.cost(1) >= plan.cost(1) - 1e-9
+
+
+def ruled_lasso(problem, alpha, max_prefix=3, max_cycle=3):
+    """The cheapest bounded lasso on which ``phi`` holds and which keeps every
+    collision rule on each state and step, the closing step included (checked
+    here, not by ltlsym's verifier): its cost, or ``None``."""
+    best = None
+    for prefix, cycle, pc, sc in lassos(problem, max_prefix, max_cycle, alpha):
+        cost = pc + alpha * sc
+        if best is not None and cost >= best:
+            continue
+        run = list(prefix) + list(cycle) + [cycle[0]]
+        if any(_breaks(problem, a, b) for a, b in zip(run, run[1:], strict=False)):
+            continue
+        if holds(problem.formula, [problem.letter(j) for j in prefix],
+                 [problem.letter(j) for j in cycle]):
+            best = cost
+    return best
+
+
+def _breaks(problem, a, b) -> bool:
+    """Two robots of one rule in one region of ``a`` it does not exempt, or
+    trading two regions from ``a`` to ``b`` that it does not both exempt."""
+    for rule in problem.collisions:
+        at = {r: a[problem.robots.index(r)] for r in rule.robots}
+        to = {r: b[problem.robots.index(r)] for r in rule.robots}
+        for i in rule.robots:
+            for j in rule.robots:
+                if i >= j:
+                    continue
+                if rule.vertex and at[i] == at[j] and at[i] not in rule.exempt:
+                    return True
+                if (rule.swap and at[i] != at[j] and to[i] == at[j] and to[j] == at[i]
+                        and not {at[i], at[j]} <= rule.exempt):
+                    return True
+    return False
+
+
+@settings(max_examples=examples(40), deadline=None)
+@given(seed=st.integers(0, 10**6))
+def test_rules_with_the_search_against_brute_force(seed):
+    """Random tiny problems with collision rules: the wrapped engines' plan
+    keeps every rule (prefix, cycle, closing step: ``verify``), is optimal
+    against a brute-force search that enforces the rules itself, and no plan
+    is missed."""
+    rng = random.Random(seed)
+    problem = random_problem(rng, min_robots=2, max_robots=3, max_regions=4,
+                             max_product=40)
+    problem = ruled(problem, rng)
+    if collision(problem, problem.initial, None) is not None:
+        return
+    alpha = problem.alpha
+    brute = ruled_lasso(problem, alpha)
+    for name in ("explicit", "symbolic"):
+        out = LazyCollisions(engine_module(name)).solve(
+            problem, objective(problem), alpha=alpha, limits=Limits())
+        assert "cbs_rejected" not in out.stats
+        if out.plan is None:
+            assert brute is None
+            continue
+        verify(problem, out.plan)
+        assert out.lower_bound is None
+        if brute is not None:
+            assert out.plan.cost(alpha) <= brute + 1e-9
