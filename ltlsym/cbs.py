@@ -439,53 +439,84 @@ def conflict_free(problem: Problem, objective: Objective, plan: Plan, alpha: flo
 
 
 def _walkers(problem, objective, plan, shape, relaxed, alpha) -> list[Walker]:
-    """Each robot's :class:`Walker`: its observations along ``plan`` fixed
-    (up to the propositions ``phi`` is monotone in), except those of its own
-    recurrence marks, which its cycle need only visit."""
+    """Each robot's :class:`Walker`: its observations along ``plan`` kept
+    (up to the propositions ``phi`` is monotone in), except the propositions
+    :func:`word_needs` frees, of which it keeps only what it pins."""
     loose = polarity(problem.formula)
     seen = observations(problem)
-    own = own_marks(problem, objective, plan)
+    needs = word_needs(problem, objective, plan, shape.prefix, loose[0])
     out = []
     for k, r in enumerate(problem.robots):
-        free = own.get(k, ((), frozenset()))
-        sees = {q: v - free[1] for q, v in seen[k].items()}
+        pins = needs.pins.get(k, {})
+        kept = frozenset(a for v in pins.values() for a in v)
+        sees = {q: v - (needs.free - kept) for q, v in seen[k].items()}
+        want = tuple((seen[k][q] - needs.free) | pins.get(t, frozenset())
+                     for t, q in enumerate(relaxed[k]))
         visits = tuple(frozenset(q for q in problem.wts[r].regions
-                                 if holds(f, (), (seen[k][q],))) for f in free[0])
-        out.append(Walker(problem.wts[r], sees, tuple(sees[q] for q in relaxed[k]),
-                          shape, alpha, loose, visits))
+                                 if holds(f, (), (seen[k][q],)))
+                       for f in needs.visits.get(k, ()))
+        out.append(Walker(problem.wts[r], sees, want, shape, alpha, loose, visits))
     return out
 
 
-def own_marks(problem: Problem, objective: Objective, plan: Plan
-              ) -> dict[int, tuple[tuple[Formula, ...], frozenset]]:
-    """For each robot, the recurrence marks that ``plan``'s cycle needs and
-    that speak of it alone, with the propositions that occur nowhere else in
-    ``phi`` (they may then hold at any time: the cycle need only meet each
-    mark once)."""
+@dataclass(frozen=True)
+class Needs:
+    """What the word must keep of the recurrence marks ``plan``'s cycle
+    meets: ``free`` propositions may hold or not at any time, except that
+    robot ``k`` makes ``pins[k][t]`` true at time ``t`` and its cycle visits
+    a region of each of ``visits[k]`` (marks over its propositions alone)."""
+
+    free: frozenset
+    pins: dict[int, dict[int, frozenset]]
+    visits: dict[int, tuple[Formula, ...]]
+
+
+def word_needs(problem: Problem, objective: Objective, plan: Plan, start: int,
+               positive: frozenset) -> Needs:
+    """The :class:`Needs` of ``plan`` (its cycle from time ``start``): a term
+    of the acceptance condition that its cycle meets; the free propositions
+    occur in ``phi`` only positively and nowhere but in the marks that term
+    does not avoid. Each mark the term needs is met once: by a robot's visit
+    when it speaks of that robot alone, else at the first cycle time it
+    holds, by a fewest set of free propositions true there (the rest of that
+    letter kept)."""
     letters = [problem.letter(j) for j in plan.suffix]
     hit = sum(1 << m for m, f in enumerate(objective.marks)
               if any(holds(f, (), (w,)) for w in letters))
     term = next(((need, avoid) for need, avoid in objective.acceptance
                  if need & ~hit == 0 and avoid & hit == 0), None)
     if term is None:
-        return {}
+        return Needs(frozenset(), {}, {})
+    bound = set(atoms(objective.invariant)) | set(objective.nba.aps) | {
+        a for m, f in enumerate(objective.marks) if term[1] >> m & 1 for a in atoms(f)}
+    free = frozenset(positive - bound)
     slot = {r: k for k, r in enumerate(problem.robots)}
-    owner: dict[int, list[int]] = {}
+    pins: dict[int, dict[int, frozenset]] = {}
+    visits: dict[int, list[Formula]] = {}
     for m, f in enumerate(objective.marks):
+        if not term[0] >> m & 1:
+            continue
         robots = {split_ap(a)[0] for a in atoms(f)}
-        if term[0] >> m & 1 and len(robots) == 1 and next(iter(robots)) in slot:
-            owner.setdefault(slot[robots.pop()], []).append(m)
-    mine = {m for ms in owner.values() for m in ms}
-    elsewhere = set(atoms(objective.invariant)) | set(objective.nba.aps) | {
-        a for m, f in enumerate(objective.marks) if m not in mine for a in atoms(f)}
-    out = {}
-    for k, ms in owner.items():
-        free = frozenset(a for m in ms for a in atoms(objective.marks[m])) - elsewhere
-        kept = tuple(objective.marks[m] for m in ms
-                     if set(atoms(objective.marks[m])) <= free)
-        if kept and len(kept) <= 4:
-            out[k] = (kept, frozenset(a for f in kept for a in atoms(f)))
-    return out
+        if len(robots) == 1 and set(atoms(f)) <= free and robots <= set(slot):
+            visits.setdefault(slot[robots.pop()], []).append(f)
+            continue
+        i = next(i for i, w in enumerate(letters) if holds(f, (), (w,)))
+        for a in _fewest(f, letters[i], free):
+            k = slot[split_ap(a)[0]]
+            at = pins.setdefault(k, {})
+            at[start + i] = at.get(start + i, frozenset()) | {a}
+    return Needs(free, pins, {k: tuple(v) for k, v in visits.items()})
+
+
+def _fewest(f: Formula, letter: frozenset, free: frozenset) -> frozenset:
+    """The free propositions of ``letter`` that ``f`` needs there, one
+    dropped at a time while ``f`` still holds (``f`` is monotone in them)."""
+    keep = set(letter & free)
+    base = letter - free
+    for a in sorted(keep):
+        if holds(f, (), (base | (keep - {a}),)):
+            keep.discard(a)
+    return frozenset(keep)
 
 
 def _root(walkers, relaxed, shape, rules) -> Node | None:
