@@ -33,6 +33,8 @@ from collections import deque
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from .ltl.nnf import nnf
 from .ltl.semantics import holds
 from .ltl.syntax import AP, NOT, Formula, atoms
@@ -210,6 +212,9 @@ class Walker:
         self.fit = [fit[w] for w in self.want]
         self.waypoint = self._waypoints()
         self.full = (1 << len(self.visits)) - 1
+        self.graph = Graph(self.wts, self.visits)
+        self.allowed = [np.array([q in f for q in self.graph.regions])
+                        for f in self.fit]
 
     def _fits(self, want: frozenset, seen: frozenset) -> bool:
         return want - seen <= self.loose[1] and seen - want <= self.loose[0]
@@ -242,93 +247,173 @@ class Walker:
         return self._tables[entry]
 
     def best_path(self, banned: frozenset, crowd: Mapping[tuple, int],
-                  tries: int = 64) -> tuple[tuple[Region, ...], float] | None:
+                  prefer: Region | None = None, tries: int = 8
+                  ) -> tuple[tuple[Region, ...], float] | None:
         """A cheapest path over the shape from the start (its cycle back to
         the region it starts in), avoiding ``banned`` (vertices and moves),
         with the fewest entries of ``crowd`` (other robots' times and
         regions, and their moves) among the cheapest; ``None`` if none was
         found. The cycle's regions are tried in the order of the cheapest
-        prefix to them, at most ``tries`` of them that have a prefix."""
-        s = self.shape
-        start = self.wts.initial
-        if start not in self.fit[0] or (0, start) in banned:
+        prefix to them, ``prefer`` first among equals, at most ``tries`` of
+        them."""
+        s, g = self.shape, self.graph
+        start = g.at[self.wts.initial]
+        if self.wts.initial not in self.fit[0] or (0, self.wts.initial) in banned:
             return None
-        reached = self._layers({start: ((0, 0), (start,))}, 0, s.prefix, None,
-                               banned, crowd)
+        on_v, on_m = g.crowding(crowd, s.length)
+        off_v, off_m = g.banned(banned)
+        cost0 = np.full(g.n, np.inf)
+        cost0[start] = 0.0
+        pre = g.layers(self, 0, s.prefix, cost0, np.zeros(g.n), on_v, on_m, off_v,
+                       off_m, None)
+        cost_p, conf_p = pre[0], pre[1]
+        way = self.waypoint[s.prefix]
+        left = s.length if way is None else way[0] - s.prefix
+        ends = [int(q) for q in np.flatnonzero(np.isfinite(cost_p))
+                if way is None or way[1].get(g.regions[q], left + 1) <= left]
+        want = g.at.get(prefer, -1)
+        order = sorted(ends, key=lambda q: (cost_p[q], q != want, conf_p[q], q))
         cycle_low = self.alpha * (s.length - s.prefix) * self.cheapest
-        best: tuple | None = None
-        order = sorted(reached.items(), key=lambda x: (x[1][0], repr(x[0])))
-        for e, (gc, path) in order[:tries]:
-            if best is not None and (gc[0] + cycle_low, gc[1]) >= best[0]:
+        best = None
+        for e in order[:tries]:
+            if best is not None and (cost_p[e] + cycle_low, conf_p[e]) >= best[0]:
                 break
-            back = self._layers({e: (gc, path)}, s.prefix, s.length, e, banned, crowd)
-            if e in back and (best is None or back[e][0] < best[0]):
-                best = back[e]
+            got = g.layers(self, s.prefix, s.length, cost_p, conf_p, on_v, on_m,
+                           off_v, off_m, int(e))
+            if got is not None and (best is None or got[0] < best[0]):
+                best = (got[0], e, got[1])
         if best is None:
             return None
-        return best[1][:s.length], best[0][0]
+        (total, _), end, (back, last) = best
+        path = g.unwind(pre[2], end, 1) + g.unwind(back, last, g.marks)[1:]
+        return tuple(g.regions[q] for q in path[:s.length]), float(total)
 
-    def _layers(self, sources: Mapping, t0: int, t1: int, target: Region | None,
-                banned: frozenset, crowd: Mapping[tuple, int]) -> dict:
-        """Cheapest (then least crowded) ways from ``sources`` (region ->
-        ((cost, crowding), regions so far)) at time ``t0`` to each region at
-        time ``t1``; a way to ``target`` (the cycle: ``t0`` is the prefix's
-        end) ends there after every visit."""
-        if t0 == t1:
-            return dict(sources)
-        cycle = target is not None
-        hops, cost_to = (self.tables(target) if target is not None
-                         else (None, {}))
-        best: dict[Region, tuple] = {}
-        tie = itertools.count()
-        heap = [(g, next(tie), t0, q, self.mask(q) if cycle else 0, g, path)
-                for q, (g, path) in sources.items()]
-        heapq.heapify(heap)
-        done: dict[tuple, tuple] = {}
-        while heap:
-            _, _, t, q, m, g, path = heapq.heappop(heap)
-            if done.get((t, q, m), g) < g:
-                continue
-            if t == t1:
-                if q not in best and (not cycle or m == self.full):
-                    best[q] = (g, path)
-                continue
-            for q2, c in self.wts.post(q):
-                if not self._allowed(t, q, q2, t1, target, banned, hops):
-                    continue
-                t2 = t + 1
-                m2 = m | self.mask(q2) if cycle else 0
-                g2 = (g[0] + c * self.shape.weight(t, self.alpha),
-                      g[1] + crowd.get((t, q2, q), 0)
-                      + (crowd.get((t2, q2), 0) if t2 < self.shape.length else 0))
-                key = (t2, q2, m2)
-                if key in done and done[key] <= g2:
-                    continue
-                done[key] = g2
-                f = (g2[0] + self._h(t2, q2, t1, cost_to), g2[1])
-                heapq.heappush(heap, (f, next(tie), t2, q2, m2, g2, path + (q2,)))
-        return best
 
-    def _allowed(self, t, q, q2, t1, target, banned, hops) -> bool:
-        """Whether the step ``(t, q) -> (t + 1, q2)`` keeps the constraints
-        and the observations, with a way to ``target`` at ``t1`` and to the
-        next waypoint in time."""
-        t2 = t + 1
-        if (t, q, q2) in banned:
-            return False
-        if t2 == self.shape.length:
-            return q2 == target
-        if (t2, q2) in banned or q2 not in self.fit[t2]:
-            return False
-        if hops is not None and hops.get(q2, t1 - t2 + 1) > t1 - t2:
-            return False
-        way = self.waypoint[t2]
-        return way is None or way[1].get(q2, way[0] - t2 + 1) <= way[0] - t2
+class Graph:
+    """A wTS as arrays for layer-by-layer dynamic programming over the
+    time-expanded graph: region ``k`` is ``regions[k]``; move ``i`` goes
+    ``src[i] -> dst[i]`` at ``cost[i]``."""
 
-    def _h(self, t: int, q: Region, t1: int, cost_to) -> float:
-        """A lower bound on the cost from ``(t, q)`` to time ``t1``."""
-        weight = self.shape.weight(t, self.alpha)
-        return weight * max(cost_to.get(q, 0), (t1 - t) * self.cheapest)
+    def __init__(self, wts: WTS, visits: Sequence[frozenset]):
+        self.regions = list(wts.regions)
+        self.at = {q: k for k, q in enumerate(self.regions)}
+        self.n = len(self.regions)
+        self.src = np.array([self.at[a] for a, _, _ in wts.moves], dtype=np.int64)
+        self.dst = np.array([self.at[b] for _, b, _ in wts.moves], dtype=np.int64)
+        self.cost = np.array([float(c) for _, _, c in wts.moves])
+        self.move = {(a, b): i for i, (a, b, _) in enumerate(wts.moves)}
+        self.marks = 1 << len(visits)
+        self.mask = np.array([sum(1 << v for v, qs in enumerate(visits) if q in qs)
+                              for q in self.regions], dtype=np.int64)
+        self._edges: dict[int, tuple] = {}
+
+    def edges(self, k: int) -> tuple[np.ndarray, ...]:
+        """The moves over states ``region * k + visits`` (``k`` visit sets):
+        source, target, move index, target region."""
+        if k not in self._edges:
+            marks = np.arange(k)[None, :]
+            src = (self.src[:, None] * k + marks).ravel()
+            to = np.tile(marks, (len(self.src), 1)) if k > 1 else np.zeros(
+                (len(self.src), 1), dtype=np.int64)
+            dst = (self.dst[:, None] * k + (to | self.mask[self.dst][:, None]
+                                            if k > 1 else to)).ravel()
+            moves = np.repeat(np.arange(len(self.src)), k)
+            self._edges[k] = (src, dst, moves, dst // k)
+        return self._edges[k]
+
+    def crowding(self, crowd: Mapping[tuple, int], length: int):
+        """``crowd`` as arrays: robots per time and region, and per step and
+        move the robots making the opposite move (a swap with this one)."""
+        on_v = np.zeros((length + 1, self.n))
+        on_m: dict[int, np.ndarray] = {}
+        for key, count in crowd.items():
+            if len(key) == 2:
+                if key[1] in self.at:
+                    on_v[key[0], self.at[key[1]]] += count
+            else:
+                i = self.move.get((key[2], key[1]))
+                if i is not None:
+                    row = on_m.setdefault(key[0], np.zeros(len(self.src)))
+                    row[i] += count
+        return on_v, on_m
+
+    def banned(self, banned: frozenset):
+        """``banned`` as region indices per time and move indices per step."""
+        off_v: dict[int, list[int]] = {}
+        off_m: dict[int, list[int]] = {}
+        for key in banned:
+            if len(key) == 2 and key[1] in self.at:
+                off_v.setdefault(key[0], []).append(self.at[key[1]])
+            elif len(key) == 3 and (key[1], key[2]) in self.move:
+                off_m.setdefault(key[0], []).append(self.move[key[1], key[2]])
+        return off_v, off_m
+
+    def layers(self, walker, t0, t1, cost, conf, on_v, on_m, off_v, off_m, entry):
+        """Cheapest, then least crowded, ways from time ``t0`` to ``t1``.
+
+        The prefix (``entry`` ``None``): from the costs ``cost`` (and
+        crowding ``conf``) per region at ``t0``, returns the costs, crowding
+        and each layer's predecessors at ``t1``. The cycle: from ``entry``
+        alone at ``t0``, with the visits as a bitmask, back to ``entry`` at
+        ``t1`` with every visit made: ``((cost, crowding), (first state,
+        predecessors, last state))`` or ``None``."""
+        shape, alpha = walker.shape, walker.alpha
+        k = self.marks if entry is not None else 1
+        size = self.n * k
+        g = np.full(size, np.inf)
+        c = np.zeros(size)
+        if entry is None:
+            g[:self.n], c[:self.n] = cost, conf
+        else:
+            first = entry * k + int(self.mask[entry])
+            g[first], c[first] = cost[entry], conf[entry]
+        src, dst, moves, to = self.edges(k)
+        step = self.cost[moves]
+        back = []
+        for t in range(t0, t1):
+            t2 = t + 1
+            cand = g[src] + step * shape.weight(t, alpha)
+            ok = np.isfinite(cand)
+            if t in off_m:
+                ok &= ~np.isin(moves, off_m[t])
+            if t2 == shape.length:
+                ok &= to == entry
+            else:
+                allowed = walker.allowed[t2].copy()
+                if t2 in off_v:
+                    allowed[off_v[t2]] = False
+                ok &= allowed[to]
+            extra = on_m[t][moves] if t in on_m else 0.0
+            if t2 < shape.length:
+                extra = extra + on_v[t2][to]
+            g2 = np.full(size, np.inf)
+            np.minimum.at(g2, dst[ok], cand[ok])
+            tie = ok & (cand <= g2[dst] + 1e-9 * np.maximum(1.0, np.abs(cand)))
+            cc = c[src] + extra
+            c2 = np.full(size, np.inf)
+            np.minimum.at(c2, dst[tie], cc[tie])
+            win = tie & (cc == c2[dst])
+            parent = np.full(size, -1, dtype=np.int64)
+            parent[dst[win]] = src[win]
+            back.append(parent)
+            g, c = g2, np.where(np.isfinite(c2), c2, 0.0)
+        if entry is None:
+            return g, c, back
+        last = entry * k + (k - 1)
+        if not np.isfinite(g[last]):
+            return None
+        return (g[last], c[last]), (back, last)
+
+    def unwind(self, back, last: int, k: int) -> list[int]:
+        """The regions of the way that ends in state ``last``, one per layer
+        of ``back`` (each layer's predecessors) and one more; ``k`` visit sets
+        per region."""
+        state = last
+        out = [state]
+        for parent in reversed(back):
+            state = int(parent[state])
+            out.append(state)
+        return [s // k for s in reversed(out)]
 
 
 def polarity(f: Formula) -> tuple[frozenset, frozenset]:
@@ -358,9 +443,10 @@ def observations(problem: Problem) -> list[dict[Region, frozenset]]:
 
 
 def tracks_of(plan: Plan, wait: int = 0) -> tuple[Shape, list[tuple[Region, ...]]]:
-    """The lasso's shape and each robot's region at each time (after ``wait``
-    steps at the start)."""
-    run = tuple(plan.run()[:1]) * wait + tuple(plan.prefix) + tuple(plan.suffix)
+    """The lasso's shape and each robot's region at each time, with ``wait``
+    more steps in the initial state and ``wait`` more at the cycle's end."""
+    run = (tuple(plan.run()[:1]) * wait + tuple(plan.prefix) + tuple(plan.suffix)
+           + tuple(plan.suffix[-1:]) * wait)
     return (Shape(len(plan.prefix) + wait, len(run)),
             [tuple(j[k] for j in run) for k in range(len(plan.robots))])
 
@@ -407,9 +493,10 @@ def conflict_free(problem: Problem, objective: Objective, plan: Plan, alpha: flo
     ``problem.collisions`` and satisfies ``phi`` as ``plan`` does (the
     module's docstring), by conflict-based search within ``seconds`` (and
     ``limits``) and ``max_nodes`` expanded nodes; its plan is ``None`` when
-    none was found. With ``wait``, the team first waits that many steps at
-    the start (the word then repeats its first letter: the caller verifies
-    the plan, and its cost is then above the relaxation's)."""
+    none was found. With ``wait``, the team waits that many steps more at
+    the start and at the cycle's end (the word repeats those letters: the
+    caller verifies the plan; it costs more than the relaxation's, but the
+    robots have room to give way on the prefix and on the cycle)."""
     started = time.perf_counter()
     shape, relaxed = tracks_of(plan, wait)
     rules = pair_rules(problem)
@@ -525,7 +612,8 @@ def _root(walkers, relaxed, shape, rules) -> Node | None:
     tracks = list(relaxed)
     costs = []
     for k, w in enumerate(walkers):
-        got = w.best_path(frozenset(), crowd_of(tracks, shape, k))
+        got = w.best_path(frozenset(), crowd_of(tracks, shape, k),
+                          relaxed[k][shape.prefix])
         if got is None:
             return None
         tracks[k], cost = got
@@ -538,7 +626,8 @@ def _child(node: Node, k: int, ban, walkers, shape, rules) -> Node | None:
     """``node`` with ``ban`` added to robot ``k``'s constraints and its path
     taken again; ``None`` when it has no path left."""
     banned = node.banned[k] | {ban}
-    got = walkers[k].best_path(banned, crowd_of(node.tracks, shape, k))
+    got = walkers[k].best_path(banned, crowd_of(node.tracks, shape, k),
+                               node.tracks[k][shape.prefix])
     if got is None:
         return None
     tracks = node.tracks[:k] + (got[0],) + node.tracks[k + 1:]

@@ -119,8 +119,8 @@ own time when that is more)."""
 
 WAITS = (0, 1, 2)
 """The searches on a round's plan: its own shape, then (while no plan is
-known) the team waiting one or two steps at the start first, which costs
-more but leaves the robots room to give way."""
+known) with the team waiting one or two steps more at the start and at the
+cycle's end, which costs more but leaves the robots room to give way."""
 
 
 class _Rounds:
