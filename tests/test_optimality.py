@@ -252,3 +252,53 @@ def test_the_split_search_runs_where_it_applies():
         out = _split_and_one_way(problem)
         ran += out.stats.get("cycle_method") == "meet"
     assert ran >= 20, ran
+
+
+def _teams_on_a_grid(seed: int):
+    """Three robots on a 3x3 grid with an obstacle (moves reversible at equal
+    cost), each ``G F`` its own target, teams ``{r0, r1}`` and ``{r1, r2}``
+    each meeting at one of two regions of their own."""
+    from ltlsym.ltl.syntax import And, F, G, ap
+    from ltlsym.model.builders import grid_wts, with_initial
+    from ltlsym.model.wts import Group, Problem
+
+    rng = random.Random(seed)
+    free = [c for c in range(1, 10) if c != 5]
+    base = grid_wts(3, 3, 1, obstacles=[5], stay_cost=rng.choice([1, 2]))
+    names = ("r0", "r1", "r2")
+    wts = {r: with_initial(base, rng.choice(free)) for r in names}
+    task = And(*(G(F(ap(f"{r}@{rng.choice(free)}"))) for r in names))
+    groups = (Group(("r0", "r1"), tuple(rng.sample(free, 2))),
+              Group(("r1", "r2"), tuple(rng.sample(free, 2))))
+    return Problem(names, wts, task, groups=groups, alpha=rng.choice([1, 2]))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_mirrored_halves_give_the_optimum(seed):
+    """Reversible moves: the backward half is the forward one (computed
+    once), and the meeting is the optimum of the one-way search and of the
+    explicit engine, with and without a cost bound."""
+    problem = _teams_on_a_grid(seed)
+    split = _split_and_one_way(problem)
+    assert split.stats.get("cycle_mirrored") is True
+    ex = explicit.solve(problem, objective(problem), alpha=problem.alpha,
+                        limits=Limits())
+    assert close(split.plan.cost(problem.alpha), ex.plan.cost(problem.alpha))
+    bounded = symbolic.solve(problem, objective(problem), alpha=problem.alpha,
+                             limits=Limits(), cost_bound=ex.plan.cost(problem.alpha))
+    assert bounded.stats.get("cycle_bounded") and bounded.stats["cycle_mirrored"]
+    verify(problem, bounded.plan)
+    assert close(bounded.plan.cost(problem.alpha), ex.plan.cost(problem.alpha))
+
+
+def test_one_way_moves_keep_two_halves():
+    """A move without its reverse: the backward half is searched on its own."""
+    from ltlsym.symbolic.halves import reversible
+
+    problem = _teams_on_a_grid(0)
+    assert reversible(problem)
+    wts = problem.wts["r0"]
+    oneway = dataclasses.replace(wts, moves=tuple(
+        m for m in wts.moves if (m[0], m[1]) != (1, 2)))
+    assert not reversible(dataclasses.replace(problem, wts={**problem.wts,
+                                                            "r0": oneway}))

@@ -12,6 +12,14 @@ with every layer of the other half and the prefix layers, at no more than the
 best meeting so far; the cheapest meeting is the optimum. The prefix cost never
 enters a frontier: the joined frontier of the one-way search is a union over
 every prefix cost, a far larger BDD than either half.
+
+When every robot's moves are reversible at equal cost (each ``q -> q'`` has
+``q' -> q`` at the same cost: grids, undirected graphs) and no swap rule
+constrains a step, the backward half is the forward half: a path ``x -> w``
+is a path ``w -> x`` walked back, through the same states and marks, at the
+same cost, and a bound's per-robot fewest steps are the same both ways. Its
+layers are then the forward layers themselves, computed once
+(``stats["mirrored"]``).
 """
 
 from __future__ import annotations
@@ -22,10 +30,12 @@ import math
 from dataclasses import dataclass
 
 from ..model.costs import TOL
+from ..model.wts import Problem
 from .bound import StepBound
 from .cycle import CycleSearch, Point
 from .encoding import CUR, FRZ, MOVED, PHASE
 from .lasso import Search, layers, robots_pre, split_by_cost, walk_back
+from .relations import cost_key
 
 
 @dataclass(frozen=True)
@@ -55,6 +65,8 @@ class MeetSearch:
         if self.care is not None and not self.care.prunes:
             self.care = None
         cycle.stats["bounded"] = self.care is not None
+        self.mirrored = not cycle.trans.pairs and reversible(cycle.enc.problem)
+        cycle.stats["mirrored"] = self.mirrored
         self.stats = cycle.stats
         self.codes = None
         self.halves = (Search(), Search())  # forward, backward
@@ -112,8 +124,9 @@ class MeetSearch:
     def run(self) -> Meeting | None:
         c, bdd = self.cycle, self.bdd
         seeds = [(d, c._update_marks(u)) for d, u in c.seeds()]  # w's own marks
-        gens = (layers(bdd, seeds, self._forward, c.limits, c._dominated),
-                layers(bdd, seeds, self._backward, c.limits, c._dominated))
+        ahead = layers(bdd, seeds, self._forward, c.limits, c._dominated)
+        gens = itertools.tee(ahead, 2) if self.mirrored else (
+            ahead, layers(bdd, seeds, self._backward, c.limits, c._dominated))
         last, done = [0.0, 0.0], [False, False]
         dmin = c.entries[0][0]
         while True:
@@ -214,6 +227,20 @@ class MeetSearch:
         u, robots = robots_pre(self.enc, joint, back=False)
         return [(c.alpha * cost, y, c.pick) for cost, y in
                 split_by_cost(bdd, base & u, robots)]
+
+
+def reversible(problem: Problem) -> bool:
+    """Has every move of every robot its reverse at the same cost? Then a
+    team path walked back is a team path of the same cost."""
+    seen: set[int] = set()
+    for wts in problem.wts.values():
+        if id(wts.moves) in seen:  # robots sharing one workspace's tables
+            continue
+        seen.add(id(wts.moves))
+        cost = {(s, d): cost_key(c) for s, d, c in wts.moves}
+        if any(cost.get((d, s)) != c for (s, d), c in cost.items()):
+            return False
+    return True
 
 
 def _seed(p: Point) -> bool:
