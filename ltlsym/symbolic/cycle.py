@@ -72,6 +72,7 @@ class CycleSearch:
                         & self._accepting_marks())
         self._accept_memo: dict = {}
         self._tags: dict = {}
+        self._below = None
         self.stats: dict = {"frozen": "entry" if self.frozen is None
                             else f"mark {self.frozen}"}
 
@@ -244,14 +245,26 @@ class CycleSearch:
     def _dominated(self, frontier):
         """``frontier`` and the same states with fewer marks set, for the marks
         that only help (in no term's ``avoid``): whatever closes from those
-        closes from these, at no higher cost."""
+        closes from these, at no higher cost. One relational product over the
+        mark copies: ``exists M'. frontier(M') & M <= M'``."""
+        if self._below is None:
+            self._below = self._fewer_marks()
+        enc = self.enc
+        copies = dict(zip(enc.marks, enc.mark_copies, strict=True))
+        return self.trans.and_exists(enc.let(copies, frontier), self._below,
+                                     set(enc.mark_copies))
+
+    def _fewer_marks(self):
+        """``M <= M'`` (``M'`` the mark copies) on the marks that only help,
+        ``M = M'`` on the others."""
         bdd, avoid = self.bdd, 0
         for _, a in self.obj.acceptance:
             avoid |= a
-        out = frontier
-        for j, m in enumerate(self.enc.marks):
-            if not avoid >> j & 1:
-                out = out | (~bdd.var(m) & bdd.exist({m}, out & bdd.var(m)))
+        out = bdd.true
+        for j, (m, c) in enumerate(zip(self.enc.marks, self.enc.mark_copies,
+                                       strict=True)):
+            op = "<=>" if avoid >> j & 1 else "->"
+            out &= bdd.apply(op, bdd.var(m), bdd.var(c))
         return out
 
     # -- the witness ------------------------------------------------------------
