@@ -100,13 +100,15 @@ def team(n=5):
 
 
 def test_the_bound_prunes_the_halves():
-    """At the optimum the halves of the split search produce fewer layers
-    than without a bound, and find the same cost."""
+    """At the optimum the halves of the split search produce no more layers
+    than without a bound (which prunes only from its first meeting on, at
+    that meeting's cost), and find the same cost."""
     problem = team()
     free, bounded = solve(problem), solve(problem, solve(problem).plan.cost(1))
     assert free.stats["cycle_method"] == "meet"
+    assert free.stats["cycle_tightened"] >= 1
     assert bounded.plan.cost(1) == free.plan.cost(1)
-    assert bounded.stats["cycle_layers"] < free.stats["cycle_layers"]
+    assert bounded.stats["cycle_layers"] <= free.stats["cycle_layers"]
 
 
 def test_fewest_steps_from_offsets():

@@ -58,12 +58,26 @@ class StepBound:
         problem = cycle.enc.problem
         self.unit = sum(min((c for _, _, c in problem.wts[r].moves), default=0)
                         for r in problem.robots)
-        frozen = cycle.marks[cycle.frozen] & cycle.walk
-        owned = _owned_marks(cycle)
-        self.tables = [[_RobotTable(cycle, r, frozen, owned.get(r, ()), back)
-                        for r in problem.robots] for back in (False, True)
-                       ] if self.unit > 0 else [[], []]
+        self._tables: list[list | None] = [None, None]
         self._memo: dict = {}
+
+    def tables(self, half: int) -> list:
+        """The robots' tables of half ``half``, built on first use (a search
+        whose halves are one, ``ltlsym.symbolic.halves``, asks for one)."""
+        out = self._tables[half]
+        if out is None:
+            cycle, problem = self.cycle, self.cycle.enc.problem
+            frozen = cycle.marks[cycle.frozen] & cycle.walk
+            owned = _owned_marks(cycle)
+            out = self._tables[half] = [
+                _RobotTable(cycle, r, frozen, owned.get(r, ()), half == 1)
+                for r in problem.robots] if self.unit > 0 else []
+        return out
+
+    def tighten(self, bound: float) -> None:
+        """Prune to ``bound`` from now on (a plan of that cost is known); the
+        sets kept per room stay valid, as they do not depend on the bound."""
+        self.bound = min(self.bound, bound)
 
     @property
     def prunes(self) -> bool:
@@ -81,7 +95,7 @@ class StepBound:
         u = self._memo.get(key)
         if u is None:
             u = bdd.true
-            for table in self.tables[half]:
+            for table in self.tables(half):
                 u &= table.within(room)
                 if u == bdd.false:
                     break

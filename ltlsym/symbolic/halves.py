@@ -65,6 +65,7 @@ class MeetSearch:
         if self.care is not None and not self.care.prunes:
             self.care = None
         cycle.stats["bounded"] = self.care is not None
+        self.tightens = True  # the best meeting so far bounds the layers to come
         self.mirrored = not cycle.trans.pairs and reversible(cycle.enc.problem)
         cycle.stats["mirrored"] = self.mirrored
         self.stats = cycle.stats
@@ -97,6 +98,22 @@ class MeetSearch:
         if self.care is None:
             return steps
         return [(inc, u & self.care.care(half, cost + inc)) for inc, u in steps]
+
+    def _tighten(self, cost: float) -> None:
+        """A meeting of ``cost`` is known: the layers still to come keep only
+        the states of plans no dearer (:class:`StepBound` at ``cost``). Every
+        state of a cheaper plan is kept, so the optimum and its witness,
+        walked back through the layers, are untouched."""
+        if self.care is None:
+            if not self.tightens:
+                return
+            self.care = StepBound(self.cycle, cost)
+            self.tightens = self.care.prunes
+            if not self.tightens:
+                self.care = None
+                return
+        self.care.tighten(cost)
+        self.stats["tightened"] = self.stats.get("tightened", 0) + 1
 
     def _accepted_together(self):
         """``acc(m | m')``: the marks ``m`` of one half and ``m'`` (the mark
@@ -166,6 +183,7 @@ class MeetSearch:
             if e is not None:
                 f, b = (i, j) if k == 0 else (j, i)
                 self.best = Meeting(c.entries[e][0] + cost, f, b, e)
+                self._tighten(self.best.cost)
 
     def _cheapest_entry(self, x, cost: float) -> int | None:
         """The first prefix layer meeting ``x`` whose cost plus ``cost`` is
