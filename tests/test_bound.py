@@ -118,3 +118,17 @@ def test_fewest_steps_from_offsets():
     assert fewest_steps(wts, {1: 0}) == {1: 0, 2: 1, 3: 2, 4: 3}
     assert fewest_steps(wts, {4: 0}, back=True) == {4: 0, 3: 1, 2: 2, 1: 3}
     assert fewest_steps(wts, {1: 5, 4: 0}, step=2) == {1: 5, 2: 4, 3: 2, 4: 0}
+
+
+def test_the_best_meeting_bounds_only_where_its_tables_fit():
+    """The tables of the bound hold a cell per pair of a robot's regions:
+    built mid-search for a few robots on a grid, not for robots on large
+    graphs."""
+    from ltlsym.symbolic.halves import tables_fit
+
+    assert tables_fit(team())
+    big = grid_wts(25, 25, 1)
+    names = ("r1", "r2")
+    problem = Problem(names, {r: big for r in names}, And(*(G(F(ap(f"{r}@1")))
+                                                             for r in names)))
+    assert not tables_fit(problem)

@@ -65,7 +65,7 @@ class MeetSearch:
         if self.care is not None and not self.care.prunes:
             self.care = None
         cycle.stats["bounded"] = self.care is not None
-        self.tightens = True  # the best meeting so far bounds the layers to come
+        self.tightens = tables_fit(cycle.enc.problem)
         self.mirrored = not cycle.trans.pairs and reversible(cycle.enc.problem)
         cycle.stats["mirrored"] = self.mirrored
         self.stats = cycle.stats
@@ -245,6 +245,19 @@ class MeetSearch:
         u, robots = robots_pre(self.enc, joint, back=False)
         return [(c.alpha * cost, y, c.pick) for cost, y in
                 split_by_cost(bdd, base & u, robots)]
+
+
+TIGHTEN_CELLS = 600_000
+"""The best meeting bounds the later layers when the bound's tables, one
+cell ``(y, w)`` per pair of a robot's regions, have at most this many cells
+over the robots (``|Q_i|^2`` each; 541k for 32 robots on 130 regions): past
+that, building them costs more than the pruning saves."""
+
+
+def tables_fit(problem: Problem) -> bool:
+    """Are the :class:`StepBound` tables of ``problem`` small enough to build
+    in the middle of a search?"""
+    return sum(len(w.regions) ** 2 for w in problem.wts.values()) <= TIGHTEN_CELLS
 
 
 def reversible(problem: Problem) -> bool:
