@@ -100,13 +100,15 @@ def team(n=5):
 
 
 def test_the_bound_prunes_the_halves():
-    """At the optimum the halves of the split search produce fewer layers
-    than without a bound, and find the same cost."""
+    """At the optimum the halves of the split search produce no more layers
+    than without a bound (which prunes only from its first meeting on, at
+    that meeting's cost), and find the same cost."""
     problem = team()
     free, bounded = solve(problem), solve(problem, solve(problem).plan.cost(1))
     assert free.stats["cycle_method"] == "meet"
+    assert free.stats["cycle_tightened"] >= 1
     assert bounded.plan.cost(1) == free.plan.cost(1)
-    assert bounded.stats["cycle_layers"] < free.stats["cycle_layers"]
+    assert bounded.stats["cycle_layers"] <= free.stats["cycle_layers"]
 
 
 def test_fewest_steps_from_offsets():
@@ -116,3 +118,17 @@ def test_fewest_steps_from_offsets():
     assert fewest_steps(wts, {1: 0}) == {1: 0, 2: 1, 3: 2, 4: 3}
     assert fewest_steps(wts, {4: 0}, back=True) == {4: 0, 3: 1, 2: 2, 1: 3}
     assert fewest_steps(wts, {1: 5, 4: 0}, step=2) == {1: 5, 2: 4, 3: 2, 4: 0}
+
+
+def test_the_best_meeting_bounds_only_where_its_tables_fit():
+    """The tables of the bound hold a cell per pair of a robot's regions:
+    built mid-search for a few robots on a grid, not for robots on large
+    graphs."""
+    from ltlsym.symbolic.halves import tables_fit
+
+    assert tables_fit(team())
+    big = grid_wts(25, 25, 1)
+    names = ("r1", "r2")
+    problem = Problem(names, {r: big for r in names}, And(*(G(F(ap(f"{r}@1")))
+                                                             for r in names)))
+    assert not tables_fit(problem)
