@@ -247,14 +247,15 @@ class Walker:
         return self._tables[entry]
 
     def best_path(self, banned: frozenset, crowd: Mapping[tuple, int],
-                  prefer: Region | None = None, tries: int = 8
+                  prefer: Region | None = None, tries: int = 32
                   ) -> tuple[tuple[Region, ...], float] | None:
         """A cheapest path over the shape from the start (its cycle back to
         the region it starts in), avoiding ``banned`` (vertices and moves),
         with the fewest entries of ``crowd`` (other robots' times and
         regions, and their moves) among the cheapest; ``None`` if none was
         found. The cycle's regions are tried in the order of the cheapest
-        prefix to them, ``prefer`` first among equals, at most ``tries`` of
+        prefix to them, ``prefer`` first among equals, then the least crowded
+        and nearest the next region the word requires, at most ``tries`` of
         them."""
         s, g = self.shape, self.graph
         start = g.at[self.wts.initial]
@@ -272,7 +273,9 @@ class Walker:
         ends = [int(q) for q in np.flatnonzero(np.isfinite(cost_p))
                 if way is None or way[1].get(g.regions[q], left + 1) <= left]
         want = g.at.get(prefer, -1)
-        order = sorted(ends, key=lambda q: (cost_p[q], q != want, conf_p[q], q))
+        near = {} if way is None else way[1]
+        order = sorted(ends, key=lambda q: (cost_p[q], q != want, conf_p[q],
+                                            near.get(g.regions[q], 0), q))
         cycle_low = self.alpha * (s.length - s.prefix) * self.cheapest
         best = None
         for e in order[:tries]:
@@ -442,11 +445,12 @@ def observations(problem: Problem) -> list[dict[Region, frozenset]]:
     return [{q: frozenset(v) for q, v in seen.items()} for seen in out]
 
 
-def tracks_of(plan: Plan, wait: int = 0) -> tuple[Shape, list[tuple[Region, ...]]]:
+def tracks_of(plan: Plan, wait: int = 0, linger: int = 0
+              ) -> tuple[Shape, list[tuple[Region, ...]]]:
     """The lasso's shape and each robot's region at each time, with ``wait``
-    more steps in the initial state and ``wait`` more at the cycle's end."""
+    more steps in the initial state and ``linger`` more at the cycle's end."""
     run = (tuple(plan.run()[:1]) * wait + tuple(plan.prefix) + tuple(plan.suffix)
-           + tuple(plan.suffix[-1:]) * wait)
+           + tuple(plan.suffix[-1:]) * linger)
     return (Shape(len(plan.prefix) + wait, len(run)),
             [tuple(j[k] for j in run) for k in range(len(plan.robots))])
 
@@ -487,18 +491,18 @@ def crowd_of(tracks: Sequence[Sequence[Region]], shape: Shape, skip: int
 
 
 def conflict_free(problem: Problem, objective: Objective, plan: Plan, alpha: float,
-                  limits, seconds: float, max_nodes: int = 20_000, wait: int = 0
-                  ) -> Repair:
+                  limits, seconds: float, max_nodes: int = 20_000, wait: int = 0,
+                  linger: int = 0) -> Repair:
     """A plan of ``problem`` with ``plan``'s shape that keeps
     ``problem.collisions`` and satisfies ``phi`` as ``plan`` does (the
     module's docstring), by conflict-based search within ``seconds`` (and
     ``limits``) and ``max_nodes`` expanded nodes; its plan is ``None`` when
-    none was found. With ``wait``, the team waits that many steps more at
-    the start and at the cycle's end (the word repeats those letters: the
-    caller verifies the plan; it costs more than the relaxation's, but the
-    robots have room to give way on the prefix and on the cycle)."""
+    none was found. With ``wait`` (``linger``), the team stays that many
+    steps more in the initial state (at the cycle's end): the word repeats
+    those letters, so the caller verifies the plan; it costs more than the
+    relaxation's, but the robots have room to give way."""
     started = time.perf_counter()
-    shape, relaxed = tracks_of(plan, wait)
+    shape, relaxed = tracks_of(plan, wait, linger)
     rules = pair_rules(problem)
     walkers = _walkers(problem, objective, plan, shape, relaxed, alpha)
     stats = {"cbs_nodes": 0,
@@ -607,19 +611,42 @@ def _fewest(f: Formula, letter: frozenset, free: frozenset) -> frozenset:
 
 
 def _root(walkers, relaxed, shape, rules) -> Node | None:
-    """Each robot's path in turn, the fewest conflicts with those before it
-    and the relaxed paths of those after it among its cheapest."""
+    """Each robot's path in turn (prioritized planning): one that keeps the
+    rules with the robots before it, where there is one, else one with the
+    fewest conflicts with them; the relaxed paths of the robots after it are
+    avoided where that costs nothing."""
     tracks = list(relaxed)
     costs = []
     for k, w in enumerate(walkers):
-        got = w.best_path(frozenset(), crowd_of(tracks, shape, k),
-                          relaxed[k][shape.prefix])
+        crowd = crowd_of(tracks, shape, k)
+        entry = relaxed[k][shape.prefix]
+        got = w.best_path(_reserved(tracks[:k], k, shape, rules), crowd, entry) \
+            or w.best_path(frozenset(), crowd, entry)
         if got is None:
             return None
         tracks[k], cost = got
         costs.append(cost)
     return Node(sum(costs), len(conflicts(tracks, shape, rules)),
                 tuple(frozenset() for _ in walkers), tuple(tracks), tuple(costs))
+
+
+def _reserved(before: Sequence[Sequence[Region]], k: int, shape: Shape, rules
+              ) -> frozenset:
+    """What the paths ``before`` (of robots ``0 .. k - 1``) forbid robot ``k``
+    under the rules: their regions at each time, and the opposite of their
+    moves at each step."""
+    out: set = set()
+    for j, track in enumerate(before):
+        rule = rules.get((j, k))
+        if rule is None:
+            continue
+        for t in range(shape.length):
+            a, b = track[t], track[shape.after(t)]
+            if rule.shares(a):
+                out.add((t, a))
+            if rule.swaps(a, b):
+                out.add((t, b, a))
+    return frozenset(out)
 
 
 def _child(node: Node, k: int, ban, walkers, shape, rules) -> Node | None:

@@ -95,7 +95,8 @@ class LazyCollisions:
                     if wait and state.best is not None:
                         break
                     state.searched(conflict_free(problem, objective, plan, alpha,
-                                                 limits, seconds, wait=wait), alpha)
+                                                 limits, seconds, wait=wait,
+                                                 linger=wait), alpha)
                 if state.best is not None and state.best.cost(alpha) <= state.low:
                     out = Outcome(state.best, dict(out.stats))
                     out.stats.update(state.stats())
