@@ -60,6 +60,17 @@ def test_a_conflict_on_the_closing_step_is_found():
     assert conflicts([("a", "b"), ("b", "c")], shape, rules) == []
 
 
+def test_a_swap_only_on_the_closing_step_is_found_there():
+    """r1 goes y -> p -> x and back to y, r2 x -> q -> y and back to x: no two
+    share a region and no step trades regions, except the closing step from
+    the last time back to the first."""
+    rules = pair_rules(ring_pair())
+    found = conflicts([("y", "p", "x"), ("x", "q", "y")], Shape(0, 3), rules)
+    assert [(c.t, c.a, c.b) for c in found] == [(2, "x", "y")]
+    assert conflicts([("y", "p", "x"), ("x", "q", "x")], Shape(0, 3), rules)[0].b \
+        is None
+
+
 def test_a_vertex_conflict_at_an_exempt_region_is_none():
     problem = ring_pair()
     exempt = dataclasses.replace(problem, collisions=(
