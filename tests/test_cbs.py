@@ -10,6 +10,7 @@ import dataclasses
 import math
 import random
 
+import pytest
 from bruteforce import lassos
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -17,9 +18,11 @@ from problems import random_problem
 from profiles import examples
 from test_lazy import ruled
 
+from ltlsym import lazy
 from ltlsym.api import objective
-from ltlsym.cbs import Shape, conflict_free, conflicts, pair_rules, polarity
+from ltlsym.cbs import Repair, Shape, conflict_free, conflicts, pair_rules, polarity
 from ltlsym.engines import engine_module
+from ltlsym.errors import ResourceLimit
 from ltlsym.lazy import LazyCollisions
 from ltlsym.limits import Limits
 from ltlsym.ltl.parser import parse
@@ -187,3 +190,54 @@ def test_rules_with_the_search_against_brute_force(seed):
         assert out.lower_bound is None
         if brute is not None:
             assert out.plan.cost(alpha) <= brute + 1e-9
+
+
+class _FailsLater:
+    """An engine that solves its first problem and hits a limit on the next."""
+
+    def __init__(self, engine):
+        self.engine, self.calls = engine, 0
+
+    def solve(self, problem, objective, **kw):
+        self.calls += 1
+        if self.calls > 1:
+            raise ResourceLimit("time limit (test)")
+        return self.engine.solve(problem, objective, **kw)
+
+
+def test_a_limit_returns_the_plan_found_with_the_round_optimum_as_bound(monkeypatch):
+    """When the rounds end on a limit, the cheapest plan the search found is
+    returned with the last round's optimum as its lower bound (here the search
+    is handed a plan of the rules' optimum, above the first round's)."""
+    explicit = engine_module("explicit")
+    for seed in range(400):
+        rng = random.Random(seed)
+        problem = ruled(random_problem(rng, min_robots=2, max_robots=3,
+                                       max_regions=4, max_product=40), rng)
+        if collision(problem, problem.initial, None) is not None:
+            continue
+        obj, alpha = objective(problem), problem.alpha
+        eager = explicit.solve(problem, obj, alpha=alpha, limits=Limits()).plan
+        free = dataclasses.replace(problem, collisions=())
+        relaxed = explicit.solve(free, obj, alpha=alpha, limits=Limits()).plan
+        if eager is not None and eager.cost(alpha) > relaxed.cost(alpha) + 1e-6:
+            break
+    else:
+        raise AssertionError("no problem whose rules raise the optimum")
+    monkeypatch.setattr(lazy, "conflict_free",
+                        lambda *a, **k: Repair(eager, {"cbs_nodes": 1,
+                                                       "seconds_cbs": 0.0,
+                                                       "cbs_result": "found"}))
+    out = LazyCollisions(_FailsLater(explicit)).solve(problem, obj, alpha=alpha,
+                                                     limits=Limits())
+    verify(problem, out.plan)
+    assert out.plan.cost(alpha) == eager.cost(alpha)
+    assert math.isclose(out.lower_bound, relaxed.cost(alpha))
+    assert out.stats["cbs_searches"] >= 1
+    with pytest.raises(ResourceLimit):  # nothing found: the limit stands
+        monkeypatch.setattr(lazy, "conflict_free",
+                            lambda *a, **k: Repair(None, {"cbs_nodes": 1,
+                                                          "seconds_cbs": 0.0,
+                                                          "cbs_result": "budget"}))
+        LazyCollisions(_FailsLater(explicit)).solve(problem, obj, alpha=alpha,
+                                                    limits=Limits())
