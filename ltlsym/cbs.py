@@ -31,7 +31,7 @@ import itertools
 import time
 from collections import deque
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -165,22 +165,6 @@ def _hops_to(wts: WTS, goals) -> dict[Region, int]:
     return dist
 
 
-def _cost_to(wts: WTS, goal: Region) -> dict[Region, float]:
-    """Cheapest cost from each region to ``goal`` (Dijkstra on the reversed moves)."""
-    dist: dict[Region, float] = {goal: 0}
-    heap: list = [(0, 0, goal)]
-    tie = itertools.count(1)
-    while heap:
-        d, _, q = heapq.heappop(heap)
-        if d > dist[q]:
-            continue
-        for p, c in wts.pre(q):
-            if d + c < dist.get(p, float("inf")):
-                dist[p] = d + c
-                heapq.heappush(heap, (d + c, next(tie), p))
-    return dist
-
-
 @dataclass
 class Walker:
     """One robot's paths over ``shape``: its observation at each time ``t``
@@ -201,7 +185,6 @@ class Walker:
     alpha: float
     loose: tuple[frozenset, frozenset] = (frozenset(), frozenset())
     visits: tuple[frozenset, ...] = ()
-    _tables: dict = field(default_factory=dict)
 
     def __post_init__(self):
         self.cheapest = min((c for _, _, c in self.wts.moves), default=0)
@@ -211,7 +194,6 @@ class Walker:
                                if self._fits(w, self.seen[q]))
         self.fit = [fit[w] for w in self.want]
         self.waypoint = self._waypoints()
-        self.full = (1 << len(self.visits)) - 1
         self.graph = Graph(self.wts, self.visits)
         self.allowed = [np.array([q in f for q in self.graph.regions])
                         for f in self.fit]
@@ -234,17 +216,6 @@ class Walker:
                     hops[w] = _hops_to(self.wts, self.fit[t])
                 nxt = (t, hops[w])
         return out
-
-    def mask(self, q: Region) -> int:
-        """The visits ``q`` makes."""
-        return sum(1 << k for k, v in enumerate(self.visits) if q in v)
-
-    def tables(self, entry: Region) -> tuple[dict, dict]:
-        """Fewest moves and cheapest cost from each region to ``entry``."""
-        if entry not in self._tables:
-            self._tables[entry] = (_hops_to(self.wts, [entry]),
-                                   _cost_to(self.wts, entry))
-        return self._tables[entry]
 
     def best_path(self, banned: frozenset, crowd: Mapping[tuple, int],
                   prefer: Region | None = None, tries: int = 32
@@ -315,11 +286,9 @@ class Graph:
         source, target, move index, target region."""
         if k not in self._edges:
             marks = np.arange(k)[None, :]
+            made = self.mask[self.dst][:, None] if k > 1 else 0
             src = (self.src[:, None] * k + marks).ravel()
-            to = np.tile(marks, (len(self.src), 1)) if k > 1 else np.zeros(
-                (len(self.src), 1), dtype=np.int64)
-            dst = (self.dst[:, None] * k + (to | self.mask[self.dst][:, None]
-                                            if k > 1 else to)).ravel()
+            dst = (self.dst[:, None] * k + (marks | made)).ravel()
             moves = np.repeat(np.arange(len(self.src)), k)
             self._edges[k] = (src, dst, moves, dst // k)
         return self._edges[k]
@@ -507,7 +476,7 @@ def conflict_free(problem: Problem, objective: Objective, plan: Plan, alpha: flo
     walkers = _walkers(problem, objective, plan, shape, relaxed, alpha)
     stats = {"cbs_nodes": 0,
              "cbs_conflicts_relaxed": len(conflicts(relaxed, shape, rules))}
-    root = _root(walkers, relaxed, shape, rules)
+    root = _root(walkers, relaxed, shape, rules, limits)
     if root is None:
         return Repair(None, _done(stats, started, "no path"))
     tie = itertools.count()
@@ -610,7 +579,7 @@ def _fewest(f: Formula, letter: frozenset, free: frozenset) -> frozenset:
     return frozenset(keep)
 
 
-def _root(walkers, relaxed, shape, rules) -> Node | None:
+def _root(walkers, relaxed, shape, rules, limits) -> Node | None:
     """Each robot's path in turn (prioritized planning): one that keeps the
     rules with the robots before it, where there is one, else one with the
     fewest conflicts with them; the relaxed paths of the robots after it are
@@ -618,6 +587,7 @@ def _root(walkers, relaxed, shape, rules) -> Node | None:
     tracks = list(relaxed)
     costs = []
     for k, w in enumerate(walkers):
+        limits.check()
         crowd = crowd_of(tracks, shape, k)
         entry = relaxed[k][shape.prefix]
         got = w.best_path(_reserved(tracks[:k], k, shape, rules), crowd, entry) \
