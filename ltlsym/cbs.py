@@ -217,13 +217,23 @@ class Walker:
                 nxt = (t, hops[w])
         return out
 
-    def best_path(self, banned: frozenset, crowd: Mapping[tuple, int],
+    def idle(self, prefer: Region | None = None) -> int:
+        """The robot's slack: the steps it stands still on a cheapest path
+        that moves least."""
+        got = self.best_path(frozenset(), None, prefer)
+        if got is None:
+            return 0
+        track, s = got[0], self.shape
+        return sum(track[t] == track[s.after(t)] for t in range(s.length))
+
+    def best_path(self, banned: frozenset, crowd: Mapping[tuple, int] | None,
                   prefer: Region | None = None, tries: int = 32
                   ) -> tuple[tuple[Region, ...], float] | None:
         """A cheapest path over the shape from the start (its cycle back to
         the region it starts in), avoiding ``banned`` (vertices and moves),
         with the fewest entries of ``crowd`` (other robots' times and
-        regions, and their moves) among the cheapest; ``None`` if none was
+        regions, and their moves; ``None``: the fewest moves) among the
+        cheapest; ``None`` if none was
         found. The cycle's regions are tried in the order of the cheapest
         prefix to them, ``prefer`` first among equals, then the least crowded
         and nearest the next region the word requires, at most ``tries`` of
@@ -232,7 +242,8 @@ class Walker:
         start = g.at[self.wts.initial]
         if self.wts.initial not in self.fit[0] or (0, self.wts.initial) in banned:
             return None
-        on_v, on_m = g.crowding(crowd, s.length)
+        on_v, on_m = g.still(s.length) if crowd is None else g.crowding(crowd,
+                                                                        s.length)
         off_v, off_m = g.banned(banned)
         cost0 = np.full(g.n, np.inf)
         cost0[start] = 0.0
@@ -308,6 +319,12 @@ class Graph:
                     row = on_m.setdefault(key[0], np.zeros(len(self.src)))
                     row[i] += count
         return on_v, on_m
+
+    def still(self, length: int):
+        """Crowding arrays that count one for each move to another region: the
+        fewest moves among the cheapest ways."""
+        moving = (self.src != self.dst).astype(float)
+        return np.zeros((length + 1, self.n)), dict.fromkeys(range(length), moving)
 
     def banned(self, banned: frozenset):
         """``banned`` as region indices per time and move indices per step."""
@@ -445,16 +462,21 @@ class Repair:
     stats: dict
 
 
-def crowd_of(tracks: Sequence[Sequence[Region]], shape: Shape, skip: int
-             ) -> dict[tuple, int]:
-    """How many robots other than ``skip`` are in each region at each time,
-    and make each move at each step."""
+def crowd_of(tracks: Sequence[Sequence[Region]], shape: Shape, skip: int,
+             rules: Mapping[tuple[int, int], Rule]) -> dict[tuple, int]:
+    """How many robots other than ``skip`` it may not meet, under ``rules``,
+    in each region at each time, and how many make each move at each step
+    that it may not make the other way: its possible conflicts (a region the
+    rule exempts, such as a meeting region, counts for none)."""
     crowd: dict[tuple, int] = {}
     for k, track in enumerate(tracks):
-        if k == skip:
+        rule = rules.get((min(k, skip), max(k, skip)))
+        if k == skip or rule is None:
             continue
         for t in range(shape.length):
-            for key in ((t, track[t]), (t, track[t], track[shape.after(t)])):
+            a, b = track[t], track[shape.after(t)]
+            keys = ((t, a),) if rule.shares(a) else ()
+            for key in keys + (((t, a, b),) if rule.swaps(a, b) else ()):
                 crowd[key] = crowd.get(key, 0) + 1
     return crowd
 
@@ -580,36 +602,41 @@ def _fewest(f: Formula, letter: frozenset, free: frozenset) -> frozenset:
 
 
 def _root(walkers, relaxed, shape, rules, limits) -> Node | None:
-    """Each robot's path in turn (prioritized planning): one that keeps the
-    rules with the robots before it, where there is one, else one with the
-    fewest conflicts with them; the relaxed paths of the robots after it are
-    avoided where that costs nothing."""
+    """Each robot's path in turn (prioritized planning), the robots with the
+    least slack first (:meth:`Walker.idle`): one that keeps the rules with the
+    robots before it, where there is one, else one with the fewest conflicts
+    with them; the relaxed paths of the robots after it are avoided where
+    that costs nothing."""
     tracks = list(relaxed)
-    costs = []
-    for k, w in enumerate(walkers):
+    costs = [0.0] * len(walkers)
+    done: list[int] = []
+    for k in sorted(range(len(walkers)),
+                    key=lambda k: (walkers[k].idle(relaxed[k][shape.prefix]), k)):
         limits.check()
-        crowd = crowd_of(tracks, shape, k)
+        crowd = crowd_of(tracks, shape, k, rules)
         entry = relaxed[k][shape.prefix]
-        got = w.best_path(_reserved(tracks[:k], k, shape, rules), crowd, entry) \
-            or w.best_path(frozenset(), crowd, entry)
+        got = walkers[k].best_path(_reserved(tracks, done, k, shape, rules), crowd,
+                                   entry) or walkers[k].best_path(frozenset(), crowd,
+                                                                  entry)
         if got is None:
             return None
-        tracks[k], cost = got
-        costs.append(cost)
+        tracks[k], costs[k] = got
+        done.append(k)
     return Node(sum(costs), len(conflicts(tracks, shape, rules)),
                 tuple(frozenset() for _ in walkers), tuple(tracks), tuple(costs))
 
 
-def _reserved(before: Sequence[Sequence[Region]], k: int, shape: Shape, rules
-              ) -> frozenset:
-    """What the paths ``before`` (of robots ``0 .. k - 1``) forbid robot ``k``
-    under the rules: their regions at each time, and the opposite of their
-    moves at each step."""
+def _reserved(tracks: Sequence[Sequence[Region]], done: Sequence[int], k: int,
+              shape: Shape, rules) -> frozenset:
+    """What the paths of robots ``done`` forbid robot ``k`` under the rules:
+    their regions at each time, and the opposite of their moves at each
+    step."""
     out: set = set()
-    for j, track in enumerate(before):
-        rule = rules.get((j, k))
+    for j in done:
+        rule = rules.get((min(j, k), max(j, k)))
         if rule is None:
             continue
+        track = tracks[j]
         for t in range(shape.length):
             a, b = track[t], track[shape.after(t)]
             if rule.shares(a):
@@ -623,7 +650,7 @@ def _child(node: Node, k: int, ban, walkers, shape, rules) -> Node | None:
     """``node`` with ``ban`` added to robot ``k``'s constraints and its path
     taken again; ``None`` when it has no path left."""
     banned = node.banned[k] | {ban}
-    got = walkers[k].best_path(banned, crowd_of(node.tracks, shape, k),
+    got = walkers[k].best_path(banned, crowd_of(node.tracks, shape, k, rules),
                                node.tracks[k][shape.prefix])
     if got is None:
         return None

@@ -91,12 +91,7 @@ class LazyCollisions:
                             else out.lower_bound)
             if self.search and out.lower_bound is None:
                 seconds = max(SEARCH_SECONDS, 2 * (time.perf_counter() - began))
-                for wait in WAITS:
-                    if wait and state.best is not None:
-                        break
-                    state.searched(conflict_free(problem, objective, plan, alpha,
-                                                 limits, seconds, wait=wait,
-                                                 linger=wait), alpha)
+                _search(problem, objective, plan, alpha, limits, seconds, state)
                 if state.best is not None and state.best.cost(alpha) <= state.low:
                     out = Outcome(state.best, dict(out.stats))
                     out.stats.update(state.stats())
@@ -118,10 +113,27 @@ SEARCH_SECONDS = 5.0
 own time when that is more)."""
 
 
-WAITS = (0, 1, 2)
-"""The searches on a round's plan: its own shape, then (while no plan is
-known) with the team waiting one or two steps more at the start and at the
-cycle's end, which costs more but leaves the robots room to give way."""
+WIDER = ((0, 1), (1, 0), (1, 1), (0, 2), (2, 0), (1, 2), (2, 1), (2, 2), (3, 3),
+         (4, 4))
+"""The wider shapes tried while no plan is known, ``(wait, linger)``: the
+team waits that many steps more at the start and at the cycle's end, which
+costs more but leaves the robots room to give way."""
+
+
+def _search(problem, objective, plan, alpha, limits, seconds, state) -> None:
+    """Conflict-based search on ``plan``'s shape within ``seconds``; while
+    no plan is known, on ever wider shapes (:data:`WIDER`), which share
+    another ``seconds`` (each at least its root, prioritized planning), up to
+    the first that keeps the rules: an upper bound above the round's optimum,
+    which later rounds may improve on."""
+    state.searched(conflict_free(problem, objective, plan, alpha, limits, seconds),
+                   alpha)
+    for wait, linger in WIDER:
+        if state.best is not None:
+            return
+        state.searched(conflict_free(problem, objective, plan, alpha, limits,
+                                     seconds / len(WIDER), wait=wait,
+                                     linger=linger), alpha)
 
 
 class _Rounds:

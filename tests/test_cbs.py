@@ -20,7 +20,17 @@ from test_lazy import ruled
 
 from ltlsym import lazy
 from ltlsym.api import objective
-from ltlsym.cbs import Repair, Shape, conflict_free, conflicts, pair_rules, polarity
+from ltlsym.cbs import (
+    Repair,
+    Shape,
+    Walker,
+    conflict_free,
+    conflicts,
+    crowd_of,
+    observations,
+    pair_rules,
+    polarity,
+)
 from ltlsym.engines import engine_module
 from ltlsym.errors import ResourceLimit
 from ltlsym.lazy import LazyCollisions
@@ -241,3 +251,61 @@ def test_a_limit_returns_the_plan_found_with_the_round_optimum_as_bound(monkeypa
                                                           "cbs_result": "budget"}))
         LazyCollisions(_FailsLater(explicit)).solve(problem, obj, alpha=alpha,
                                                     limits=Limits())
+
+
+def test_crowding_counts_only_what_the_rules_forbid():
+    """Another robot in an exempt region (a meeting region) is no possible
+    conflict, so a path may wait there for free; elsewhere it counts."""
+    problem = ring_pair()
+    exempt = dataclasses.replace(problem, collisions=(
+        Collisions(("r1", "r2"), True, True, frozenset({"b"})),))
+    crowd = crowd_of([("a", "b"), ("b", "a")], Shape(0, 2), 0, pair_rules(exempt))
+    assert (0, "b") not in crowd and crowd[(1, "a")] == 1
+    assert crowd[(0, "b", "a")] == 1  # the trade b -> a leaves the exempt set
+    assert crowd_of([("a", "b"), ("b", "a")], Shape(0, 2), 0, {}) == {}
+
+
+def line_walker(prefix: int) -> Walker:
+    """A robot on the line 1 - 2 - 3 - 4 from 1 that must be at 4 at time
+    ``prefix``, the cycle's one time."""
+    problem = Problem(("r",), {"r": grid_wts(1, 4, 1)}, G(F(ap("r@4"))))
+    want = (frozenset(),) * prefix + (frozenset({"r@4"}),)
+    return Walker(problem.wts["r"], observations(problem)[0], want,
+                  Shape(prefix, prefix + 1), 1.0)
+
+
+def test_a_robots_slack_is_the_steps_it_can_stand_still():
+    assert line_walker(3).idle() == 1  # three moves, and the closing stay
+    assert line_walker(5).idle() == 3
+
+
+def sharing_a_corridor() -> Problem:
+    """Two robots at the exempt end 3 of the line 1 - 2 - 3, each to visit 1
+    again and again and both to meet at 3: the relaxation sends them down the
+    line together; the rules make them take turns, a cycle twice as long."""
+    moves = [("1", "2", 1), ("2", "3", 1)]
+    names = ("a", "b")
+    wts = {r: graph_wts(["1", "2", "3"], moves, "3", stay_cost=1) for r in names}
+    task = And(G(F(ap("a@1"))), G(F(ap("b@1"))), G(F(And(ap("a@3"), ap("b@3")))))
+    return Problem(names, wts, task, collisions=(
+        Collisions(names, True, True, frozenset({"3"})),))
+
+
+def test_a_shape_too_short_for_the_rules_is_widened():
+    """No plan of the relaxed plan's shape keeps the rules; one with a longer
+    cycle does (the search on wider shapes, lazy.WIDER), and the rounds
+    still end at the optimum of the rules enforced from the start."""
+    problem = sharing_a_corridor()
+    free = dataclasses.replace(problem, collisions=())
+    obj = objective(problem)
+    explicit = engine_module("explicit")
+    plan = explicit.solve(free, obj, alpha=1, limits=Limits()).plan
+    assert len(plan.suffix) == 4
+    assert conflict_free(problem, obj, plan, 1, Limits(), 30).plan is None
+    wide = conflict_free(problem, obj, plan, 1, Limits(), 30, linger=4)
+    verify(problem, wide.plan)
+    assert wide.plan.cost(1) == 2 * plan.cost(1)
+    out = LazyCollisions(explicit).solve(problem, obj, alpha=1, limits=Limits())
+    eager = explicit.solve(problem, obj, alpha=1, limits=Limits()).plan
+    assert out.plan.cost(1) == eager.cost(1) == wide.plan.cost(1)
+    assert out.stats["cbs_searches"] > 1
