@@ -26,7 +26,10 @@ numbers are not only those of the instances the code was tuned on.
 ``benchmarks/nusmv.py``; ``-dynamic`` and ``-dynamic -dcx``, the CPU time of
 the child), which decides existence only, against ltlsym's exact optimum.
 ``--collisions`` adds collision avoidance among all robots (vertex and swap,
-the meeting regions exempt; docs/spec-format.md). Each
+the meeting regions exempt; docs/spec-format.md), and random starts are then
+distinct. ``--timeout`` is the solve's own limit: a method that bounds its
+optimum (collision rules at scale) returns its best plan then, and the table
+gives the proven gap of each plan (0 when it is optimal). Each
 configuration runs in its own subprocess with a time budget, so a blow-up
 cannot hang the benchmark. Prints a table; writes
 ``benchmarks/results/engines.json``.
@@ -36,6 +39,8 @@ cannot hang the benchmark. Prints a table; writes
     python benchmarks/engines.py --placement border --previous HEAD~3
     python benchmarks/engines.py --paper          # only specs/paper.yaml
     python benchmarks/engines.py --hand-built     # the hand-built automaton
+    python benchmarks/engines.py --collisions --placement border --sizes 16x20 \
+        --engines symbolic --timeout 55 --budget 90
 """
 
 from __future__ import annotations
@@ -64,7 +69,8 @@ PLACEMENT = {"name": "benchmark", "seed": 0, "collisions": False}  # set by main
 def family_cells(robots: int, n: int) -> tuple[list[int], list[int], tuple[int, int]]:
     """Starts, targets and the two meeting regions on the ``n x n`` grid."""
     cells = n * n
-    starts, targets = _placement(robots, n, PLACEMENT["name"], PLACEMENT["seed"])
+    starts, targets = _placement(robots, n, PLACEMENT["name"], PLACEMENT["seed"],
+                                 PLACEMENT["collisions"])
     mid = (n // 2) * n + n // 2
     meet = (mid - n - 1 if n > 2 else 1, mid if mid <= cells else cells)
     if meet[0] == meet[1]:
@@ -72,7 +78,9 @@ def family_cells(robots: int, n: int) -> tuple[list[int], list[int], tuple[int, 
     return starts, targets, meet
 
 
-def _placement(robots: int, n: int, name: str, seed: int):
+def _placement(robots: int, n: int, name: str, seed: int, distinct: bool = False):
+    """Starts and targets; with ``distinct`` (collision rules) random starts
+    are distinct cells, else two robots could start in one region."""
     cells = n * n
     if name == "benchmark":
         return ([1 + (7 * i) % cells for i in range(robots)],
@@ -88,6 +96,9 @@ def _placement(robots: int, n: int, name: str, seed: int):
         import random
 
         rng = random.Random(seed * 1_000_003 + robots * 101 + n)
+        if distinct:
+            return (rng.sample(range(1, cells + 1), robots),
+                    [rng.randrange(1, cells + 1) for _ in range(robots)])
         return ([rng.randrange(1, cells + 1) for _ in range(robots)],
                 [rng.randrange(1, cells + 1) for _ in range(robots)])
     raise ValueError(f"unknown placement {name!r}")
@@ -150,11 +161,13 @@ def family_nba(robots: int, n: int):
 def run_one(engine: str, robots: int, n: int, options: dict) -> dict:
     """Solve one configuration here; the measurements as a dict."""
     import ltlsym.api as api
+    from ltlsym.errors import ResourceLimit
     from ltlsym.limits import Limits
     from ltlsym.plan import verify
 
     previous = options.pop("previous", False)
     hand_built = options.pop("hand_built", False)
+    timeout = options.pop("timeout", None)
     if robots == 0:
         problem = api.load_spec(ROOT / "specs" / "paper.yaml")
     else:
@@ -181,11 +194,19 @@ def run_one(engine: str, robots: int, n: int, options: dict) -> dict:
         else:
             mod = LazyCollisions(mod)
     cpu0, wall0 = time.process_time(), time.perf_counter()
-    out = mod.solve(problem, target, alpha=1, limits=Limits(), **options)
+    try:
+        out = mod.solve(problem, target, alpha=1, limits=Limits(timeout=timeout),
+                        **options)
+    except ResourceLimit as e:
+        return {"engine": engine, "robots": robots, "grid": n, "status": "limit",
+                "cpu_s": time.process_time() - cpu0,
+                "wall_s": time.perf_counter() - wall0, "message": str(e)}
     cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
     if out.plan is not None:
         verify(problem, out.plan)
     stats = out.stats
+    cost = None if out.plan is None else out.plan.cost(1)
+    bound = cost if out.lower_bound is None else out.lower_bound
     return {
         "engine": engine, "robots": robots, "grid": n, "status": "ok",
         "cpu_s": cpu, "wall_s": wall,
@@ -195,7 +216,8 @@ def run_one(engine: str, robots: int, n: int, options: dict) -> dict:
         "reachable_states": stats.get("reachable_states"),
         "bdd_peak_nodes": stats.get("bdd_peak_nodes"),
         "bdd_nodes": stats.get("bdd_nodes"),
-        "cost": None if out.plan is None else out.plan.cost(1),
+        "cost": cost, "lower_bound": bound,
+        "gap": None if cost is None else (cost - bound) / cost if cost else 0.0,
         "stats": {k: v for k, v in stats.items() if isinstance(v, (int, float, str))},
     }
 
@@ -234,10 +256,14 @@ def _fmt(x, spec="{:.3g}"):
     return spec.format(x) if isinstance(x, float) else str(x)
 
 
+def _gap(gap) -> str:
+    return "-" if gap is None else f"{100 * gap:.1f}%"
+
+
 def table(rows: list[dict]) -> str:
     head = (f"{'case':>10} {'engine':>16} {'status':>8} {'cpu_s':>8} {'wall_s':>8} "
             f"{'rss_MB':>7} {'nominal':>9} {'reachable':>9} {'bdd_peak':>9} "
-            f"{'cost':>6}")
+            f"{'cost':>6} {'gap':>6}")
     lines = [head, "-" * len(head)]
     for r in rows:
         case = "paper" if r["robots"] == 0 else f"{r['robots']}x{r['grid']}^2"
@@ -249,7 +275,8 @@ def table(rows: list[dict]) -> str:
             f"{_fmt(r.get('peak_rss_mb'), '{:.0f}'):>7} "
             f"{'-' if nominal is None else f'{nominal:.2e}':>9} "
             f"{'-' if reach is None else f'{reach:.2e}':>9} "
-            f"{_fmt(r.get('bdd_peak_nodes')):>9} {_fmt(r.get('cost')):>6}")
+            f"{_fmt(r.get('bdd_peak_nodes')):>9} {_fmt(r.get('cost')):>6} "
+            f"{_gap(r.get('gap')):>6}")
     return "\n".join(lines)
 
 
@@ -345,6 +372,10 @@ def main(argv=None) -> int:
                          "that searches, the auto engine left out)")
     ap.add_argument("--budget", type=float, default=120.0,
                     help="seconds per run (subprocess killed after)")
+    ap.add_argument("--timeout", type=float, default=None,
+                    help="the solve's own timeout (seconds): a method that "
+                         "bounds its optimum returns its best plan and "
+                         "lower bound then")
     ap.add_argument("--paper", action="store_true", help="only specs/paper.yaml")
     ap.add_argument("--backend", default=None, help="symbolic BDD backend")
     ap.add_argument("--reorder", action="store_true", help="dynamic reordering on")
@@ -393,6 +424,8 @@ def main(argv=None) -> int:
                 options["previous"] = True
             if eng == "symbolic":
                 options.update(backend=args.backend, reorder=args.reorder)
+            if args.timeout is not None:
+                options["timeout"] = args.timeout
             row = run_subprocess(eng, robots, n, args.budget, options, checkout)
             row["engine"] = label
             rows.append(row)
@@ -418,7 +451,8 @@ def main(argv=None) -> int:
         "previous": args.previous,
         "target": "hand-built counter automaton (comparison only)"
                   if args.hand_built else "ltlsym.solve's objective (marks)",
-        "budget_s": args.budget, "runs": rows}, indent=1))
+        "budget_s": args.budget, "timeout_s": args.timeout, "runs": rows},
+        indent=1))
     return 0
 
 
