@@ -342,6 +342,46 @@ def stylus_events_table(data: dict) -> str:
                   "gap", "CPU s", "peak MB"], rows)
 
 
+# --- benchmarks/collisions.py: collision-free teams at scale --------------------------
+
+
+def _where(r: dict) -> str:
+    seed = f" seed {r['seed']}" if r["placement"] == "random" else ""
+    return f"{r['grid']}x{r['grid']} {r['placement']}{seed}"
+
+
+def collision_cell(r: dict | None) -> str:
+    """CPU seconds of one run, and its proven gap when it is not 0 (an
+    answer at the timeout); why there is none otherwise."""
+    if r is None or r["status"] == "skipped":
+        return ""
+    if r["status"] == "ok" and r.get("cost") is None:
+        return f"no plan, {secs(r['cpu_s'])}"
+    if r["status"] == "ok":
+        gap = r.get("gap") or 0.0
+        return secs(r["cpu_s"]) + (f" (gap {100 * gap:.1f} %)" if gap > 0 else "")
+    if r["status"] in ("timeout", "limit"):
+        return f"no answer, {r.get('timeout_s', r.get('budget_s', 0)):g} s"
+    return str(r["status"])
+
+
+def collisions_table(data: dict) -> str:
+    """Team size x (grid, placement): ltlsym's CPU seconds and gap, with the
+    previous revision and NuSMV where the file has them."""
+    methods = list(dict.fromkeys(r["engine"] for r in data["runs"]))
+    places = list(dict.fromkeys(_where(r) for r in data["runs"]))
+    by = {(r["robots"], _where(r), r["engine"]): r for r in data["runs"]}
+    labels = {"symbolic": "", f"symbolic@{data.get('previous')}": "previous: ",
+              "NuSMV": "NuSMV: ", "NuSMV -dcx": "NuSMV -dcx: "}
+    rows = []
+    for robots in dict.fromkeys(r["robots"] for r in data["runs"]):
+        for m in methods:
+            cells = [collision_cell(by.get((robots, w, m))) for w in places]
+            if any(cells):
+                rows.append([f"{labels.get(m, m + ': ')}{robots}", *cells])
+    return table(["robots", *places], rows)
+
+
 @dataclasses.dataclass(frozen=True)
 class Table:
     """A generated block: the stem of its JSON file in the results folder and
@@ -361,6 +401,7 @@ TABLES: dict[str, Table] = {
     "pruning-scaling": Table("paper", pruning_scaling_table),
     "maps": Table("maps", maps_table),
     "stylus-events": Table("stylus-events", stylus_events_table),
+    "collisions": Table("collisions", collisions_table),
     "plan-paper": Table(None, lambda _: command_output(["plan", "specs/paper.yaml"],
                                                        8)),
 }

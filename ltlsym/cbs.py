@@ -486,8 +486,9 @@ def conflict_free(problem: Problem, objective: Objective, plan: Plan, alpha: flo
                   linger: int = 0) -> Repair:
     """A plan of ``problem`` with ``plan``'s shape that keeps
     ``problem.collisions`` and satisfies ``phi`` as ``plan`` does (the
-    module's docstring), by conflict-based search within ``seconds`` (and
-    ``limits``) and ``max_nodes`` expanded nodes; its plan is ``None`` when
+    module's docstring), by conflict-based search: its root (prioritized
+    planning), then ``seconds`` more (and ``limits``) and ``max_nodes``
+    expanded nodes at most; its plan is ``None`` when
     none was found. With ``wait`` (``linger``), the team stays that many
     steps more in the initial state (at the cycle's end): the word repeats
     those letters, so the caller verifies the plan; it costs more than the
@@ -501,6 +502,7 @@ def conflict_free(problem: Problem, objective: Objective, plan: Plan, alpha: flo
     root = _root(walkers, relaxed, shape, rules, limits)
     if root is None:
         return Repair(None, _done(stats, started, "no path"))
+    deadline = time.perf_counter() + seconds
     tie = itertools.count()
     heap = [(root.cost, root.left, next(tie), root)]
     while heap:
@@ -511,7 +513,7 @@ def conflict_free(problem: Problem, objective: Objective, plan: Plan, alpha: flo
         if not found:
             return Repair(_plan(problem, node.tracks, shape),
                           _done(stats, started, "found"))
-        if stats["cbs_nodes"] >= max_nodes or time.perf_counter() - started > seconds:
+        if stats["cbs_nodes"] >= max_nodes or time.perf_counter() > deadline:
             return Repair(None, _done(stats, started, "budget"))
         for k, ban in found[0].constraints():
             child = _child(node, k, ban, walkers, shape, rules)

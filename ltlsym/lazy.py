@@ -68,7 +68,27 @@ class LazyCollisions:
                 raise
             return Outcome(state.best, state.stats(), lower_bound=state.low)
 
-    def _rounds(self, problem, objective, alpha, limits, options, state) -> Outcome:
+    def nonempty(self, problem: Problem, objective, *, limits, **options
+                 ) -> tuple[bool, int | None]:
+        """Whether ``problem`` has a plan, its collision rules enforced on
+        demand too (pruning's emptiness checks ask this): none when the
+        relaxation has none; else :meth:`solve`'s rounds up to the first plan
+        that keeps every rule, the search's or a round's. The reachable
+        states are the relaxation's."""
+        free = dataclasses.replace(problem, collisions=())
+        found, reachable = self.engine.nonempty(free, objective, limits=limits,
+                                                **options)
+        if not found or not problem.collisions:
+            return found, reachable
+        state = _Rounds(problem, time.perf_counter())
+        out = self._rounds(problem, objective, problem.alpha, limits, options, state,
+                           first=True)
+        return out.plan is not None, reachable
+
+    def _rounds(self, problem, objective, alpha, limits, options, state,
+                first: bool = False) -> Outcome:
+        """The rounds; with ``first``, up to the first plan that keeps the
+        rules, optimal or not."""
         bound = None
         while True:
             limits.check()
@@ -92,8 +112,10 @@ class LazyCollisions:
             if self.search and out.lower_bound is None:
                 seconds = max(SEARCH_SECONDS, 2 * (time.perf_counter() - began))
                 _search(problem, objective, plan, alpha, limits, seconds, state)
-                if state.best is not None and state.best.cost(alpha) <= state.low:
-                    out = Outcome(state.best, dict(out.stats))
+                best = state.best
+                if best is not None and (first or best.cost(alpha) <= state.low):
+                    low = None if best.cost(alpha) <= state.low else state.low
+                    out = Outcome(best, dict(out.stats), lower_bound=low)
                     out.stats.update(state.stats())
                     return out
             state.enforced += dict.fromkeys(r for r in found
@@ -110,7 +132,8 @@ class LazyCollisions:
 
 SEARCH_SECONDS = 5.0
 """The least time each round gives conflict-based search (twice the round's
-own time when that is more)."""
+own time when that is more), after the search's root: half on the plan's own
+shape, a quarter on each wider shape tried."""
 
 
 WIDER = ((0, 1), (1, 0), (1, 1), (0, 2), (2, 0), (1, 2), (2, 1), (2, 2), (3, 3),
@@ -121,19 +144,18 @@ costs more but leaves the robots room to give way."""
 
 
 def _search(problem, objective, plan, alpha, limits, seconds, state) -> None:
-    """Conflict-based search on ``plan``'s shape within ``seconds``; while
-    no plan is known, on ever wider shapes (:data:`WIDER`), which share
-    another ``seconds`` (each at least its root, prioritized planning), up to
-    the first that keeps the rules: an upper bound above the round's optimum,
-    which later rounds may improve on."""
-    state.searched(conflict_free(problem, objective, plan, alpha, limits, seconds),
-                   alpha)
+    """Conflict-based search on ``plan``'s shape (``seconds / 2`` after its
+    root); while no plan is known, on ever wider shapes (:data:`WIDER`,
+    ``seconds / 4`` each after its root), up to the first that keeps the
+    rules: an upper bound above the round's optimum, which later rounds may
+    improve on."""
+    state.searched(conflict_free(problem, objective, plan, alpha, limits,
+                                 seconds / 2), alpha)
     for wait, linger in WIDER:
         if state.best is not None:
             return
         state.searched(conflict_free(problem, objective, plan, alpha, limits,
-                                     seconds / len(WIDER), wait=wait,
-                                     linger=linger), alpha)
+                                     seconds / 4, wait=wait, linger=linger), alpha)
 
 
 class _Rounds:
@@ -149,7 +171,8 @@ class _Rounds:
         self.search: dict = {"cbs_searches": 0, "cbs_nodes": 0, "seconds_cbs": 0.0}
 
     def searched(self, repair: Repair, alpha: float) -> None:
-        """Take in one search's plan and statistics."""
+        """Take in one search's plan and statistics (when the cheapest so far
+        was found: ``seconds_best_plan``)."""
         self.search["cbs_searches"] += 1
         self.search["cbs_nodes"] += repair.stats["cbs_nodes"]
         self.search["seconds_cbs"] += repair.stats["seconds_cbs"]
@@ -161,6 +184,7 @@ class _Rounds:
         if plan is not None and (self.best is None
                                  or plan.cost(alpha) < self.best.cost(alpha)):
             self.best = plan
+            self.search["seconds_best_plan"] = time.perf_counter() - self.started
         if self.best is not None and close(self.best.cost(alpha), self.low):
             self.low = self.best.cost(alpha)
 

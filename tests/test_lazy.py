@@ -145,6 +145,25 @@ def test_rules_on_demand_give_the_optimum_of_all_rules(seed):
                                                         conflicts)
 
 
+@settings(max_examples=examples(40), deadline=None)
+@given(seed=st.integers(0, 10**6))
+def test_emptiness_on_demand_is_emptiness_of_all_rules(seed):
+    """Pruning's emptiness check, wrapped: non-empty exactly when the engine
+    says so with the rules enforced from the start."""
+    rng = random.Random(seed)
+    problem = ruled(random_problem(rng, min_robots=2, max_robots=3, max_regions=5,
+                                   max_product=80), rng)
+    if collision(problem, problem.initial, None) is not None:
+        return
+    obj = objective(problem)
+    for engine in map(engine_module, exact_engines()):
+        eager = engine.nonempty(problem, obj, limits=Limits())[0]
+        assert LazyCollisions(engine).nonempty(problem, obj, limits=Limits())[0] \
+            == eager
+        assert LazyCollisions(engine, search=False).nonempty(
+            problem, obj, limits=Limits())[0] == eager
+
+
 def test_a_rule_met_by_the_first_plan_is_added_and_kept():
     """Two robots on a 1x3 corridor, each to reach the other's start: without
     rules they trade places (cost 4); the swap and vertex rules leave no plan,
