@@ -9,7 +9,9 @@ so that a plan whose optimum is not proven comes back with its proven lower
 bound and gap. The table gives, per configuration, the CPU seconds and the
 gap (0: the exact optimum); JSON in ``benchmarks/results/collisions.json``.
 ``--previous REF`` runs ltlsym as of ``REF`` side by side (the same timeouts),
-``--nusmv PATH`` NuSMV 2.6 on the SMV export (existence only). After a
+``--nusmv PATH`` NuSMV 2.6 on the SMV export (existence only), ``--pruned``
+ltlsym's default solve, on the model pruning reduces (its optimum is over that
+model, ``>=`` the full one). After a
 method's first run without an answer, its larger teams of that column are
 skipped.
 
@@ -58,7 +60,8 @@ def column_runs(name: str, seed: int, n: int, args, methods) -> list[dict]:
             row = {"engine": label, "robots": robots, "grid": n, "status": "skipped"}
             if label not in failed:
                 options = {"timeout": timeout, **({"previous": True} if checkout
-                                                  else {})}
+                                                  else {}),
+                           **({"pruned": True} if label.endswith("pruned") else {})}
                 row = engines.run_subprocess("symbolic", robots, n, timeout + 30,
                                              options, checkout)
                 row["engine"] = label
@@ -108,6 +111,9 @@ def main(argv=None) -> int:
     ap.add_argument("--previous", metavar="REF",
                     help="also run ltlsym as of git revision REF, side by side")
     ap.add_argument("--nusmv", metavar="PATH", help="also run this NuSMV binary")
+    ap.add_argument("--pruned", action="store_true",
+                    help="also solve on the model Algorithm 1 reduces (ltlsym's "
+                         "default), whose optimum is over that model")
     ap.add_argument("--nusmv-budget", type=float, default=120.0)
     ap.add_argument("--out", default=str(RESULTS))
     ap.add_argument("--merge", nargs="*", metavar="FILE",
@@ -116,7 +122,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.merge:
         return merge(args.merge, args.out)
-    methods = [("symbolic", None)]
+    methods = [("symbolic", None)] + ([("symbolic pruned", None)] if args.pruned
+                                      else [])
     if args.previous:
         methods.append((f"symbolic@{args.previous}",
                         engines.previous_checkout(args.previous)))

@@ -193,10 +193,16 @@ def run_one(engine: str, robots: int, n: int, options: dict) -> dict:
             pass
         else:
             mod = LazyCollisions(mod)
+    solve = mod.solve
+    if options.pop("pruned", False):  # Algorithm 1 first, as ltlsym.solve's default
+        from ltlsym.prune import solve_pruned
+
+        def solve(problem, target, **kw):
+            return solve_pruned(problem, target, mod, **kw)
     cpu0, wall0 = time.process_time(), time.perf_counter()
     try:
-        out = mod.solve(problem, target, alpha=1, limits=Limits(timeout=timeout),
-                        **options)
+        out = solve(problem, target, alpha=1, limits=Limits(timeout=timeout),
+                    **options)
     except ResourceLimit as e:
         return {"engine": engine, "robots": robots, "grid": n, "status": "limit",
                 "cpu_s": time.process_time() - cpu0,

@@ -372,6 +372,7 @@ def collisions_table(data: dict) -> str:
     places = list(dict.fromkeys(_where(r) for r in data["runs"]))
     by = {(r["robots"], _where(r), r["engine"]): r for r in data["runs"]}
     labels = {"symbolic": "", f"symbolic@{data.get('previous')}": "previous: ",
+              "symbolic pruned": "pruned: ",
               "NuSMV": "NuSMV: ", "NuSMV -dcx": "NuSMV -dcx: "}
     rows = []
     for robots in dict.fromkeys(r["robots"] for r in data["runs"]):
@@ -402,6 +403,7 @@ TABLES: dict[str, Table] = {
     "maps": Table("maps", maps_table),
     "stylus-events": Table("stylus-events", stylus_events_table),
     "collisions": Table("collisions", collisions_table),
+    "collisions-pruned": Table("collisions-pruned", collisions_table),
     "plan-paper": Table(None, lambda _: command_output(["plan", "specs/paper.yaml"],
                                                        8)),
 }
