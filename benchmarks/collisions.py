@@ -72,7 +72,7 @@ def column_runs(name: str, seed: int, n: int, args, methods) -> list[dict]:
             print(line(row), flush=True)
         for row in engines.nusmv_rows(args.nusmv, robots, n, args.nusmv_budget,
                                       frozenset(failed)):
-            row.update(placement=name, seed=seed)
+            row.update(placement=name, seed=seed, timeout_s=args.nusmv_budget)
             failed |= {row["engine"]} if row["status"] not in ("ok",) else set()
             rows.append(row)
             print(line(row), flush=True)

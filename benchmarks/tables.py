@@ -351,17 +351,19 @@ def _where(r: dict) -> str:
 
 
 def collision_cell(r: dict | None) -> str:
-    """CPU seconds of one run, and its proven gap when it is not 0 (an
-    answer at the timeout); why there is none otherwise."""
+    """CPU seconds of one run and its plan's cost, with its proven gap when
+    it is not 0 (an answer at the timeout); why there is none otherwise."""
     if r is None or r["status"] == "skipped":
         return ""
     if r["status"] == "ok" and r.get("cost") is None:
         return f"no plan, {secs(r['cpu_s'])}"
     if r["status"] == "ok":
         gap = r.get("gap") or 0.0
-        return secs(r["cpu_s"]) + (f" (gap {100 * gap:.1f} %)" if gap > 0 else "")
+        return f"{secs(r['cpu_s'])} ({r['cost']:g}" + (
+            f", gap {100 * gap:.1f} %)" if gap > 0 else ")")
     if r["status"] in ("timeout", "limit"):
-        return f"no answer, {r.get('timeout_s', r.get('budget_s', 0)):g} s"
+        limit = r.get("timeout_s") or r.get("budget_s") or round(r["wall_s"])
+        return f"no answer, {limit:g} s"
     return str(r["status"])
 
 
