@@ -14,10 +14,22 @@ interpreter killed after ``--timeout`` seconds, once per guard order:
 ``region`` (the translator's) and ``formula`` (first appearance, the order
 before; a shape that reached the limit is not run larger in that order).
 
-Usage: ``python benchmarks/handwritten.py [--quick] [--timeout S] [--seeds N]
-[--out FILE.json]``. Prints a table and writes
+With ``--solve``, the engines' side: teams on a grid whose task is a ``G F``
+target per robot and the hand-written conjuncts over some cells, under
+collision rules among a subset of the robots, solved by the symbolic engine
+alone and wrapped in ``ltlsym.lazy.LazyCollisions`` (as ``ltlsym.solve`` runs
+it), once per conjunct order: ``cell``, ``pair`` (the ``G F`` conjuncts
+first, robot by robot, one rule's robots in problem order) and ``random-S``
+(every conjunct shuffled, the atoms of each safety conjunct, the rules and the
+robots of each rule too). Each run reports CPU seconds, the cost, the
+engine's ``bdd_*`` statistics and its robot order (``--code DIR`` runs another
+checkout's ltlsym, for a before and after).
+
+Usage: ``python benchmarks/handwritten.py [--quick] [--solve] [--timeout S]
+[--seeds N] [--code DIR] [--out FILE.json]``. Prints a table and writes
 ``benchmarks/results/handwritten.json`` (``handwritten-quick.json`` with
-``--quick``, which runs only the smaller shapes), with the git revision.
+``--quick``, which runs only the smaller shapes; ``handwritten-solve.json``
+with ``--solve``), with the git revision.
 """
 
 from __future__ import annotations
@@ -34,9 +46,17 @@ from pathlib import Path
 
 from translate import write_json  # benchmarks/translate.py: whole or not at all
 
+from ltlsym import api
 from ltlsym.automata import _guards
 from ltlsym.automata.translate import translate
+from ltlsym.engines import engine_module
+from ltlsym.lazy import LazyCollisions
+from ltlsym.limits import Limits
 from ltlsym.ltl.parser import parse
+from ltlsym.model.builders import grid_wts
+from ltlsym.model.collisions import Collisions
+from ltlsym.model.wts import Problem
+from ltlsym.symbolic.encoding import robot_order
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
@@ -46,6 +66,10 @@ SHAPES = ((3, 8), (3, 20), (3, 67), (5, 4), (5, 6), (5, 8), (5, 12), (5, 20),
           (10, 2), (10, 4), (20, 1))
 QUICK_SHAPES = ((3, 20), (5, 4), (5, 8), (5, 20))
 GUARD_ORDERS = ("formula", "region")  # before, after
+# (grid side, robots, hand-written cells, robots under the collision rules)
+SOLVE_SHAPES = ((4, 3, 6, 2), (4, 4, 6, 3), (5, 4, 8, 3), (5, 5, 6, 3))
+QUICK_SOLVE_SHAPES = ((4, 3, 6, 2), (4, 4, 6, 3))
+SOLVERS = ("symbolic", "lazy")
 
 
 def conjuncts(robots: int, cells: int, order: str) -> list[tuple[int, int, int]]:
@@ -99,6 +123,160 @@ def run_child(robots: int, cells: int, order: str, guard_order: str,
         return {**rec, "status": "error",
                 "message": " | ".join(tail) or f"exit code {proc.returncode}"}
     return {**rec, **json.loads(proc.stdout.strip().splitlines()[-1])}
+
+
+# --- the engines' side: hand-written conjuncts beside collision rules ---------------
+
+def team_problem(side: int, robots: int, cells: int, ruled: int,
+                 order: str) -> Problem:
+    """``robots`` on a ``side x side`` grid, starts and targets on the border
+    (robot ``i`` starts where robot ``i+1`` wants to be, so that they cross),
+    ``G F ri@t_i`` each, ``G !(ri@k & rj@k)`` for every pair and the ``cells``
+    cells from 2 on, and a vertex and a swap rule among the first ``ruled``
+    robots; written in ``order`` (module doc)."""
+    n = side * side
+    border = [1, n, side, n - side + 1, 2, n - 1, side + 1, n - side][:robots]
+    names = [f"r{i}" for i in range(1, robots + 1)]
+    wts = {r: grid_wts(side, side, s) for r, s in zip(names, border, strict=True)}
+    targets = border[1:] + border[:1]
+    live = [f"G F r{i}@{t}" for i, t in zip(range(1, robots + 1), targets,
+                                             strict=True)]
+    safe = [(i, j, k + 1) for i, j, k in conjuncts(robots, cells, order)]
+    rules = [Collisions(tuple(names[:ruled]), True, False),
+             Collisions(tuple(names[:ruled]), False, True)]
+    if not order.startswith("random"):
+        parts = live + [f"G !(r{i}@{k} & r{j}@{k})" for i, j, k in safe]
+    else:
+        rnd = random.Random(int(order.partition("-")[2]))
+        flip = [rnd.random() < 0.5 for _ in safe]
+        parts = live + [f"G !(r{j}@{k} & r{i}@{k})" if f else
+                        f"G !(r{i}@{k} & r{j}@{k})"
+                        for (i, j, k), f in zip(safe, flip, strict=True)]
+        rnd.shuffle(parts)
+        rules = [Collisions(tuple(rnd.sample(rule.robots, len(rule.robots))),
+                            rule.vertex, rule.swap) for rule in rules]
+        rnd.shuffle(rules)
+    return Problem(tuple(names), wts, parse(" & ".join(parts)),
+                   collisions=tuple(rules), name=f"{robots} robots, {order}")
+
+
+def solve_one(side: int, robots: int, cells: int, ruled: int, order: str,
+              solver: str, timeout: float) -> dict:
+    """Solve one team problem in this process: the symbolic engine alone, or
+    wrapped in ``LazyCollisions``."""
+    problem = team_problem(side, robots, cells, ruled, order)
+    engine = engine_module("symbolic")
+    if solver == "lazy":
+        engine = LazyCollisions(engine)
+    c0 = time.process_time()
+    objective = api.objective(problem)
+    out = engine.solve(problem, objective, alpha=1, limits=Limits(timeout=timeout))
+    cpu = time.process_time() - c0
+    plan = out.plan
+    keep = ("bdd_", "collision_rounds", "clusters")
+    return {"status": "ok" if plan is not None else "no plan", "cpu_s": cpu,
+            "cost": None if plan is None else plan.cost(1),
+            "robot_order": list(robot_order(problem)),
+            "marks": [str(m) for m in objective.marks],
+            **{k: v for k, v in out.stats.items() if k.startswith(keep)}}
+
+
+def solve_child(shape: tuple[int, int, int, int], order: str, solver: str,
+                timeout: float, code: Path) -> dict:
+    """``solve_one`` in a fresh interpreter (``code`` on its path), killed
+    after ``timeout`` seconds (the solve's own limit is that too)."""
+    side, robots, cells, ruled = shape
+    cmd = [sys.executable, __file__, "--one-solve", *map(str, shape), order, solver,
+           str(timeout)]
+    env = dict(os.environ, PYTHONHASHSEED="0", PYTHONPATH=str(code))
+    rec = {"side": side, "robots": robots, "cells": cells, "ruled": ruled,
+           "conjuncts": robots * (robots - 1) // 2 * cells, "order": order,
+           "solver": solver}
+    t0 = time.perf_counter()
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True,
+                              timeout=timeout + 5, cwd=ROOT, env=env)
+    except subprocess.TimeoutExpired:
+        return {**rec, "status": "timeout", "seconds": time.perf_counter() - t0}
+    if proc.returncode != 0:
+        tail = (proc.stderr or "").strip().splitlines()[-1:]
+        return {**rec, "status": "error",
+                "message": " | ".join(tail) or f"exit code {proc.returncode}"}
+    return {**rec, "seconds": time.perf_counter() - t0,
+            **json.loads(proc.stdout.strip().splitlines()[-1])}
+
+
+def solve_line(rec: dict | None) -> str:
+    if rec is None:
+        return (f"{'grid':>4} {'rob':>3} {'conj':>4} {'order':>9} {'solver':>8} "
+                f"{'status':>8} {'cost':>5} {'cpu s':>7} {'rel':>6} {'peak':>9}  order")
+    cpu = (f"{rec['cpu_s']:.2f}" if "cpu_s" in rec else
+           f">{rec['seconds']:.0f}" if rec["status"] == "timeout" else "error")
+    return (f"{rec['side']:>4} {rec['robots']:>3} {rec['conjuncts']:>4} "
+            f"{rec['order']:>9} {rec['solver']:>8} {rec['status']:>8} "
+            f"{rec.get('cost', '-')!s:>5} {cpu:>7} "
+            f"{rec.get('bdd_relation_nodes', '-')!s:>6} "
+            f"{rec.get('bdd_peak_nodes', '-')!s:>9}  "
+            f"{' '.join(rec.get('robot_order', []))}")
+
+
+def measure_solve(shapes, seeds: int, timeout: float, code: Path) -> list[dict]:
+    """Every team shape in every conjunct order, by both solvers."""
+    rows = []
+    print(solve_line(None), flush=True)
+    for shape in shapes:
+        for order in orders(seeds):
+            for solver in SOLVERS:
+                rec = solve_child(shape, order, solver, timeout, code)
+                rows.append(rec)
+                print(solve_line(rec), flush=True)
+    return rows
+
+
+def solve_summary(rows: list[dict]) -> dict:
+    """Per shape and solver: the CPU seconds' range over the orders, and
+    whether every order gave the same cost, robot order and relation size."""
+    out = {}
+    for key in dict.fromkeys((r["side"], r["robots"], r["cells"], r["ruled"],
+                              r["solver"]) for r in rows):
+        runs = [r for r in rows if (r["side"], r["robots"], r["cells"], r["ruled"],
+                                    r["solver"]) == key]
+        ok = [r for r in runs if "cpu_s" in r]
+        cpu = [r["cpu_s"] for r in ok]
+        out["{0}x{0} {1} robots {2} cells {3} ruled {4}".format(*key)] = {
+            "runs": len(runs), "ok": len(ok),
+            "cpu_s_min": min(cpu, default=None), "cpu_s_max": max(cpu, default=None),
+            "costs": sorted({r["cost"] for r in ok}, key=repr),
+            "robot_orders": len({tuple(r["robot_order"]) for r in ok}),
+            "relation_nodes": sorted({r.get("bdd_relation_nodes") for r in ok},
+                                     key=repr)}
+    return out
+
+
+def solve_main(args: argparse.Namespace) -> int:
+    shapes = QUICK_SOLVE_SHAPES if args.quick else SOLVE_SHAPES
+    code = (args.code or ROOT).resolve()
+    rows = measure_solve(shapes, args.seeds, args.timeout, code)
+    stats = solve_summary(rows)
+    print()
+    for k, v in stats.items():
+        print(f"{k}: {v}")
+    out = args.out or RESULTS / ("handwritten-solve-quick.json" if args.quick
+                                 else "handwritten-solve.json")
+    write_json(out, {
+        "family": "robots on a grid, G F a target each, G !(ri@k & rj@k) for "
+                  "every pair over some cells, a vertex and a swap rule among "
+                  "the first robots; conjuncts cell by cell, pair by pair, or "
+                  "shuffled (seeded) with the atoms, rules and rule robots",
+        "revision": revision(ROOT), "code": str(code),
+        "code_revision": revision(code), "quick": args.quick,
+        "timeout_s": args.timeout, "seeds": args.seeds,
+        "solvers": {"symbolic": "engine_module('symbolic').solve",
+                    "lazy": "LazyCollisions(symbolic).solve, as ltlsym.solve"},
+        "summary": stats, "runs": rows})
+    shown = out.relative_to(ROOT) if out.is_relative_to(ROOT) else out
+    print(f"\nwrote {shown}")
+    return 0
 
 
 def orders(seeds: int) -> list[str]:
@@ -175,12 +353,12 @@ def summary(rows: list[dict]) -> dict:
                                          for r in rows)}
 
 
-def revision() -> str | None:
+def revision(root: Path = ROOT) -> str | None:
     """The checkout's commit (``+dirty`` with uncommitted changes to tracked files)."""
     try:
-        rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
+        rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root,
                              capture_output=True, text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "-uno"], cwd=ROOT,
+        dirty = subprocess.run(["git", "status", "--porcelain", "-uno"], cwd=root,
                                capture_output=True, text=True, check=True).stdout
     except (OSError, subprocess.CalledProcessError):
         return None
@@ -202,7 +380,14 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     ap.add_argument("--out", type=Path, default=None, metavar="FILE.json",
                     help="where to write the results (default: "
                     "benchmarks/results/handwritten.json)")
+    ap.add_argument("--solve", action="store_true",
+                    help="solve teams with the conjuncts beside collision rules "
+                    "(symbolic engine, alone and lazy); writes handwritten-solve.json")
+    ap.add_argument("--code", type=Path, default=None, metavar="DIR",
+                    help="with --solve: the checkout whose ltlsym the runs use "
+                    "(default this one)")
     ap.add_argument("--one", nargs=4, help=argparse.SUPPRESS)
+    ap.add_argument("--one-solve", nargs=7, help=argparse.SUPPRESS)
     return ap.parse_args(argv)
 
 
@@ -212,6 +397,12 @@ def main(argv: list[str]) -> int:
         robots, cells, order, guard_order = args.one
         print(json.dumps(run_one(int(robots), int(cells), order, guard_order)))
         return 0
+    if args.one_solve:
+        *shape, order, solver, timeout = args.one_solve
+        print(json.dumps(solve_one(*map(int, shape), order, solver, float(timeout))))
+        return 0
+    if args.solve:
+        return solve_main(args)
     shapes = QUICK_SHAPES if args.quick else SHAPES
     rows = measure(shapes, args.seeds, args.timeout)
     print()

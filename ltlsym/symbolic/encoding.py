@@ -66,19 +66,31 @@ def robot_order(problem: Problem) -> tuple[str, ...]:
     """Robots in a BDD-friendly order: the robots of each top-level task
     conjunct and of each group placed together, smallest clusters first (so
     pairs that share a conjunct end up adjacent), the rest in problem order.
-    Linear in the size of the formula and the groups."""
+
+    A function of structure only: of the problem's robots, the set of robot
+    sets its conjuncts and groups relate and the pairs its rules relate, never
+    of the order in which the formula writes its conjuncts or atoms, nor of
+    the order of the rules (a cluster is its robots in problem order, clusters
+    of one size go in that order too). Linear in the size of the formula and
+    the groups, up to the sorting of the clusters."""
+    rank = {r: k for k, r in enumerate(problem.robots)}
     task = problem.task
     parts = task.args if task.op == AND else (task,)
-    clusters = [[r for r in dict.fromkeys(split_ap(a)[0] for a in atoms(c) if "@" in a)
-                 if r in problem.wts] for c in parts]
-    clusters += [list(g.robots) for g in problem.groups]
+    clusters = {_cluster(rank, (split_ap(a)[0] for a in atoms(c) if "@" in a))
+                for c in parts}
+    clusters |= {_cluster(rank, g.robots) for g in problem.groups}
     order: dict[str, None] = {}
-    for members in sorted(clusters, key=len):
+    for members in sorted(clusters, key=lambda c: (len(c), [rank[r] for r in c])):
         for r in members:
             order.setdefault(r, None)
     for r in problem.robots:
         order.setdefault(r, None)
     return _rules_adjacent(problem, tuple(order))
+
+
+def _cluster(rank: dict[str, int], robots) -> tuple[str, ...]:
+    """The robots of ``problem`` among ``robots``, once each, in problem order."""
+    return tuple(sorted({r for r in robots if r in rank}, key=rank.__getitem__))
 
 
 def _rules_adjacent(problem: Problem, order: tuple[str, ...]) -> tuple[str, ...]:
