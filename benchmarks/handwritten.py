@@ -373,8 +373,9 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         "stdout, JSON file).")
     ap.add_argument("--quick", action="store_true",
                     help="only the smaller shapes; writes handwritten-quick.json")
-    ap.add_argument("--timeout", type=float, default=20.0, metavar="S",
-                    help="wall limit per translation in seconds (default 20)")
+    ap.add_argument("--timeout", type=float, default=None, metavar="S",
+                    help="wall limit per translation in seconds (default 20), "
+                    "per solve with --solve (default 120)")
     ap.add_argument("--seeds", type=int, default=3, metavar="N",
                     help="random permutations per shape (seeds 0..N-1, default 3)")
     ap.add_argument("--out", type=Path, default=None, metavar="FILE.json",
@@ -402,7 +403,9 @@ def main(argv: list[str]) -> int:
         print(json.dumps(solve_one(*map(int, shape), order, solver, float(timeout))))
         return 0
     if args.solve:
+        args.timeout = 120.0 if args.timeout is None else args.timeout
         return solve_main(args)
+    args.timeout = 20.0 if args.timeout is None else args.timeout
     shapes = QUICK_SHAPES if args.quick else SHAPES
     rows = measure(shapes, args.seeds, args.timeout)
     print()
