@@ -146,6 +146,18 @@ def nba_relation(enc: Encoding):
     return rel
 
 
+def in_order(enc: Encoding, swaps: Sequence[SwapPair]) -> list[SwapPair]:
+    """``swaps`` by the robots' places in ``enc``'s order (each pair's first
+    robot the earlier one, pairs by their later robot, then their earlier),
+    not by the order of the rules: the images conjoin a cluster's swap
+    conjuncts in this order, so that rules and the robots in them, listed in
+    any order, cost the same."""
+    rank = {r: k for k, r in enumerate(enc.order)}
+    out = [(i, j, ex) if rank[i] <= rank[j] else (j, i, ex) for i, j, ex in swaps]
+    return sorted(out, key=lambda p: (rank[p[1]], rank[p[0]],
+                                      sorted(map(repr, p[2]))))
+
+
 @dataclass
 class Transitions:
     """The product's partitioned relation and its image operators; states
@@ -180,7 +192,8 @@ class Transitions:
         clusters = cluster_robots(enc, cluster_nodes, cluster_classes, limits)
         keep = enc.bdd.true if keep is None else keep
         pairs = []
-        for i, j, ex in swap_pairs(enc.problem) if swaps is None else swaps:
+        for i, j, ex in in_order(enc, swap_pairs(enc.problem) if swaps is None
+                                 else swaps):
             limits.check()
             pairs.append((i, j, no_swap(enc, i, j, ex)))
         limits.check()
