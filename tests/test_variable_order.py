@@ -43,10 +43,11 @@ def _problem(parts, rules) -> Problem:
     return Problem(ROBOTS, wts, S.And(*parts), collisions=tuple(rules))
 
 
-def declared_order(problem: Problem) -> tuple[str, ...]:
+def declared_order(problem: Problem) -> tuple[tuple[str, ...], list]:
     """The engine's BDD variables from the top level down, a robot's bits
     named by the robot and a mark's by its state formula (the names the
-    engine gives them are positions in its order)."""
+    engine gives them are positions in its order), and the swap conjuncts'
+    robot pairs in the order the images conjoin them."""
     obj = objective(problem)
     model = _Model(problem, obj, {}, Limits())
     enc, bdd = model.enc, model.be.bdd
@@ -57,7 +58,8 @@ def declared_order(problem: Problem) -> tuple[str, ...]:
     for m, t in zip(enc.marks, obj.marks, strict=False):
         names[m], names[f"{m}c"] = str(t), f"{t}'"
     levels = sorted(bdd.vars, key=bdd.level_of_var)
-    return tuple(names.get(v, v) for v in levels)
+    return (tuple(names.get(v, v) for v in levels),
+            [(i, j) for i, j, _ in model.trans.pairs])
 
 
 _targets = st.lists(st.integers(1, 6), min_size=3, max_size=3)
