@@ -612,8 +612,11 @@ def _root(walkers, relaxed, shape, rules, limits) -> Node | None:
     tracks = list(relaxed)
     costs = [0.0] * len(walkers)
     done: list[int] = []
-    for k in sorted(range(len(walkers)),
-                    key=lambda k: (walkers[k].idle(relaxed[k][shape.prefix]), k)):
+    slack = []
+    for k, w in enumerate(walkers):
+        limits.check()
+        slack.append((w.idle(relaxed[k][shape.prefix]), k))
+    for _, k in sorted(slack):
         limits.check()
         crowd = crowd_of(tracks, shape, k, rules)
         entry = relaxed[k][shape.prefix]

@@ -309,3 +309,34 @@ def test_a_shape_too_short_for_the_rules_is_widened():
     eager = explicit.solve(problem, obj, alpha=1, limits=Limits()).plan
     assert out.plan.cost(1) == eager.cost(1) == wide.plan.cost(1)
     assert out.stats["cbs_searches"] > 1
+
+
+class _RunsOut:
+    """Limits that are reached once ``spent`` is set."""
+
+    spent = False
+
+    def check(self):
+        if self.spent:
+            raise ResourceLimit("time limit (test)")
+
+
+def test_the_root_heeds_a_limit_between_robots_slack(monkeypatch):
+    """Each robot's slack is a path of its own: a limit reached during the
+    first is seen before the next is taken."""
+    problem = sharing_a_corridor()
+    free = dataclasses.replace(problem, collisions=())
+    obj = objective(problem)
+    plan = engine_module("explicit").solve(free, obj, alpha=1, limits=Limits()).plan
+    limits, taken = _RunsOut(), []
+    idle = Walker.idle
+
+    def timed_idle(self, prefer=None):
+        taken.append(self)
+        limits.spent = True
+        return idle(self, prefer)
+
+    monkeypatch.setattr(Walker, "idle", timed_idle)
+    with pytest.raises(ResourceLimit):
+        conflict_free(problem, obj, plan, 1, limits, 30)
+    assert len(taken) == 1
