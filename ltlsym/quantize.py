@@ -144,7 +144,8 @@ class CostGrid:
                 rounds):
         """The best plan of the floored models from ``delta`` on, refined while
         the gap is above :data:`TARGET_GAP`; the highest floored optimum is
-        its bound, ``None`` when the grid holds every cost (exact)."""
+        its bound, ``None`` when the grid holds every cost (exact) and the
+        engine proved its plan there optimal."""
         started = time.perf_counter()
         best, bound, stats, stopped = None, 0.0, {}, None
         done, solved, exact = 0, delta, False
@@ -178,7 +179,8 @@ class CostGrid:
                      seconds_cost_grid=time.perf_counter() - started)
         if stopped:
             stats["cost_grid_stopped"] = stopped
-        lower = None if exact or bound >= best.cost(alpha) else bound
+        proven = exact and out.lower_bound is None  # the grid's plan, optimal
+        lower = None if proven or bound >= best.cost(alpha) else bound
         return Outcome(best, stats, lower)
 
 

@@ -42,6 +42,7 @@ from ltlsym.model.builders import graph_wts, grid_wts
 from ltlsym.model.collisions import Collisions, collision
 from ltlsym.model.wts import Problem
 from ltlsym.plan import Plan, verify
+from ltlsym.quantize import CostGrid
 
 
 def test_polarity_splits_the_atoms_by_sign_in_negation_normal_form():
@@ -340,3 +341,31 @@ def test_the_root_heeds_a_limit_between_robots_slack(monkeypatch):
     with pytest.raises(ResourceLimit):
         conflict_free(problem, obj, plan, 1, limits, 30)
     assert len(taken) == 1
+
+
+class _LayeredFailsLater(_FailsLater):
+    """:class:`_FailsLater` for an engine that walks cost layers (the cost
+    grid solves on it)."""
+
+    COST_LAYERS = True
+
+
+def test_a_bound_from_the_rounds_survives_an_exact_cost_grid(monkeypatch):
+    """A cost grid that holds every cost adds no gap, but keeps the one the
+    rounds return when a limit ends them: the plan is not proven optimal."""
+    problem = sharing_a_corridor()
+    free = dataclasses.replace(problem, collisions=())
+    obj = objective(problem)
+    explicit = engine_module("explicit")
+    eager = explicit.solve(problem, obj, alpha=1, limits=Limits()).plan
+    relaxed = explicit.solve(free, obj, alpha=1, limits=Limits()).plan
+    assert eager.cost(1) > relaxed.cost(1)
+    monkeypatch.setattr(lazy, "conflict_free",
+                        lambda *a, **k: Repair(eager, {"cbs_nodes": 1,
+                                                       "seconds_cbs": 0.0,
+                                                       "cbs_result": "found"}))
+    wrapped = LazyCollisions(_LayeredFailsLater(explicit))
+    out = CostGrid(wrapped, 1.0).solve(problem, obj, alpha=1, limits=Limits())
+    assert out.plan.cost(1) == eager.cost(1)
+    assert out.lower_bound is not None
+    assert math.isclose(out.lower_bound, relaxed.cost(1))
