@@ -38,8 +38,8 @@ from .plan import Outcome, Plan, verify
 
 class LazyCollisions:
     """``engine`` (a module of the engine contract, :mod:`ltlsym.engines`)
-    whose ``solve`` enforces collision rules on demand; ``nonempty`` and the
-    rest are the engine's own."""
+    whose ``solve`` and ``nonempty`` enforce collision rules on demand; the
+    rest is the engine's own."""
 
     def __init__(self, engine, search: bool = True):
         self.engine = engine
