@@ -104,6 +104,9 @@ class LazyCollisions:
             found = [] if plan is None else first_conflicts(
                 problem, problem.collisions, plan.run() + plan.suffix[:1])
             if plan is None or not found:
+                if plan is not None:
+                    state.search["seconds_best_plan"] = time.perf_counter() - \
+                        state.started
                 out.stats.update(state.stats())
                 return out
             bound = plan.cost(alpha)
@@ -130,7 +133,7 @@ class LazyCollisions:
                                  **options)
 
 
-SEARCH_SECONDS = 5.0
+SEARCH_SECONDS = 1.0
 """The least time each round gives conflict-based search (twice the round's
 own time when that is more), after the search's root: half on the plan's own
 shape, a quarter on each wider shape tried."""
@@ -138,19 +141,24 @@ shape, a quarter on each wider shape tried."""
 
 WIDER = ((0, 1), (1, 0), (1, 1), (0, 2), (2, 0), (1, 2), (2, 1), (2, 2), (3, 3),
          (4, 4))
-"""The wider shapes tried while no plan is known, ``(wait, linger)``: the
-team waits that many steps more at the start and at the cycle's end, which
-costs more but leaves the robots room to give way."""
+"""The wider shapes tried, once per solve while no plan is known, ``(wait,
+linger)``: the team waits that many steps more at the start and at the
+cycle's end, which costs more but leaves the robots room to give way."""
 
 
 def _search(problem, objective, plan, alpha, limits, seconds, state) -> None:
     """Conflict-based search on ``plan``'s shape (``seconds / 2`` after its
-    root); while no plan is known, on ever wider shapes (:data:`WIDER`,
-    ``seconds / 4`` each after its root), up to the first that keeps the
-    rules: an upper bound above the round's optimum, which later rounds may
-    improve on."""
+    root); in the first round that searches, while no plan is known, on ever
+    wider shapes (:data:`WIDER`, ``seconds / 4`` each after its root), up to
+    the first that keeps the rules: an upper bound above the round's optimum,
+    which later rounds may improve on. (Later rounds' plans have much the
+    same shape; where none has a plan, as when the rules leave none at all,
+    the sweep is paid once.)"""
     state.searched(conflict_free(problem, objective, plan, alpha, limits,
                                  seconds / 2), alpha)
+    if state.widened:
+        return
+    state.widened = True
     for wait, linger in WIDER:
         if state.best is not None:
             return
@@ -168,6 +176,7 @@ class _Rounds:
         self.rounds = self.misses = 0
         self.low: float = 0
         self.best: Plan | None = None
+        self.widened = False
         self.search: dict = {"cbs_searches": 0, "cbs_nodes": 0, "seconds_cbs": 0.0}
 
     def searched(self, repair: Repair, alpha: float) -> None:
