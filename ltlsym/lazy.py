@@ -41,9 +41,10 @@ class LazyCollisions:
     whose ``solve`` and ``nonempty`` enforce collision rules on demand; the
     rest is the engine's own."""
 
-    def __init__(self, engine, search: bool = True):
+    def __init__(self, engine, search: bool = True, search_after: float | None = None):
         self.engine = engine
         self.search = search
+        self.search_after = SEARCH_AFTER if search_after is None else search_after
 
     def __getattr__(self, name):
         return getattr(self.engine, name)
@@ -112,8 +113,9 @@ class LazyCollisions:
             bound = plan.cost(alpha)
             state.low = max(state.low, bound if out.lower_bound is None
                             else out.lower_bound)
-            if self.search and out.lower_bound is None:
-                seconds = max(SEARCH_SECONDS, 2 * (time.perf_counter() - began))
+            took = time.perf_counter() - began
+            if self.search and out.lower_bound is None and took >= self.search_after:
+                seconds = max(SEARCH_SECONDS, 2 * took)
                 _search(problem, objective, plan, alpha, limits, seconds, state)
                 best = state.best
                 if best is not None and (first or best.cost(alpha) <= state.low):
@@ -131,6 +133,12 @@ class LazyCollisions:
             options["cost_bound"] = bound
         return self.engine.solve(problem, objective, alpha=alpha, limits=limits,
                                  **options)
+
+
+SEARCH_AFTER = 0.1
+"""The least time (s) a round's solve takes for its plan to go to the
+search: rounds faster than this cost less than a search, so the rounds alone
+go on (``LazyCollisions(..., search_after=0)``: every round's plan)."""
 
 
 SEARCH_SECONDS = 1.0

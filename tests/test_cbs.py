@@ -113,7 +113,8 @@ def test_the_search_finds_the_optimum_of_the_rules_in_the_first_round():
     problem = corridor_family(4)
     obj = objective(problem)
     eng = engine_module("symbolic")
-    out = LazyCollisions(eng).solve(problem, obj, alpha=1, limits=Limits())
+    out = LazyCollisions(eng, search_after=0).solve(problem, obj, alpha=1,
+                                                      limits=Limits())
     verify(problem, out.plan)
     assert out.lower_bound is None
     assert out.stats["cbs_searches"] >= 1 and "cbs_rejected" not in out.stats
@@ -191,7 +192,7 @@ def test_rules_with_the_search_against_brute_force(seed):
     alpha = problem.alpha
     brute = ruled_lasso(problem, alpha)
     for name in ("explicit", "symbolic"):
-        out = LazyCollisions(engine_module(name)).solve(
+        out = LazyCollisions(engine_module(name), search_after=0).solve(
             problem, objective(problem), alpha=alpha, limits=Limits())
         assert "cbs_rejected" not in out.stats
         if out.plan is None:
@@ -239,8 +240,8 @@ def test_a_limit_returns_the_plan_found_with_the_round_optimum_as_bound(monkeypa
                         lambda *a, **k: Repair(eager, {"cbs_nodes": 1,
                                                        "seconds_cbs": 0.0,
                                                        "cbs_result": "found"}))
-    out = LazyCollisions(_FailsLater(explicit)).solve(problem, obj, alpha=alpha,
-                                                     limits=Limits())
+    wrapped = LazyCollisions(_FailsLater(explicit), search_after=0)
+    out = wrapped.solve(problem, obj, alpha=alpha, limits=Limits())
     verify(problem, out.plan)
     assert out.plan.cost(alpha) == eager.cost(alpha)
     assert math.isclose(out.lower_bound, relaxed.cost(alpha))
@@ -250,8 +251,8 @@ def test_a_limit_returns_the_plan_found_with_the_round_optimum_as_bound(monkeypa
                             lambda *a, **k: Repair(None, {"cbs_nodes": 1,
                                                           "seconds_cbs": 0.0,
                                                           "cbs_result": "budget"}))
-        LazyCollisions(_FailsLater(explicit)).solve(problem, obj, alpha=alpha,
-                                                    limits=Limits())
+        LazyCollisions(_FailsLater(explicit), search_after=0).solve(
+            problem, obj, alpha=alpha, limits=Limits())
 
 
 def test_crowding_counts_only_what_the_rules_forbid():
@@ -306,7 +307,8 @@ def test_a_shape_too_short_for_the_rules_is_widened():
     wide = conflict_free(problem, obj, plan, 1, Limits(), 30, linger=4)
     verify(problem, wide.plan)
     assert wide.plan.cost(1) == 2 * plan.cost(1)
-    out = LazyCollisions(explicit).solve(problem, obj, alpha=1, limits=Limits())
+    out = LazyCollisions(explicit, search_after=0).solve(problem, obj, alpha=1,
+                                                       limits=Limits())
     eager = explicit.solve(problem, obj, alpha=1, limits=Limits()).plan
     assert out.plan.cost(1) == eager.cost(1) == wide.plan.cost(1)
     assert out.stats["cbs_searches"] > 1
@@ -364,8 +366,23 @@ def test_a_bound_from_the_rounds_survives_an_exact_cost_grid(monkeypatch):
                         lambda *a, **k: Repair(eager, {"cbs_nodes": 1,
                                                        "seconds_cbs": 0.0,
                                                        "cbs_result": "found"}))
-    wrapped = LazyCollisions(_LayeredFailsLater(explicit))
+    wrapped = LazyCollisions(_LayeredFailsLater(explicit), search_after=0)
     out = CostGrid(wrapped, 1.0).solve(problem, obj, alpha=1, limits=Limits())
     assert out.plan.cost(1) == eager.cost(1)
     assert out.lower_bound is not None
     assert math.isclose(out.lower_bound, relaxed.cost(1))
+
+
+def test_rounds_faster_than_a_search_go_on_alone():
+    """A round solved in less than lazy.SEARCH_AFTER seconds is cheaper than a
+    search: the rounds alone go on, to the same optimum."""
+    problem = sharing_a_corridor()
+    obj = objective(problem)
+    explicit = engine_module("explicit")
+    alone = LazyCollisions(explicit, search_after=math.inf).solve(
+        problem, obj, alpha=1, limits=Limits())
+    searched = LazyCollisions(explicit, search_after=0).solve(problem, obj, alpha=1,
+                                                              limits=Limits())
+    assert alone.stats["cbs_searches"] == 0 < searched.stats["cbs_searches"]
+    assert alone.plan.cost(1) == searched.plan.cost(1)
+    assert lazy.SEARCH_AFTER > 0

@@ -113,7 +113,7 @@ def test_conflicts_forbid_what_the_run_did_and_only_what_the_rules_do(seed):
 
 
 def solve(engine, problem, lazy):
-    eng = LazyCollisions(engine) if lazy else engine
+    eng = LazyCollisions(engine, search_after=0) if lazy else engine
     return eng.solve(problem, objective(problem), alpha=problem.alpha, limits=Limits())
 
 
@@ -158,8 +158,8 @@ def test_emptiness_on_demand_is_emptiness_of_all_rules(seed):
     obj = objective(problem)
     for engine in map(engine_module, exact_engines()):
         eager = engine.nonempty(problem, obj, limits=Limits())[0]
-        assert LazyCollisions(engine).nonempty(problem, obj, limits=Limits())[0] \
-            == eager
+        assert LazyCollisions(engine, search_after=0).nonempty(
+            problem, obj, limits=Limits())[0] == eager
         assert LazyCollisions(engine, search=False).nonempty(
             problem, obj, limits=Limits())[0] == eager
 
