@@ -370,7 +370,9 @@ def collision_cell(r: dict | None) -> str:
 def collisions_table(data: dict) -> str:
     """Team size x (grid, placement): ltlsym's CPU seconds and gap, with the
     previous revision and NuSMV where the file has them."""
-    methods = list(dict.fromkeys(r["engine"] for r in data["runs"]))
+    ours = ("symbolic", "symbolic pruned")
+    methods = sorted(dict.fromkeys(r["engine"] for r in data["runs"]),
+                     key=lambda m: ours.index(m) if m in ours else len(ours))
     places = list(dict.fromkeys(_where(r) for r in data["runs"]))
     by = {(r["robots"], _where(r), r["engine"]): r for r in data["runs"]}
     labels = {"symbolic": "", f"symbolic@{data.get('previous')}": "previous: ",
