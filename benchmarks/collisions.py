@@ -91,7 +91,11 @@ def line(r: dict) -> str:
 
 def merge(files, out: str) -> int:
     """The runs of ``files`` in one results file (the first file's header)."""
-    parts = [json.loads(Path(f).read_text()) for f in files]
+    try:
+        parts = [json.loads(Path(f).read_text()) for f in files]
+    except (OSError, ValueError) as exc:
+        print(f"collisions.py: --merge: {exc}", file=sys.stderr)
+        return 2
     head = dict(parts[0], runs=[r for p in parts for r in p["runs"]])
     Path(out).write_text(json.dumps(head, indent=1))
     return 0

@@ -108,10 +108,18 @@ def run_child(robots: int, cells: int, order: str, guard_order: str,
     """``run_one`` in a fresh interpreter, killed after ``timeout`` seconds."""
     cmd = [sys.executable, __file__, "--one", str(robots), str(cells), order,
            guard_order]
-    env = dict(os.environ, PYTHONHASHSEED="0", PYTHONPATH=str(ROOT))
     rec = {"robots": robots, "cells": cells,
            "conjuncts": robots * (robots - 1) // 2 * cells, "order": order,
            "guard_order": guard_order}
+    return in_child(cmd, rec, timeout, ROOT)
+
+
+def in_child(cmd: list[str], rec: dict, timeout: float, code: Path,
+             timed: bool = False) -> dict:
+    """``rec`` with what ``cmd`` (a fresh interpreter, ``code`` on its path)
+    prints last as JSON, or why it printed nothing (killed after ``timeout``
+    seconds, or an error); with ``timed`` the child's wall seconds too."""
+    env = dict(os.environ, PYTHONHASHSEED="0", PYTHONPATH=str(code))
     t0 = time.perf_counter()
     try:
         proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
@@ -122,7 +130,8 @@ def run_child(robots: int, cells: int, order: str, guard_order: str,
         tail = (proc.stderr or "").strip().splitlines()[-1:]
         return {**rec, "status": "error",
                 "message": " | ".join(tail) or f"exit code {proc.returncode}"}
-    return {**rec, **json.loads(proc.stdout.strip().splitlines()[-1])}
+    seconds = {"seconds": time.perf_counter() - t0} if timed else {}
+    return {**rec, **seconds, **json.loads(proc.stdout.strip().splitlines()[-1])}
 
 
 # --- the engines' side: hand-written conjuncts beside collision rules ---------------
@@ -188,22 +197,10 @@ def solve_child(shape: tuple[int, int, int, int], order: str, solver: str,
     side, robots, cells, ruled = shape
     cmd = [sys.executable, __file__, "--one-solve", *map(str, shape), order, solver,
            str(timeout)]
-    env = dict(os.environ, PYTHONHASHSEED="0", PYTHONPATH=str(code))
     rec = {"side": side, "robots": robots, "cells": cells, "ruled": ruled,
            "conjuncts": robots * (robots - 1) // 2 * cells, "order": order,
            "solver": solver}
-    t0 = time.perf_counter()
-    try:
-        proc = subprocess.run(cmd, capture_output=True, text=True,
-                              timeout=timeout + 5, cwd=ROOT, env=env)
-    except subprocess.TimeoutExpired:
-        return {**rec, "status": "timeout", "seconds": time.perf_counter() - t0}
-    if proc.returncode != 0:
-        tail = (proc.stderr or "").strip().splitlines()[-1:]
-        return {**rec, "status": "error",
-                "message": " | ".join(tail) or f"exit code {proc.returncode}"}
-    return {**rec, "seconds": time.perf_counter() - t0,
-            **json.loads(proc.stdout.strip().splitlines()[-1])}
+    return in_child(cmd, rec, timeout + 5, code, timed=True)
 
 
 def solve_line(rec: dict | None) -> str:
